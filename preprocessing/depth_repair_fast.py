@@ -6,14 +6,13 @@ How it is fast:
 - the mode is only computed at candidates that pass the thresholds, from a histogram of the outer
   window's depths in a table indexed by the depth itself (65,536 uint16 counters, allocated once
   per frame; missing pixels are counted in slot 0, whose key is masked to 0). One pass counts the
-  window; a second pass reads, for each pixel of depth v, its window count n as the key
-  ``n * 2**16 + (65535 - v)`` and puts the slot back to zero (the first pixel of each depth reads
-  the full count, later ones read 0 and cannot win). Neither pass branches on the data. The
-  largest key is the largest count and, among the depths with that count, the smallest depth:
-  exactly the reference's ``np.unique``/``argmax`` choice (smallest depth among the most
-  frequent);
-- a window inside the frame is visited as one flat loop over precomputed offsets from its
-  centre (no bounds to clip); only windows at the border are clipped.
+  window and keeps the running maximum of the key ``n * 2**16 + (65535 - v)`` (n the count of
+  depth v so far, branch-free); a second pass puts the touched slots back to zero. The largest
+  key is the largest count and, among the depths with that count, the smallest depth: exactly
+  the reference's ``np.unique``/``argmax`` choice (smallest depth among the most frequent);
+- a window inside the frame is visited as one flat loop over precomputed unsigned offsets from
+  its top-left corner (no bounds to clip, no negative-index check); only windows at the border
+  are clipped.
 """
 
 from __future__ import annotations
@@ -61,13 +60,14 @@ def _box_count_inside(ii: np.ndarray, r: int, c: int, half: int) -> int:
 
 @njit(cache=True)
 def window_offsets(half: int, cols: int) -> np.ndarray:
-    """(2*half+1)**2 int64 offsets, row by row, of a square window's pixels from its centre in
-    a C-contiguous frame of ``cols`` columns."""
+    """(2*half+1)**2 uint64 offsets, row by row, of a square window's pixels from its top-left
+    corner in a C-contiguous frame of ``cols`` columns (unsigned: the compiled loops index
+    without a negative-index check)."""
     side = 2 * half + 1
-    offsets = np.empty(side * side, np.int64)
+    offsets = np.empty(side * side, np.uint64)
     k = 0
-    for dr in range(-half, half + 1):
-        for dc in range(-half, half + 1):
+    for dr in range(side):
+        for dc in range(side):
             offsets[k] = dr * cols + dc
             k += 1
     return offsets
@@ -75,8 +75,8 @@ def window_offsets(half: int, cols: int) -> np.ndarray:
 
 @njit(cache=True)
 def _clipped_window(index: np.ndarray, rows: int, cols: int, r: int, c: int, half: int) -> int:
-    """Write the flat indices of the (2*half+1)-square window at (r, c), clipped at the frame's
-    border, into ``index``; returns how many."""
+    """Write the flat indices (uint64) of the (2*half+1)-square window at (r, c), clipped at the
+    frame's border, into ``index``; returns how many."""
     k = 0
     for rr in range(max(r - half, 0), min(r + half + 1, rows)):
         for cc in range(max(c - half, 0), min(c + half + 1, cols)):
@@ -85,15 +85,38 @@ def _clipped_window(index: np.ndarray, rows: int, cols: int, r: int, c: int, hal
     return k
 
 
-@njit(cache=True)
+@njit(cache=True, boundscheck=False)
+def window_mode(flat: np.ndarray, corner: np.uint64, offsets: np.ndarray, n: int, counts: np.ndarray) -> int:
+    """Mode of the non-zero values ``flat[corner + offsets[:n]]``, the smallest value among the
+    most frequent; 0 when all are zero. ``counts`` (65,536 uint16) must be all zero and is left so.
+
+    One pass counts each value in the table and keeps the largest key ``count * 2**16 + (65535 -
+    v)`` seen so far (a value's key only grows as it is counted, so the running maximum is the
+    maximum over the final counts: the largest count, then the smallest depth); zeros get key 0.
+    The maximum is taken without a branch. A second pass puts the touched slots back to zero."""
+    best = np.int64(0)
+    for k in range(n):
+        v = flat[corner + offsets[k]]
+        count = counts[v] + np.uint16(1)
+        counts[v] = count
+        key = ((np.int64(count) << 16) | (65535 - np.int64(v))) * np.int64(v != 0)
+        step = key - best
+        best += step & ~(step >> 63)
+    for k in range(n):
+        counts[flat[corner + offsets[k]]] = 0
+    return 0 if best == 0 else 65535 - (best & 0xFFFF)
+
+
+@njit(cache=True, boundscheck=False)
 def _pixel_filter_kernel(
     depth: np.ndarray, region: np.ndarray, inside: np.ndarray, outside: np.ndarray,
 ) -> np.ndarray:
     """Eq. 16 over the frame (C-contiguous). inside/outside: int64 (4,) = inner, outer, t1, t2.
 
-    At each filled candidate, the outer window's pixels are ``flat[base + offsets[:n]]``: the
-    precomputed offsets from the centre when the window lies inside the frame, else the flat
-    indices of its clipped part (base 0). Their mode is computed as the module docstring says."""
+    At each candidate that passes the thresholds, the outer window's pixels are
+    ``flat[corner + offsets[:n]]``: the precomputed offsets from the window's top-left corner when
+    the window lies inside the frame, else the flat indices of its clipped part (corner 0). Their
+    mode is ``window_mode``'s."""
     rows, cols = depth.shape
     out = depth.copy()
     ii = valid_integral(depth)
@@ -103,7 +126,7 @@ def _pixel_filter_kernel(
     out_hi, out_ho, out_t1, out_t2 = outside[0] // 2, outside[1] // 2, outside[2], outside[3]
     in_offsets = window_offsets(in_ho, cols)
     out_offsets = window_offsets(out_ho, cols)
-    clipped = np.empty(max(in_offsets.shape[0], out_offsets.shape[0]), np.int64)
+    clipped = np.empty(max(in_offsets.shape[0], out_offsets.shape[0]), np.uint64)
     for r in range(rows):
         for c in range(cols):
             if depth[r, c] != 0:
@@ -118,23 +141,15 @@ def _pixel_filter_kernel(
                     if _box_count_inside(ii, r, c, hi) < t1:
                         continue
                 offsets = in_offsets if inner else out_offsets
-                base = r * cols + c
+                corner = np.uint64((r - ho) * cols + c - ho)
                 n = offsets.shape[0]
             else:
                 if box_count(ii, r, c, ho) < t2 and box_count(ii, r, c, hi) < t1:
                     continue
                 offsets = clipped
-                base = 0
+                corner = np.uint64(0)
                 n = _clipped_window(clipped, rows, cols, r, c, ho)
-            for k in range(n):
-                counts[flat[base + offsets[k]]] += 1
-            best = np.int64(0)
-            for k in range(n):
-                v = np.int64(flat[base + offsets[k]])
-                key = ((np.int64(counts[v]) << 16) | (65535 - v)) * (v != 0)
-                counts[v] = 0
-                best = max(best, key)
-            out[r, c] = 0 if best == 0 else 65535 - (best & 0xFFFF)
+            out[r, c] = window_mode(flat, corner, offsets, n, counts)
     return out
 
 

@@ -66,10 +66,11 @@ def synthetic(name: str, seed: int, stride: int, pixel_std: float = 1.0):
     for method in ("paper", "improved"):
         depths[method] = [repair_depth(f.observed, method, roi=f.roi) for f in frames]
     params = LiftParams(pixel_std=pixel_std, spec=KINECT_PRESETS["v2"])
+    measured = [f.observed > 0 for f in frames]   # the same masks for every source (module docstring)
     out = {}
     for src in SOURCES:
         t0 = time.perf_counter()
-        stream = lift_sequence(times, uv, depths[src], KINECT_V2_DEPTH, joints, params=params)
+        stream = lift_sequence(times, uv, depths[src], KINECT_V2_DEPTH, joints, params=params, measured=measured)
         elapsed = (time.perf_counter() - t0) / len(frames)
         err = np.linalg.norm(stream.positions[:, w] - truth[:, w], axis=1)
         out[src] = dict(err=err, state=stream.state[:, w], var=stream.variance[:, w], seconds=elapsed)
@@ -90,7 +91,8 @@ def utd_mhad_depth(stem: str) -> dict[str, tuple[float, float, float, int, int]]
     """Lifted wrist depth against the skeleton's own z on a UTD-MHAD clip, per depth source.
 
     Returns per source: (median |dz| mm over its lifted frames, median dz mm, median |dz| mm over
-    the frames every source lifted, frames not tracked, frames)."""
+    the frames every source lifted, median |dz| mm over the frames it lifted and the raw depth did
+    not (the frames repair recovers), frames not tracked, frames)."""
     clip = load_utd_mhad_depth(dataset_path("utd-mhad", "Depth", f"{stem}_depth.mat"))
     _, joints = load_utd_mhad_trial(stem)
     n = min(len(clip), len(joints))
@@ -98,21 +100,27 @@ def utd_mhad_depth(stem: str) -> dict[str, tuple[float, float, float, int, int]]
     uv = np.stack([project(skel[k], KINECT_V1_DEPTH) for k in range(n)])
     w = joints.index(WRIST)
     params = LiftParams(spec=KINECT_PRESETS["v1"])
+    measured = [clip[k] > 0 for k in range(n)]
     dz = {}
     lost = {}
     for src in SOURCES:
         depths = [clip[k] if src == "raw" or not clip[k].any() else repair_depth(clip[k], src) for k in range(n)]
-        stream = lift_sequence(joints.t[:n], uv, depths, KINECT_V1_DEPTH, joints.joints, params=params)
+        stream = lift_sequence(joints.t[:n], uv, depths, KINECT_V1_DEPTH, joints.joints, params=params,
+                               measured=measured)
         dz[src] = (stream.positions[:, w, 2] - skel[:, w, 2]) * 1e3
         lost[src] = int(np.sum(stream.state[:, w] == NOT_TRACKED))
     common = np.all([np.isfinite(d) for d in dz.values()], axis=0)
     out = {}
     for src, d in dz.items():
         ok = np.isfinite(d)
-        out[src] = (float(np.median(np.abs(d[ok]))) if ok.any() else float("nan"),
-                    float(np.median(d[ok])) if ok.any() else float("nan"),
-                    float(np.median(np.abs(d[common]))) if common.any() else float("nan"), lost[src], n)
+        recovered = ok & ~np.isfinite(dz["raw"])
+        out[src] = (_median(np.abs(d[ok])), _median(d[ok]), _median(np.abs(d[common])),
+                    _median(np.abs(d[recovered])), lost[src], n)
     return out
+
+
+def _median(x: np.ndarray) -> float:
+    return float(np.median(x)) if x.size else float("nan")
 
 
 def skip_session_pixels() -> tuple[float, float, object]:
@@ -173,12 +181,13 @@ def main() -> None:
     if args.skip_real:
         return
     print("\nUTD-MHAD depth clips (Kinect v1): lifted wrist z against the skeleton's z")
-    print(f"{'trial':>10} {'depth':>9} {'median |dz| mm':>15} {'median dz mm':>13} {'|dz| common':>12} {'not tracked':>12}")
+    print(f"{'trial':>10} {'depth':>9} {'median |dz| mm':>15} {'median dz mm':>13} {'|dz| common':>12} "
+          f"{'|dz| recovered':>15} {'not tracked':>12}")
     for stem in ("a1_s1_t1", "a3_s1_t1", "a9_s1_t1", "a16_s1_t1"):
-        for src, (mad, bias, common, lost, n) in utd_mhad_depth(stem).items():
-            print(f"{stem:>10} {src:>9} {mad:15.1f} {bias:13.1f} {common:12.1f} {lost:>6}/{n:<5}")
-    print("   (|dz| common: over the frames all three sources lifted; the skeleton's z is the SDK's joint, "
-          "itself an estimate)")
+        for src, (mad, bias, common, recovered, lost, n) in utd_mhad_depth(stem).items():
+            print(f"{stem:>10} {src:>9} {mad:15.1f} {bias:13.1f} {common:12.1f} {recovered:15.1f} {lost:>6}/{n:<5}")
+    print("   (|dz| common: over the frames all three sources lifted; |dz| recovered: over the frames the raw depth "
+          "did not lift; the skeleton's z is the SDK's joint, itself an estimate)")
     nominal, rms, fitted = skip_session_pixels()
     print("\nskip session (Kinect v2; no depth frames shipped, so nothing to lift): SDK depth-joint indices "
           "against the projection of the SDK's 3-D joints")

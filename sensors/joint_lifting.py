@@ -9,25 +9,36 @@ frame (uint16 mm, 0 = hole):
    sorted and split into clusters wherever two consecutive depths differ by more than
    ``cluster_gap`` m. A joint on a limb in front of a wall sees a near cluster (the limb) and a
    far one (the wall, or a limb behind): clusters with at least ``min_support`` pixels are the
-   candidates, nearest first (the foreground preference), and the candidate's depth is the
-   median of its depths. The joint lies behind the visible skin: a per-joint offset
-   (``SURFACE_OFFSETS``, about the body part's half depth: 3 cm at the wrist, 10 cm on the
-   trunk) is added to the depth.
+   candidates, nearest first (the foreground preference). A repaired frame comes with a mask of
+   the pixels the sensor measured (``measured``, e.g. ``raw > 0``; without one every valid pixel
+   counts as measured, which is what raw depth is): a cluster with at least ``min_support``
+   measured pixels is *measured* and its depth is the median of its measured depths, otherwise
+   it is *repaired-only* and its depth is the median of all its depths. The joint lies behind
+   the visible skin: a per-joint offset (``SURFACE_OFFSETS``, about the body part's half depth:
+   3 cm at the wrist, 10 cm on the trunk) is added to the depth.
 2. **Plausibility: bone length and continuity.** Joints are lifted from the torso outward
    (``BONES``). When a joint's parent (the neighbour nearer the torso) was lifted and a bone
-   length is known, the candidate is accepted only if its distance to the parent is within
+   length is known, a candidate is plausible only if its distance to the parent is within
    ``bone_tolerance`` (relative) of that length, and, in a sequence, within ``max_speed``
-   times the time elapsed of the joint's last tracked position; otherwise the next candidate is tried (an occluder in
-   front of the joint is the near cluster, the joint the far one). If none fits, the joint is
-   hidden (behind its own hand, or in a shadow filled with what lies behind it): it is put on
-   its pixel's ray at the bone's length from the parent (of the two intersections, the one
-   nearest its last tracked position, or without one the first behind the measured surface,
-   ``ray_sphere_depth``), else at its last depth, and marked inferred.
-3. **Tracking state** (Kinect's meaning): 2 tracked when the joint's own pixel holds a valid
-   depth inside the chosen cluster and the checks passed (or could not be made); 1 inferred
-   when the depth came only from the patch around a hole, or no surface passed the checks; 0 not
-   tracked when the pixel is outside the image, missing (NaN), or the patch holds no valid
-   depth (position NaN).
+   times the time elapsed of the joint's last tracked position. Measured candidates are tried
+   first (nearest first: an occluder in front of the joint is the near cluster, the joint the
+   far one). A repaired-only candidate is evidence of the repair's guess, not of the joint: a
+   shadow filled with what lies behind the joint (a torso behind a forearm that points at the
+   camera) sits on the far intersection of the joint's ray with the bone's sphere and passes the
+   bone check. It is taken only when it also continues the joint's path: within ``max_speed``
+   times the time since the previous frame of the joint's position there (whatever its state);
+   without a previous position it is taken as it is. If nothing fits, the joint is hidden
+   (behind its own hand, or in a shadow filled with what lies behind it): it is put on its
+   pixel's ray at the bone's length from the parent (of the two intersections, the one nearest
+   its position in the previous frame, else its last tracked one, or without either the first
+   behind the measured surface, ``ray_sphere_depth``), else at its last depth, and marked
+   inferred.
+3. **Tracking state** (Kinect's meaning): 2 tracked when the joint's own pixel holds a
+   *measured* depth inside the chosen measured cluster and the checks passed (or could not be
+   made); 1 inferred when the depth came only from the patch around a hole, from repaired
+   pixels, or from the hidden-joint rule; 0 not tracked when the pixel is outside the image,
+   missing (NaN), or the patch holds no valid depth (position NaN). Only tracked joints become
+   the continuity reference of ``lift_sequence``, so a repaired guess never anchors the path.
 4. **Variance** (m², isotropic, the ``JointStream.variance`` convention of
    ``sensors.kinect_sim``): the mean of the per-axis variances of the Kinect noise model
    ``KinectSpec.noise_std(z)`` (axial a + b z², lateral a + c z), plus the lateral spread of
@@ -38,7 +49,7 @@ frame (uint16 mm, 0 = hole):
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Mapping, Sequence
+from typing import Mapping, NamedTuple, Sequence
 
 import numpy as np
 
@@ -81,7 +92,10 @@ class LiftParams:
     patch : odd side of the depth window, px. cluster_gap : m between depth clusters.
     min_support : pixels a cluster needs to be a candidate. surface_offsets : joint name -> m
     added to the surface depth (visible skin to joint centre, about the body part's radius);
-    joints not listed get ``default_offset``. bone_tolerance : relative bone-length tolerance.
+    joints not listed get ``default_offset``. bone_tolerance : relative bone-length tolerance,
+    and bone_tolerance_min : m, its floor (a short bone, spine to shoulder 0.18 m, would
+    otherwise allow 2.7 cm, less than the surface offsets' uncertainty of about 2 cm plus three
+    standard deviations of two joints' lateral pixel noise, 3 √2 · 1 px · 2.5 m / 365 px ≈ 3 cm).
     max_speed : m/s, the fastest a joint may move between frames (arm movements in reaching and
     rehabilitation stay below about 2-3 m/s at the wrist).
     pixel_std : px, standard deviation of the 2-D detections. spec : the Kinect noise model.
@@ -93,15 +107,18 @@ class LiftParams:
     surface_offsets: Mapping[str, float] = field(default_factory=lambda: dict(SURFACE_OFFSETS))
     default_offset: float = 0.04
     bone_tolerance: float = 0.15
+    bone_tolerance_min: float = 0.05
     max_speed: float = 4.0
+    path_margin: float = 0.05
     pixel_std: float = 1.0
     spec: KinectSpec = field(default_factory=lambda: KINECT_PRESETS["v2"])
 
     def __post_init__(self) -> None:
         if int(self.patch) != self.patch or self.patch < 1 or self.patch % 2 == 0:
             raise ValueError(f"LiftParams.patch: an odd number of pixels >= 1, got {self.patch!r}")
-        if not self.cluster_gap > 0 or not self.bone_tolerance > 0:
-            raise ValueError("LiftParams: cluster_gap (m) and bone_tolerance (relative) must be positive")
+        if not self.cluster_gap > 0 or not self.bone_tolerance > 0 or not self.bone_tolerance_min >= 0:
+            raise ValueError("LiftParams: cluster_gap (m) and bone_tolerance (relative) must be positive, "
+                             "bone_tolerance_min (m) >= 0")
         if int(self.min_support) != self.min_support or self.min_support < 1:
             raise ValueError(f"LiftParams.min_support: a whole number of pixels >= 1, got {self.min_support!r}")
         if any(v < 0 for v in self.surface_offsets.values()) or self.default_offset < 0 or self.pixel_std < 0:
@@ -123,25 +140,46 @@ class LiftedFrame:
     joints: tuple[str, ...]
 
 
-def depth_candidates(depth_mm: np.ndarray, u: float, v: float, params: LiftParams = LiftParams()) -> list[tuple[float, bool]]:
-    """Candidate surface depths (m) in the patch around pixel (u, v), nearest first.
+class Candidate(NamedTuple):
+    """One depth cluster in a joint's patch: ``depth`` m (the median of its measured depths when
+    it is measured, else of all its depths), ``own`` whether the joint's own pixel holds a
+    measured depth inside it, ``measured`` how many of its pixels the sensor measured."""
 
-    Returns ``[(median depth of the cluster, whether the pixel's own depth lies in it), ...]``
-    over the clusters with at least ``min_support`` valid pixels; empty when there is none.
+    depth: float
+    own: bool
+    measured: int
+
+
+def depth_candidates(depth_mm: np.ndarray, u: float, v: float, params: LiftParams = LiftParams(),
+                     measured: np.ndarray | None = None) -> list[Candidate]:
+    """Candidate surface depths in the patch around pixel (u, v), nearest first.
+
+    depth_mm (H, W) uint16 mm, 0 = hole. measured : (H, W) bool, the pixels the sensor measured
+    (``raw > 0`` for a repaired frame); None: every valid pixel is measured. Returns one
+    ``Candidate`` per cluster with at least ``min_support`` valid pixels; empty when there is none.
+    A cluster with at least ``min_support`` measured pixels takes the median of those.
     """
     col, row = int(round(u)), int(round(v))
     h = params.patch // 2
-    window = depth_mm[max(row - h, 0): row + h + 1, max(col - h, 0): col + h + 1]
-    values = np.sort(window[window > 0].astype(float)) / 1000.0
-    if values.size == 0:
+    rows, cols = slice(max(row - h, 0), row + h + 1), slice(max(col - h, 0), col + h + 1)
+    window = depth_mm[rows, cols]
+    valid = window > 0
+    if not valid.any():
         return []
+    seen = valid if measured is None else valid & measured[rows, cols]
+    order = np.argsort(window[valid], kind="stable")
+    values = window[valid][order].astype(float) / 1000.0
+    is_measured = seen[valid][order]
     centre = float(depth_mm[row, col]) / 1000.0
+    centre_measured = centre > 0 and (measured is None or bool(measured[row, col]))
     breaks = np.flatnonzero(np.diff(values) > params.cluster_gap) + 1
     out = []
-    for cluster in np.split(values, breaks):
+    for cluster, meas in zip(np.split(values, breaks), np.split(is_measured, breaks)):
         if cluster.size >= params.min_support:
-            own = centre > 0 and cluster[0] - 1e-9 <= centre <= cluster[-1] + 1e-9
-            out.append((float(np.median(cluster)), bool(own)))
+            n_meas = int(meas.sum())
+            use = cluster[meas] if n_meas >= params.min_support else cluster
+            own = centre_measured and cluster[0] - 1e-9 <= centre <= cluster[-1] + 1e-9
+            out.append(Candidate(float(np.median(use)), bool(own), n_meas))
     return out
 
 
@@ -200,32 +238,49 @@ def lift_frame(
     params: LiftParams = LiftParams(),
     previous: np.ndarray | None = None,
     elapsed: np.ndarray | float | None = None,
+    *,
+    measured: np.ndarray | None = None,
+    recent: np.ndarray | None = None,
+    recent_elapsed: np.ndarray | float | None = None,
 ) -> LiftedFrame:
     """Lift the 2-D joints ``uv`` (J, 2) px of one frame with its depth ``depth_mm`` (H, W) uint16 mm.
 
     joints : the J names (``BONES`` gives their parents). bone_lengths : (parent, child) -> m;
-    None skips the plausibility check. previous : (J, 3) m, the joints' last lifted positions
+    None skips the plausibility check. previous : (J, 3) m, the joints' last *tracked* positions
     (NaN: none) and elapsed : s since then, (J,) or scalar; a candidate farther from its previous
-    position than ``params.max_speed * elapsed`` is implausible too. A joint whose pixel is NaN
-    or outside the image is not tracked. Raises ``ValueError`` for a depth frame that does not
-    match ``intrinsics``, a non-uint16 frame or a ``uv`` of the wrong shape.
+    position than ``params.max_speed * elapsed`` is implausible too. measured : (H, W) bool, the
+    pixels of ``depth_mm`` the sensor measured (``raw > 0`` when ``depth_mm`` is a repaired
+    frame); None means every valid pixel is measured (raw depth). recent : (J, 3) m, the joints'
+    positions in the previous frame whatever their state (NaN: none), and recent_elapsed : s
+    since that frame; they decide whether a repaired-only surface continues the joint's path and
+    which of the two bone-sphere intersections a hidden joint takes (module docstring, step 2).
+    A joint whose pixel is NaN or outside the image is not tracked. Raises ``ValueError`` for a
+    depth frame that does not match ``intrinsics``, a non-uint16 frame, a ``measured`` mask of
+    another shape, or a ``uv`` of the wrong shape.
     """
     joints = tuple(joints)
+    n = len(joints)
     uv = np.asarray(uv, dtype=float)
     _check_frame(depth_mm, intrinsics)
-    if uv.shape != (len(joints), 2):
-        raise ValueError(f"uv: expected ({len(joints)}, 2) pixel coordinates [u, v], one row per joint, got {uv.shape}")
-    prev = np.full((len(joints), 3), np.nan) if previous is None else np.asarray(previous, dtype=float)
-    reach = np.broadcast_to(np.inf if elapsed is None else params.max_speed * np.asarray(elapsed, dtype=float),
-                            (len(joints),))
-    pos = np.full((len(joints), 3), np.nan)
-    state = np.full(len(joints), NOT_TRACKED, dtype=np.int8)
+    if uv.shape != (n, 2):
+        raise ValueError(f"uv: expected ({n}, 2) pixel coordinates [u, v], one row per joint, got {uv.shape}")
+    if measured is not None:
+        measured = np.asarray(measured)
+        if measured.shape != depth_mm.shape or measured.dtype != bool:
+            raise ValueError(f"measured: expected a bool mask of the depth frame's shape {depth_mm.shape}, got "
+                             f"{measured.dtype} {measured.shape}; pass raw_depth > 0 for a repaired frame")
+    prev = _positions_or_nan(previous, n, "previous")
+    last = _positions_or_nan(recent, n, "recent")
+    reach = _reach(elapsed, params.max_speed, n)
+    step_reach = _reach(recent_elapsed, params.max_speed, n)
+    pos = np.full((n, 3), np.nan)
+    state = np.full(n, NOT_TRACKED, dtype=np.int8)
     parents = _parents(joints)
     for j in _torso_first(joints, parents):
         u, v = uv[j]
         if not (np.isfinite(u) and np.isfinite(v)) or not _inside(u, v, intrinsics):
             continue
-        candidates = depth_candidates(depth_mm, u, v, params)
+        candidates = depth_candidates(depth_mm, u, v, params, measured)
         if not candidates:
             continue
         parent = parents.get(j)
@@ -233,27 +288,61 @@ def lift_frame(
         if parent is not None and bone_lengths is not None and state[parent] != NOT_TRACKED:
             length = bone_lengths.get((joints[parent], joints[j]))
         offset = params.offset(joints[j])
+        tolerance = None if length is None else max(params.bone_tolerance * length, params.bone_tolerance_min)
 
-        def plausible(z: float) -> bool:
-            p = back_project(u, v, z, intrinsics)[0]
-            if length is not None and abs(float(np.linalg.norm(p - pos[parent])) - length) > params.bone_tolerance * length:
+        def point(c: Candidate) -> np.ndarray:
+            return back_project(u, v, c.depth + offset, intrinsics)[0]
+
+        def plausible(c: Candidate) -> bool:
+            p = point(c)
+            if length is not None and abs(float(np.linalg.norm(p - pos[parent])) - length) > tolerance:
                 return False
             return not (np.all(np.isfinite(prev[j])) and np.linalg.norm(p - prev[j]) > reach[j])
 
-        fits = [c for c in candidates if plausible(c[0] + offset)]
-        if fits:
-            chosen, z = fits[0], fits[0][0] + offset
+        def distance_to_path(z: float) -> float:
+            return float(np.linalg.norm(back_project(u, v, z, intrinsics)[0] - last[j]))
+
+        has_path = bool(np.all(np.isfinite(last[j])))
+        hidden_reference = last[j] if has_path else prev[j]
+        sphere = pos[parent] if length is not None else None
+        measured_fits = [c for c in candidates if c.measured >= params.min_support and plausible(c)]
+        repaired_fits = [c for c in candidates if c.measured < params.min_support and plausible(c)]
+        if has_path:
+            # a repaired guess must continue the joint's path, and better than the bone's sphere does
+            repaired_fits = [c for c in repaired_fits if distance_to_path(c.depth + offset) <= step_reach[j]]
+            if repaired_fits and sphere is not None:
+                z_sphere = _hidden_depth(u, v, candidates[0].depth, last[j], sphere, length, intrinsics, offset)
+                repaired_fits = [c for c in repaired_fits
+                                 if distance_to_path(c.depth + offset) <= distance_to_path(z_sphere) + params.path_margin]
+        if measured_fits or repaired_fits:
+            chosen = (measured_fits or repaired_fits)[0]
+            z = chosen.depth + offset
+            state[j] = TRACKED if (chosen.own and chosen.measured >= params.min_support) else INFERRED
         else:
             # no surface fits: the joint is hidden (behind its own hand, in a shadow filled with
             # what lies behind it). Put it on its pixel's ray at the bone's length from the parent,
             # or where it was; the nearest surface is the last resort.
-            chosen = candidates[0]
-            z = _hidden_depth(u, v, chosen[0], prev[j], pos[parent] if length is not None else None, length,
-                              intrinsics, offset)
+            z = _hidden_depth(u, v, candidates[0].depth, hidden_reference, sphere, length, intrinsics, offset)
+            state[j] = INFERRED
         pos[j] = back_project(u, v, z, intrinsics)[0]
-        state[j] = TRACKED if (fits and chosen[1]) else INFERRED
     variance = np.where(state != NOT_TRACKED, lift_variance(pos[:, 2], intrinsics, state, params), np.nan)
     return LiftedFrame(positions=pos, state=state, variance=variance, joints=joints)
+
+
+def _positions_or_nan(positions: np.ndarray | None, n: int, name: str) -> np.ndarray:
+    if positions is None:
+        return np.full((n, 3), np.nan)
+    out = np.asarray(positions, dtype=float)
+    if out.shape != (n, 3):
+        raise ValueError(f"{name}: expected ({n}, 3) positions in m (NaN where unknown), got {out.shape}")
+    return out
+
+
+def _reach(elapsed: np.ndarray | float | None, max_speed: float, n: int) -> np.ndarray:
+    """(n,) m a joint may have moved in ``elapsed`` s (inf without a time)."""
+    if elapsed is None:
+        return np.full(n, np.inf)
+    return np.broadcast_to(max_speed * np.asarray(elapsed, dtype=float), (n,))
 
 
 def lift_sequence(
@@ -266,17 +355,22 @@ def lift_sequence(
     params: LiftParams = LiftParams(),
     name: str = "",
     calibration_time: float = 1.0,
+    measured: Sequence[np.ndarray] | np.ndarray | None = None,
 ) -> JointStream:
     """Lift a sequence: ``t`` (M,) s, ``uv`` (M, J, 2) px, ``depth_frames`` M frames (H, W) uint16 mm.
 
+    measured : M bool masks (H, W) of the pixels the sensor measured, when ``depth_frames`` are
+    repaired (``raw > 0`` of each raw frame); None: every valid pixel is measured (raw depth).
     Without ``bone_lengths`` they are measured on the first ``calibration_time`` s (the subject
     standing in view with the arms relaxed, as recordings usually begin; later poses can hide
     joints behind limbs, which biases lengths measured there): a lift without the check, then
     the median over those frames of each bone whose two joints are tracked
-    (``measure_bone_lengths``). The whole sequence is then lifted with the check, and with the
+    (``measure_bone_lengths``). The whole sequence is then lifted with the check, with the
     continuity check of ``lift_frame`` against each joint's last *tracked* position (inferred
-    positions never become the reference, so one wrong guess cannot lock the joint). Returns a
-    ``JointStream`` with states and variances.
+    positions never become that reference, so one wrong guess cannot lock the joint), and with
+    each joint's last lifted position (tracked or inferred) as ``recent``: the path a
+    repaired-only surface must continue and the side of the bone's sphere a hidden joint stays
+    on. Returns a ``JointStream`` with states and variances.
     """
     uv = np.asarray(uv, dtype=float)
     joints = tuple(joints)
@@ -284,23 +378,31 @@ def lift_sequence(
         raise ValueError(f"uv: expected (M, {len(joints)}, 2) pixel coordinates, got {uv.shape}")
     if len(depth_frames) != uv.shape[0]:
         raise ValueError(f"depth_frames: {len(depth_frames)} frames for {uv.shape[0]} rows of uv; give one per frame")
+    if measured is not None and len(measured) != uv.shape[0]:
+        raise ValueError(f"measured: {len(measured)} masks for {uv.shape[0]} frames; give one per frame (raw > 0)")
     t = np.asarray(t, dtype=float)
     if t.shape != (uv.shape[0],):
         raise ValueError(f"t: expected ({uv.shape[0]},) seconds, one per frame, got {t.shape}")
+    masks = [None] * uv.shape[0] if measured is None else measured
     if bone_lengths is None:
         early = np.flatnonzero(t <= t[0] + calibration_time)
-        first = [lift_frame(uv[k], depth_frames[k], intrinsics, joints, None, params) for k in early]
+        first = [lift_frame(uv[k], depth_frames[k], intrinsics, joints, None, params, measured=masks[k])
+                 for k in early]
         bone_lengths = measure_bone_lengths(np.stack([f.positions for f in first]),
                                             np.stack([f.state for f in first]), joints)
     frames = []
-    last_pos = np.full((len(joints), 3), np.nan)   # last *tracked* position of each joint
-    last_t = np.full(len(joints), np.nan)
+    n = len(joints)
+    tracked_pos, tracked_t = np.full((n, 3), np.nan), np.full(n, np.nan)   # last *tracked* position
+    lifted_pos, lifted_t = np.full((n, 3), np.nan), np.full(n, np.nan)     # last lifted, any state
     for k in range(uv.shape[0]):
-        elapsed = np.where(np.isfinite(last_t), t[k] - last_t, np.inf)
         frame = lift_frame(uv[k], depth_frames[k], intrinsics, joints, bone_lengths, params,
-                           previous=last_pos, elapsed=elapsed)
+                           previous=tracked_pos, elapsed=np.where(np.isfinite(tracked_t), t[k] - tracked_t, np.inf),
+                           measured=masks[k], recent=lifted_pos,
+                           recent_elapsed=np.where(np.isfinite(lifted_t), t[k] - lifted_t, np.inf))
         seen = frame.state == TRACKED
-        last_pos[seen], last_t[seen] = frame.positions[seen], t[k]
+        tracked_pos[seen], tracked_t[seen] = frame.positions[seen], t[k]
+        lifted = frame.state != NOT_TRACKED
+        lifted_pos[lifted], lifted_t[lifted] = frame.positions[lifted], t[k]
         frames.append(frame)
     return JointStream(t=t, positions=np.stack([f.positions for f in frames]), joints=joints,
                        state=np.stack([f.state for f in frames]), variance=np.stack([f.variance for f in frames]),
@@ -378,6 +480,7 @@ def _check_frame(depth_mm: np.ndarray, intrinsics: CameraIntrinsics) -> None:
 
 __all__ = [
     "BONES",
+    "Candidate",
     "LiftParams",
     "LiftedFrame",
     "depth_candidates",

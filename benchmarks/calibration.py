@@ -75,8 +75,8 @@ def synthetic(seeds: int, scenario: str = "reach-return", params: dict | None = 
         kinect, ktruth = simulate_kinect(sc.motion, "v2", seed=seed + 100, pose=pose)
         expected_offset = ktruth.latency - CLOCK_SHIFT
         frames = {
-            "detected rests": earth_frame_imu(shifted),
-            "true rests": earth_frame_imu(shifted, rest=_rest_mask(truth.t, sc.rests)),
+            "detected rests": earth_frame_imu(shifted, bias_response=True),
+            "true rests": earth_frame_imu(shifted, rest=_rest_mask(truth.t, sc.rests), bias_response=True),
             "ideal": EarthFrameImu(t=truth.t + CLOCK_SHIFT, quat=truth.quat, lin_acc=truth.lin_acc,
                                    rest=np.zeros(truth.t.size, dtype=bool)),
         }

@@ -22,6 +22,28 @@ component ``sigma^2 = 2 L / (3 N - 3)`` (unit weights) and the information matri
 ``angle_std = sqrt(eig(J^-1))``.
 Samples of a low-passed signal are not independent; ``effective_samples`` (default the number of
 samples) lets the caller count them correctly (e.g. the duration times twice the filter cutoff).
+
+Linear nuisance term. When the vectors of frame A carry a systematic error that is linear in a
+few unknown parameters ``beta`` (P,) with known per-sample regressors ``G_i`` (3, P) (e.g. an
+accelerometer bias, whose effect on an earth-frame acceleration turns with the sensor), the
+model becomes ``b_i ≈ R (a_i + G_i beta)``, with a zero-mean Gaussian prior of standard
+deviation ``beta_std`` on each parameter. The fit is the maximum a posteriori (R, beta) of
+
+    L(R, beta) = (kappa / (2 sigma^2)) sum_i w_i |b_i - R (a_i + G_i beta)|^2 + 1/2 sum_p (beta_p / beta_std_p)^2,
+
+with ``kappa = n_eff / N``, found by block coordinate descent: R by the SVD solution above for
+the corrected vectors ``c_i = a_i + G_i beta``; beta by the regularised normal equations
+``(kappa/sigma^2 sum w G^T G + Lambda) beta = kappa/sigma^2 sum w G^T (R^T b_i - a_i)``,
+``Lambda = diag(beta_std^-2)``; sigma^2 re-estimated from the residual at each round. The
+rotation's uncertainty is then marginal over beta: with ``C_i = [c_i]x`` (cross-product
+matrix) the information of (rotation angles in frame A, beta) is
+
+    H = (kappa / sigma^2) sum_i w_i [[C_i^T C_i, -C_i^T G_i], [-G_i^T C_i, G_i^T G_i]] + diag(0, Lambda),
+
+and ``angle_std`` comes from the eigenvalues of the Schur complement
+``H_rr - H_rb H_bb^-1 H_br`` (the information left for the rotation once beta is unknown), so a
+nuisance that trades off against the rotation widens the stated uncertainty. Without
+regressors H_rr alone is the information above and the fit is the plain one.
 """
 
 from __future__ import annotations
@@ -49,6 +71,8 @@ class RotationFit:
     weakest_axis : (3,) unit vector in frame A about which the rotation is least determined.
     residual_rms : RMS of ``|b_i - R a_i|`` (units of the vectors).
     n : number of vector pairs. problems : reasons the fit is not reliable (empty when it is).
+    nuisance : (P,) the fitted ``beta`` of the linear nuisance term (None without regressors).
+    nuisance_std : (P,) posterior standard deviation of each ``beta_p`` (None without regressors).
     """
 
     rotation: np.ndarray
@@ -59,6 +83,8 @@ class RotationFit:
     residual_rms: float
     n: int
     problems: tuple[str, ...] = field(default=())
+    nuisance: np.ndarray | None = None
+    nuisance_std: np.ndarray | None = None
 
     @property
     def reliable(self) -> bool:
@@ -78,8 +104,10 @@ def wahba_rotation(
     effective_samples: float | None = None,
     min_condition: float = MIN_CONDITION,
     max_angle_std_deg: float = MAX_ANGLE_STD_DEG,
+    regressors: np.ndarray | None = None,
+    regressor_std: float | np.ndarray | None = None,
 ) -> RotationFit:
-    """Solve Wahba's problem ``b_i ≈ R a_i`` for the proper rotation R (3, 3).
+    """Solve Wahba's problem ``b_i ≈ R a_i`` (or ``b_i ≈ R (a_i + G_i beta)``) for the proper rotation R (3, 3).
 
     Parameters
     ----------
@@ -88,8 +116,13 @@ def wahba_rotation(
     weights : (N,) non-negative, default 1.
     effective_samples : independent samples behind the N pairs (for ``angle_std``); default N.
     min_condition, max_angle_std_deg : reliability thresholds.
+    regressors : optional (N, 3, P) ``G_i`` of a linear nuisance term in frame A (units of ``a``
+        per unit of ``beta``); fitted jointly with R (module docstring). Rows with NaN are dropped.
+    regressor_std : prior standard deviation of ``beta``, scalar or (P,), > 0; required with
+        ``regressors`` (the prior keeps directions the data cannot see at zero).
 
-    Raises ``ValueError`` for mismatched shapes or fewer than 2 usable pairs.
+    Raises ``ValueError`` for mismatched shapes, a missing or non-positive ``regressor_std``, or
+    fewer than 2 usable pairs.
     """
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
@@ -98,26 +131,52 @@ def wahba_rotation(
     w = np.ones(a.shape[0]) if weights is None else np.asarray(weights, dtype=float)
     if w.shape != (a.shape[0],) or np.any(w < 0) or not np.all(np.isfinite(w)):
         raise ValueError(f"wahba_rotation: weights must be ({a.shape[0]},) finite and >= 0")
+    g, prior = _check_regressors(regressors, regressor_std, a.shape[0])
     keep = np.all(np.isfinite(a), axis=1) & np.all(np.isfinite(b), axis=1) & (w > 0)
+    if g is not None:
+        keep &= np.all(np.isfinite(g), axis=(1, 2))
+        g = g[keep]
     a, b, w = a[keep], b[keep], w[keep]
     if a.shape[0] < 2:
         raise ValueError(f"wahba_rotation: need at least 2 finite vector pairs, got {a.shape[0]}")
-    profile = (b * w[:, None]).T @ a  # B = sum w b a^T (3, 3)
-    u, s, vt = np.linalg.svd(profile)
-    d = float(np.sign(np.linalg.det(u) * np.linalg.det(vt))) or 1.0
-    rotation = u @ np.diag([1.0, 1.0, d]) @ vt
-    signed = np.array([s[0], s[1], d * s[2]])
+    n = a.shape[0]
+    kappa = float(n if effective_samples is None else effective_samples) / n
+    n_par = 0 if g is None else g.shape[2]
+    dof = max(3 * n - 3 - n_par, 1)
+
+    beta = np.zeros(n_par)
+    corrected = a
+    rotation, signed = _weighted_svd_rotation(corrected, b, w)
+    if g is not None:
+        gtg = np.einsum("n,nkp,nkq->pq", w, g, g)
+        for _ in range(_MAX_ROUNDS):
+            sigma2 = max(_residual_variance(b, corrected, rotation, w, dof), _TINY * float(np.mean(b**2)))
+            target = b @ rotation - a  # R^T b_i - a_i
+            rhs = np.einsum("n,nkp,nk->p", w, g, target) * kappa / sigma2
+            beta_new = np.linalg.solve(gtg * kappa / sigma2 + np.diag(prior), rhs)
+            step = float(np.max(np.abs(beta_new - beta)))
+            beta = beta_new
+            corrected = a + np.einsum("nkp,p->nk", g, beta)
+            rotation, signed = _weighted_svd_rotation(corrected, b, w)
+            if step <= 1e-9 * (1.0 + float(np.max(np.abs(beta)))):
+                break
     strongest = signed[0] + signed[1]
     condition = float(max(signed[1] + signed[2], 0.0) / strongest) if strongest > 0 else 0.0
 
-    resid = b - a @ rotation.T
-    loss = float(np.sum(w * np.sum(resid**2, axis=1)))
-    n_eff = float(a.shape[0] if effective_samples is None else effective_samples)
-    sigma2 = loss / np.sum(w) * a.shape[0] / max(3 * a.shape[0] - 3, 1)  # per-component residual variance
-    scatter = np.sum(w[:, None, None] * (np.einsum("ni,ni->n", a, a)[:, None, None] * np.eye(3)
-                                         - a[:, :, None] * a[:, None, :]), axis=0)
-    scatter *= n_eff / a.shape[0]  # information from n_eff independent samples, not N correlated ones
-    eigval, eigvec = np.linalg.eigh(scatter)
+    resid = b - corrected @ rotation.T
+    sigma2 = _residual_variance(b, corrected, rotation, w, dof)
+    # information times sigma^2 (so that sigma^2 = 0, exact data, stays finite)
+    cross = _cross_matrices(corrected)  # C_i = [c_i]x, (N, 3, 3)
+    info_rot = kappa * np.einsum("n,nki,nkj->ij", w, cross, cross)  # sum w C^T C = sum w (|c|^2 I - c c^T)
+    nuisance_std = None
+    if g is not None:
+        info_mix = -kappa * np.einsum("n,nki,nkp->ip", w, cross, g)
+        info_par = kappa * gtg + sigma2 * np.diag(prior)
+        full = np.block([[info_rot, info_mix], [info_mix.T, info_par]])
+        nuisance_std = np.sqrt(np.maximum(sigma2 * np.diag(np.linalg.pinv(full, hermitian=True))[3:], 0.0))
+        # Schur complement: the information left for the rotation with beta unknown
+        info_rot = info_rot - info_mix @ np.linalg.pinv(info_par, hermitian=True) @ info_mix.T
+    eigval, eigvec = np.linalg.eigh(info_rot)
     tiny = 1e-12 * max(float(eigval[-1]), 1e-300)
     with np.errstate(divide="ignore"):
         angle_var = np.where(eigval > tiny, sigma2 / np.maximum(eigval, tiny), np.inf)
@@ -137,8 +196,53 @@ def wahba_rotation(
     return RotationFit(
         rotation=rotation, singular_values=signed, condition=condition, angle_std=angle_std,
         weakest_axis=weakest, residual_rms=float(np.sqrt(np.mean(np.sum(resid**2, axis=1)))),
-        n=int(a.shape[0]), problems=tuple(problems),
+        n=int(n), problems=tuple(problems),
+        nuisance=None if g is None else beta, nuisance_std=nuisance_std,
     )
+
+
+_MAX_ROUNDS = 200
+"""Most rounds of the block coordinate descent (R, then beta) of the nuisance fit."""
+_TINY = 1e-24
+"""Floor of the residual variance, relative to the mean square of b (exact data)."""
+
+
+def _check_regressors(regressors, regressor_std, n: int) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """(G (N, 3, P), prior precisions (P,)) or (None, None); ValueError for bad shapes or priors."""
+    if regressors is None:
+        return None, None
+    g = np.asarray(regressors, dtype=float)
+    if g.ndim != 3 or g.shape[:2] != (n, 3) or g.shape[2] < 1:
+        raise ValueError(f"wahba_rotation: regressors must be ({n}, 3, P) with P >= 1, got {g.shape}")
+    if regressor_std is None:
+        raise ValueError("wahba_rotation: regressors need regressor_std, the prior standard deviation of the "
+                         "nuisance parameters (> 0), so that directions the data cannot see stay at zero")
+    std = np.broadcast_to(np.asarray(regressor_std, dtype=float), (g.shape[2],))
+    if not (np.all(np.isfinite(std)) and np.all(std > 0)):
+        raise ValueError(f"wahba_rotation: regressor_std must be finite and > 0, got {regressor_std}")
+    return g, 1.0 / std**2
+
+
+def _weighted_svd_rotation(a: np.ndarray, b: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Markley's SVD solution for ``b ≈ R a`` with weights: (R (3, 3), signed singular values (3,))."""
+    u, s, vt = np.linalg.svd((b * w[:, None]).T @ a)  # attitude profile B = sum w b a^T
+    d = float(np.sign(np.linalg.det(u) * np.linalg.det(vt))) or 1.0
+    return u @ np.diag([1.0, 1.0, d]) @ vt, np.array([s[0], s[1], d * s[2]])
+
+
+def _residual_variance(b: np.ndarray, a: np.ndarray, rotation: np.ndarray, w: np.ndarray, dof: int) -> float:
+    """Per-component residual variance of ``b ≈ R a`` (weighted mean square scaled to ``dof``)."""
+    loss = float(np.sum(w * np.sum((b - a @ rotation.T) ** 2, axis=1)))
+    return loss / float(np.sum(w)) * a.shape[0] / dof
+
+
+def _cross_matrices(c: np.ndarray) -> np.ndarray:
+    """(N, 3, 3) cross-product matrices ``[c_i]x`` (``[c]x v = c x v``)."""
+    out = np.zeros(c.shape[:1] + (3, 3))
+    out[:, 0, 1], out[:, 0, 2] = -c[:, 2], c[:, 1]
+    out[:, 1, 0], out[:, 1, 2] = c[:, 2], -c[:, 0]
+    out[:, 2, 0], out[:, 2, 1] = -c[:, 1], c[:, 0]
+    return out
 
 
 def rotation_invariant_score(a: np.ndarray, b: np.ndarray) -> float:
@@ -154,9 +258,7 @@ def rotation_invariant_score(a: np.ndarray, b: np.ndarray) -> float:
 
 def _svd_rotation(src: np.ndarray, dst: np.ndarray) -> np.ndarray:
     """The proper rotation R minimising sum |dst - R src|^2 (Markley's SVD solution)."""
-    u, _, vt = np.linalg.svd(dst.T @ src)
-    d = float(np.sign(np.linalg.det(u) * np.linalg.det(vt))) or 1.0
-    return u @ np.diag([1.0, 1.0, d]) @ vt
+    return _weighted_svd_rotation(src, dst, np.ones(src.shape[0]))[0]
 
 
 def rotation_angle(r1: np.ndarray, r2: np.ndarray) -> float:

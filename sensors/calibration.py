@@ -22,10 +22,19 @@ Steps (array math in ``preprocessing.time_offset`` and ``preprocessing.frame_ali
    (``magnitude_time``): it does not depend on the rotation, but a gravity residue from an
    orientation error biases ``|a_e|`` more than it biases the vector fit;
 3. with the IMU shifted by the offset, the rotation solving Wahba's problem
-   ``p''_c ≈ R a_e`` over the common samples (SVD);
+   ``p''_c ≈ R a_e`` over the common samples (SVD). When the earth frame carries its
+   accelerometer-bias response ``J(t)`` (``EarthFrameImu.acc_bias_response``; always when an
+   ``ImuRecording`` is given), the rotation is fitted jointly with a constant sensor-frame
+   accelerometer bias b, ``p''_c ≈ R (a_e - J b)``, with a zero-mean Gaussian prior of standard
+   deviation ``acc_bias_std`` per axis on b (``preprocessing.frame_alignment.wahba_rotation``
+   with regressors ``-J``). The bias turns with the sensor, so in the earth frame its error
+   follows the arm's orientation, which changes with the same timing as the acceleration: left
+   in, it tilts the fitted rotation by a degree or more (on the synthetic reach-return, an
+   accelerometer bias of ±40 mg is what keeps the rotation error above 2 deg; heading drift of
+   the earth frame stays below 0.1 deg). The stated rotation uncertainty is marginal over b;
 4. the quality of each (peak correlation, peak margin, Wahba condition, rotation uncertainty)
    and the agreement of the aligned vectors (``vector_r``: Pearson r of the components of
-   ``R a_e`` against ``p''_c``, pooled).
+   ``R a_e`` against ``p''_c``, pooled; with the fitted bias removed from ``a_e`` when one was fitted).
 
 A result that fails a quality check carries the reasons in ``problems``;
 ``require_reliable()`` turns them into a ``ValueError``.
@@ -51,6 +60,9 @@ from .orientation import EarthFrameImu, earth_frame_imu
 
 MIN_MOTION = 0.3
 """m/s², minimum RMS of the joint's acceleration magnitude for a calibration to be attempted."""
+ACC_BIAS_STD = 0.2
+"""m/s² (about 20 mg), default prior standard deviation per axis of the accelerometer bias fitted
+with the rotation: consumer MEMS accelerometers state zero-g offsets of ±40 to ±80 mg, read as 3σ."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -67,6 +79,9 @@ class ImuKinectCalibration:
     joint : the Kinect joint used.
     magnitude_time : the ``TimeOffset`` of the magnitude correlation (a rotation-free cross-check).
     problems : reasons the calibration is not reliable.
+    acc_bias : (3,) m/s², the sensor-frame accelerometer bias fitted with the rotation (step 3);
+        None when none was fitted. acc_bias_std : (3,) m/s², its posterior standard deviation
+        (near the prior's on an axis the motion cannot reveal, e.g. the axis the sensor turns about).
     """
 
     offset: float
@@ -78,6 +93,8 @@ class ImuKinectCalibration:
     joint: str
     magnitude_time: TimeOffset | None = None
     problems: tuple[str, ...] = ()
+    acc_bias: np.ndarray | None = None
+    acc_bias_std: np.ndarray | None = None
 
     @property
     def reliable(self) -> bool:
@@ -135,14 +152,16 @@ def calibrate_imu_to_kinect(
     cutoff: float = 1.0,
     min_motion: float = MIN_MOTION,
     signal: str = "vector",
+    acc_bias_std: float | None = ACC_BIAS_STD,
     **quality: float,
 ) -> ImuKinectCalibration:
     """Estimate the offset and the rotation from the IMU's earth frame to the camera frame.
 
     Parameters
     ----------
-    imu : an ``ImuRecording`` (turned into the earth frame with ``earth_frame_imu``) or an
-        ``EarthFrameImu`` already computed.
+    imu : an ``ImuRecording`` (turned into the earth frame with
+        ``earth_frame_imu(..., bias_response=True)``) or an ``EarthFrameImu`` already computed
+        (its accelerometer bias is fitted only if it carries ``acc_bias_response``).
     joints : the Kinect stream (camera frame, Kinect clock); only tracked frames of ``joint`` are used.
     joint : the joint that carries the IMU.
     initial_offset : s, a nominal offset (e.g. a wall-clock difference) the search is centred on.
@@ -152,6 +171,8 @@ def calibrate_imu_to_kinect(
     signal : what the offset search correlates: ``"vector"`` (default; at each lag the rotation
         is fitted and the components of both accelerations are correlated, see step 2) or
         ``"magnitude"`` (``|a_e|`` against ``|p''_c|`` only).
+    acc_bias_std : m/s², prior standard deviation per axis of the accelerometer bias fitted with
+        the rotation (step 3); None fits the rotation alone.
     **quality : thresholds passed on: ``min_peak``, ``min_margin`` (time),
         ``min_condition``, ``max_angle_std_deg`` (rotation).
 
@@ -162,7 +183,9 @@ def calibrate_imu_to_kinect(
     if quality:
         raise ValueError(f"calibrate_imu_to_kinect: unknown quality threshold(s) {sorted(quality)}; "
                          "use min_peak, min_margin, min_condition, max_angle_std_deg")
-    earth = imu if isinstance(imu, EarthFrameImu) else earth_frame_imu(imu)
+    if acc_bias_std is not None and not (np.isfinite(acc_bias_std) and acc_bias_std > 0):
+        raise ValueError(f"acc_bias_std: must be a positive number of m/s² or None (no bias fit), got {acc_bias_std}")
+    earth = imu if isinstance(imu, EarthFrameImu) else earth_frame_imu(imu, bias_response=acc_bias_std is not None)
     pos = tracked_positions(joints, joint)
     if np.sum(np.all(np.isfinite(pos), axis=1)) < 8:
         raise ValueError(f"calibrate_imu_to_kinect: joint {joint!r} is tracked in fewer than 8 frames; nothing to align")
@@ -202,19 +225,31 @@ def calibrate_imu_to_kinect(
         problems.insert(0, f"joint acceleration RMS {motion:.2f} m/s² < {min_motion:g}: too little motion to calibrate")
 
     # pair the vectors at the Kinect grid points, the IMU interpolated at the shifted times
-    a_e, p_c = _paired(ime, kin, fit_t.offset)
+    fit_bias = acc_bias_std is not None and earth.acc_bias_response is not None
+    if fit_bias:  # the bias's regressors -J(t) go through the same grid, filter and pairing as a_e
+        response = np.asarray(earth.acc_bias_response, dtype=float).reshape(-1, 9)
+        stacked = filtered_on_grid(t_imu, np.concatenate([earth.lin_acc, -response], axis=1), dt, cutoff)
+        both, p_c = _paired(stacked, kin, fit_t.offset)
+        a_e, regressors = both[:, :3], both[:, 3:].reshape(-1, 3, 3)
+    else:
+        a_e, p_c = _paired(ime, kin, fit_t.offset)
     if a_e.shape[0] < 10:
         problems.append("fewer than 10 common samples after the shift; rotation not estimated")
         return ImuKinectCalibration(offset=offset, rotation=np.full((3, 3), np.nan), time=fit_t, frame=None,
                                     vector_r=float("nan"), magnitude_r=float("nan"), joint=joint,
                                     magnitude_time=fit_mag, problems=tuple(problems))
     n_eff = max(a_e.shape[0] * dt * 2 * cutoff, 2.0)  # independent samples of a signal band-limited to cutoff
-    fit_r = wahba_rotation(a_e, p_c, effective_samples=n_eff, **rot_q)
+    if fit_bias:
+        fit_r = wahba_rotation(a_e, p_c, effective_samples=n_eff, regressors=regressors, regressor_std=acc_bias_std,
+                               **rot_q)
+        a_e = a_e + np.einsum("nkp,p->nk", regressors, fit_r.nuisance)
+    else:
+        fit_r = wahba_rotation(a_e, p_c, effective_samples=n_eff, **rot_q)
     problems += fit_r.problems
     vector_r, mag_r = agreement(a_e @ fit_r.rotation.T, p_c)
     return ImuKinectCalibration(offset=offset, rotation=fit_r.rotation, time=fit_t, frame=fit_r,
                                 vector_r=vector_r, magnitude_r=mag_r, joint=joint, magnitude_time=fit_mag,
-                                problems=tuple(problems))
+                                problems=tuple(problems), acc_bias=fit_r.nuisance, acc_bias_std=fit_r.nuisance_std)
 
 
 def aligned_accelerations(
@@ -269,4 +304,5 @@ __all__ = [
     "agreement",
     "tracked_positions",
     "MIN_MOTION",
+    "ACC_BIAS_STD",
 ]

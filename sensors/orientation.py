@@ -28,11 +28,31 @@ What the adapter adds to the bare AHRS:
    linear acceleration is small compared with g), and the AHRS then keeps the weak accelerometer
    pull (``motion_gain``) with acceleration rejection throughout; ``EarthFrameImu.rest_found`` is
    False there, and no rest is invented (``rest`` stays all False).
+
+What the adapter cannot see: a constant accelerometer bias b (sensor frame; consumer MEMS parts
+have zero-g offsets of tens of mg). At the first rest the tilt absorbs its horizontal part and g
+its vertical part, so ``lin_acc`` is zero there; but b turns with the sensor, so in the earth
+frame it leaves an error that follows the sensor's orientation change since the rest (and the
+later rests' tilt corrections only partly absorb it: the AHRS gain converges over seconds).
+With ``bias_response=True`` the adapter returns that error's linear response,
+``acc_bias_response`` (N, 3, 3): column k is d lin_acc / d b_k in *this* earth frame, found by
+central differences (the whole pipeline rerun with the accelerometer offset by ±``BIAS_STEP``
+on axis k, with the same rests), less the part that only re-tilts the frame: a bias also turns
+the initial orientation by a small rotation phi_k per unit b_k, which rotates every linear
+acceleration by ``phi_k x lin_acc``; that is a change of frame (absorbed by whatever rotation
+is later fitted to the frame), not an error within it, so
+
+    J_k(t) = (lin_acc(+step e_k) - lin_acc(-step e_k)) / (2 step) - phi_k x lin_acc(t).
+
+Then ``lin_acc - acc_bias_response @ b`` is the linear acceleration without the error a bias b
+leaves, in the same frame. An outside reference can estimate b (``sensors.calibration`` does,
+against the Kinect).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import imufusion
 import numpy as np
@@ -48,6 +68,9 @@ from preprocessing.zupt import rest_intervals
 from .validation import frozen_copy
 
 UP = np.array([0.0, 0.0, 1.0])
+BIAS_STEP = 0.05
+"""m/s², the accelerometer offset of the central differences behind ``acc_bias_response`` (the
+response is linear to about 1 % up to 0.2 m/s²; the AHRS's rejection threshold is what bends it)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,6 +84,9 @@ class EarthFrameImu:
     rest_found : False when the recording has no rest: the initial tilt then comes from the
         accelerometer over the first samples, g and the gyro bias are those of the quietest
         windows (``estimate_rest_reference``; 9.80665 m/s² and zero when there is none).
+    acc_bias_response : (N, 3, 3) m/s² per m/s², d lin_acc / d b for a constant sensor-frame
+        accelerometer bias b (column k: bias on axis k); None unless requested
+        (``earth_frame_imu(..., bias_response=True)``).
     """
 
     t: np.ndarray
@@ -70,6 +96,7 @@ class EarthFrameImu:
     gravity: float = 9.80665
     gyro_bias: np.ndarray | None = None
     rest_found: bool = True
+    acc_bias_response: np.ndarray | None = None
 
 
 def tilt_quaternion(specific_force: np.ndarray) -> np.ndarray:
@@ -111,6 +138,7 @@ def earth_frame_imu(
     gyro_only_max: float = 5.0,
     rest: np.ndarray | None = None,
     init_window: float = 0.1,
+    bias_response: bool = False,
     **detector_params: float,
 ) -> EarthFrameImu:
     """Orientation, rests and earth-frame linear acceleration of ``recording`` (an ``ImuRecording``).
@@ -135,6 +163,8 @@ def earth_frame_imu(
         first ``init_window`` seconds (at least 2 samples). Longer is not better for an arm: the
         linear acceleration does not average out over a fraction of a move, and the sensor turns
         within the window (on the UTD-MHAD wrist trials 0.2 s lowers the IMU-Kinect agreement).
+    bias_response : also compute ``acc_bias_response`` (module docstring; six more AHRS passes
+        over the recording with the rests found here).
     **detector_params : fields of ``preprocessing.zero_velocity.ZeroVelocityParams``.
     """
     if acc_feedback not in ("rest", "always"):
@@ -170,6 +200,21 @@ def earth_frame_imu(
     quat = _run_ahrs(t, acc, rate, mode, fs, q0, gravity, gain, acceleration_rejection, rejection_timeout,
                      gyroscope_range, motion_gain)
     lin_acc = rotate(quat, acc) - gravity * UP
+    response = None
+    if bias_response:
+        settings = dict(gain=gain, acceleration_rejection=acceleration_rejection, rejection_timeout=rejection_timeout,
+                        gyroscope_range=gyroscope_range, acc_feedback=acc_feedback, motion_gain=motion_gain,
+                        gyro_only_max=gyro_only_max, rest=rest, init_window=init_window, **detector_params)
+        response = np.empty((t.size, 3, 3))
+        for k in range(3):
+            offset = np.zeros(3)
+            offset[k] = BIAS_STEP
+            plus, minus = (earth_frame_imu(SimpleNamespace(t=t, acc=acc + sign * offset, gyr=gyr, fs=fs), **settings)
+                           for sign in (1.0, -1.0))
+            # the bias also turns the initial orientation (the frame itself) by phi; that part is a change
+            # of frame, not an error in this one: d lin_acc = J db - [d phi]x lin_acc
+            phi = (to_rotation(plus.quat[0]) * to_rotation(minus.quat[0]).inv()).as_rotvec() / (2.0 * BIAS_STEP)
+            response[:, :, k] = (plus.lin_acc - minus.lin_acc) / (2.0 * BIAS_STEP) - np.cross(phi, lin_acc)
     return EarthFrameImu(
         t=frozen_copy(t),
         quat=frozen_copy(quat),
@@ -178,6 +223,7 @@ def earth_frame_imu(
         gravity=gravity,
         gyro_bias=frozen_copy(bias),
         rest_found=bool(runs.shape[0]),
+        acc_bias_response=None if response is None else frozen_copy(response),
     )
 
 

@@ -6,13 +6,19 @@ Run: ``python benchmarks/calibration.py [--seeds N] [--skip-real]``. Prints
    30 Hz with its 60 ms latency, a camera yawed 20 deg, pitched 8 deg and rolled -5 deg from
    the default pose, the IMU clock 0.237 s ahead): the offset error (ms) and the rotation
    error (deg) against the truth, with the earth frame from ``earth_frame_imu`` using its own
-   rest detection, using the scenario's true rests, and the ideal earth frame (the simulator's
-   true linear acceleration);
+   rest detection (with the accelerometer bias fitted with the rotation, the default, and
+   without: ``acc_bias_std=None``), using the scenario's true rests, and the ideal earth frame
+   (the simulator's true linear acceleration, no bias to fit); for the bias fit, the fitted
+   accelerometer bias against the simulator's (its posterior std says which axes the motion
+   reveals);
 2. a motion along one axis (z-line), which cannot fix the rotation about that axis: the
-   quality figures that flag it;
+   quality figures that flag it (detected rests with the bias fit, and the ideal earth frame);
 3. every UTD-MHAD wrist trial shipped: the offset found, the quality figures, and the
    agreement r of the aligned accelerations against the naive alignment (offset 0: both
-   streams span the trial, as the loader stamps them; rotation fitted at that offset);
+   streams span the trial, as the loader stamps them; rotation fitted at that offset); the
+   calibration's r has its fitted accelerometer bias removed, so the summary also gives r
+   with the calibrated offset and rotation alone (no bias correction), which the naive r
+   does not get;
 4. the skip session (phone on the trunk against SpineBase): the correlation over every offset
    that keeps the Kinect's 12 s inside the phone's 31.6 s, and its value at the nominal
    wall-clock offset and at the authors' lag of 94 samples read at 30, 50 and 25 Hz.
@@ -74,13 +80,15 @@ def synthetic(seeds: int, scenario: str = "reach-return", params: dict | None = 
         shifted = ImuRecording(t=imu.t + CLOCK_SHIFT, acc=imu.acc, gyr=imu.gyr, fs=imu.fs, name=imu.name)
         kinect, ktruth = simulate_kinect(sc.motion, "v2", seed=seed + 100, pose=pose)
         expected_offset = ktruth.latency - CLOCK_SHIFT
+        detected = earth_frame_imu(shifted, bias_response=True)
         frames = {
-            "detected rests": earth_frame_imu(shifted, bias_response=True),
-            "true rests": earth_frame_imu(shifted, rest=_rest_mask(truth.t, sc.rests), bias_response=True),
-            "ideal": EarthFrameImu(t=truth.t + CLOCK_SHIFT, quat=truth.quat, lin_acc=truth.lin_acc,
-                                   rest=np.zeros(truth.t.size, dtype=bool)),
+            "detected rests": (detected, {}),
+            "no bias fit": (detected, {"acc_bias_std": None}),
+            "true rests": (earth_frame_imu(shifted, rest=_rest_mask(truth.t, sc.rests), bias_response=True), {}),
+            "ideal": (EarthFrameImu(t=truth.t + CLOCK_SHIFT, quat=truth.quat, lin_acc=truth.lin_acc,
+                                    rest=np.zeros(truth.t.size, dtype=bool)), {}),
         }
-        for label, earth in frames.items():
+        for label, (earth, options) in frames.items():
             # the rotation the data define: camera <- true earth <- the IMU's own earth frame, taken
             # over the first rest (the estimated frame's heading is that of its initial orientation)
             first = slice(0, 50)
@@ -88,7 +96,7 @@ def synthetic(seeds: int, scenario: str = "reach-return", params: dict | None = 
                                @ to_rotation(earth.quat[first]).mean().as_matrix().T)
             expected_rotation = pose.rotation @ r_true_from_est
             t0 = time.perf_counter()
-            cal = calibrate_imu_to_kinect(earth, kinect)
+            cal = calibrate_imu_to_kinect(earth, kinect, **options)
             elapsed = time.perf_counter() - t0
             rows.append(dict(
                 seed=seed, frame=label, duration=float(sc.motion.t[-1] - sc.motion.t[0]),
@@ -97,7 +105,8 @@ def synthetic(seeds: int, scenario: str = "reach-return", params: dict | None = 
                 stated_std_deg=cal.frame.angle_std_deg if cal.frame else float("nan"),
                 condition=cal.frame.condition if cal.frame else float("nan"),
                 peak=cal.time.peak, vector_r=cal.vector_r, reliable=cal.reliable, seconds=elapsed,
-                problems=cal.problems,
+                problems=cal.problems, acc_bias=cal.acc_bias, acc_bias_std=cal.acc_bias_std,
+                true_acc_bias=truth.acc_bias.mean(axis=0),
             ))
     return rows
 
@@ -109,16 +118,18 @@ def utd_mhad(cutoff: float) -> list[dict]:
         if parse_stem(stem)[0] not in WRIST_ACTIONS:
             continue
         imu, joints = load_utd_mhad_trial(stem)
-        earth = earth_frame_imu(imu)
+        earth = earth_frame_imu(imu, bias_response=True)
         cal = calibrate_imu_to_kinect(earth, joints, cutoff=cutoff)
         a_e, p_c = aligned_accelerations(earth, joints, 0.0, np.eye(3), cutoff=cutoff)
         naive_rotation = wahba_rotation(a_e, p_c).rotation
         naive_vec, naive_mag = agreement(a_e @ naive_rotation.T, p_c)
+        uncorrected_vec = agreement(*aligned_accelerations(earth, joints, cal.offset, cal.rotation, cutoff=cutoff))[0]
         rows.append(dict(
             trial=stem, duration=imu.duration, offset_ms=cal.offset * 1e3,
             magnitude_offset_ms=cal.magnitude_time.offset * 1e3, peak=cal.time.peak, margin=cal.time.margin,
             condition=cal.frame.condition, std_deg=cal.frame.angle_std_deg, vector_r=cal.vector_r,
             magnitude_r=cal.magnitude_r, naive_vector_r=naive_vec, naive_magnitude_r=naive_mag,
+            uncorrected_vector_r=uncorrected_vec,
             reliable=cal.reliable, offset_reliable=cal.offset_reliable,
         ))
     return rows
@@ -127,7 +138,7 @@ def utd_mhad(cutoff: float) -> list[dict]:
 def skip_session(cutoff: float) -> dict:
     """The skip session: search every offset at which the Kinect's 12 s lie inside the phone's 31.6 s."""
     s = load_skip_session()
-    earth = earth_frame_imu(s.imu_with_gyro_interpolated_onto_acc_times())
+    earth = earth_frame_imu(s.imu_with_gyro_interpolated_onto_acc_times(), bias_response=True)
     lo = float(s.joints.t[-1] - earth.t[-1])   # t_kinect = t_phone + offset, full overlap for lo <= offset <= hi
     hi = float(s.joints.t[0] - earth.t[0])
     out = {"wall": s.wall_clock_offset, "range": (lo, hi)}
@@ -166,21 +177,26 @@ def main() -> None:
         print(f"{row['seed']:>4} {row['frame']:>15} {row['duration']:5.1f} {row['offset_error_ms']:10.2f} "
               f"{row['rotation_error_deg']:11.2f} {row['stated_std_deg']:10.2f} {row['condition']:5.2f} "
               f"{row['peak']:5.2f} {row['vector_r']:5.2f} {row['reliable']}")
-    for label in ("detected rests", "true rests", "ideal"):
+    for row in rows:
+        if row["frame"] == "detected rests":
+            print(f"   seed {row['seed']}: fitted accelerometer bias {np.round(row['acc_bias'], 3).tolist()} "
+                  f"± {np.round(row['acc_bias_std'], 3).tolist()} m/s², simulated {np.round(row['true_acc_bias'], 3).tolist()}")
+    for label in ("detected rests", "no bias fit", "true rests", "ideal"):
         sel = [r for r in rows if r["frame"] == label]
         off = np.array([abs(r["offset_error_ms"]) for r in sel])
         rot = np.array([r["rotation_error_deg"] for r in sel])
         print(f"   {label:>15}: |offset error| median {np.median(off):.2f} max {off.max():.2f} ms "
               f"({np.sum(off <= 5)}/{off.size} within 5 ms); rotation error median {np.median(rot):.2f} "
-              f"max {rot.max():.2f} deg ({np.sum(rot <= 2)}/{rot.size} within 2 deg)")
+              f"max {rot.max():.2f} deg ({np.sum(rot <= 2)}/{rot.size} within 2 deg); stated std median "
+              f"{np.median([r['stated_std_deg'] for r in sel]):.2f} deg, reliable {sum(r['reliable'] for r in sel)}/{len(sel)}")
     seconds = np.median([r["seconds"] for r in rows])
     print(f"   one calibration (earth frame given): {seconds * 1e3:.0f} ms = {seconds / anchor:.1f} x anchor "
           f"(np.sort of 1e6 float64, {anchor * 1e3:.1f} ms)")
 
     print("\n2. motion along one axis (z-line): the rotation about it is not observable")
     for row in synthetic(2, "z-line", {}):
-        if row["frame"] == "ideal":
-            print(f"   seed {row['seed']}: condition {row['condition']:.3f}, stated std {row['stated_std_deg']:.1f} deg, "
+        if row["frame"] in ("detected rests", "ideal"):
+            print(f"   seed {row['seed']} {row['frame']:>14}: condition {row['condition']:.3f}, stated std {row['stated_std_deg']:.1f} deg, "
                   f"reliable {row['reliable']}: {'; '.join(row['problems'])[:160]}")
 
     if args.skip_real:
@@ -197,10 +213,13 @@ def main() -> None:
     naive = np.array([r["naive_vector_r"] for r in utd])
     mag = np.array([r["magnitude_r"] for r in utd])
     naive_mag = np.array([r["naive_magnitude_r"] for r in utd])
+    uncorrected = np.array([r["uncorrected_vector_r"] for r in utd])
     offs = np.array([r["offset_ms"] for r in utd])
     print(f"   {len(utd)} trials: vector r median {np.median(vec):.3f} (naive {np.median(naive):.3f}), "
           f">= naive in {np.sum(vec >= naive - 1e-9)}/{len(utd)}; magnitude r median {np.median(mag):.3f} "
           f"(naive {np.median(naive_mag):.3f}), >= naive in {np.sum(mag >= naive_mag - 1e-9)}/{len(utd)}")
+    print(f"   vector r with the calibrated offset and rotation but no accelerometer-bias correction: median "
+          f"{np.median(uncorrected):.3f}, >= naive in {np.sum(uncorrected >= naive - 1e-9)}/{len(utd)}")
     print(f"   offsets: median {np.median(offs):.1f} ms, |offset| <= 150 ms in {np.sum(np.abs(offs) <= 150)}/{len(utd)}; "
           f"reliable {sum(r['reliable'] for r in utd)}/{len(utd)}, offset alone reliable "
           f"{sum(r['offset_reliable'] for r in utd)}/{len(utd)}")

@@ -80,8 +80,8 @@ def wrist_stream(
 ) -> WristStream:
     """Put an IMU and a Kinect joint on one clock and in one frame.
 
-    imu : body-frame readings (turned into the earth frame with ``earth_frame_imu``) or an
-        ``EarthFrameImu``. joints : the Kinect stream. joint : the joint wearing the IMU.
+    imu : body-frame readings (turned into the earth frame with ``earth_frame_imu``, with its
+        accelerometer-bias response for ``"auto"``) or an ``EarthFrameImu``. joints : the Kinect stream. joint : the joint wearing the IMU.
     calibrate : ``"auto"`` or ``"none"`` (module docstring). offset, rotation : used by
         ``"none"``; with ``"auto"`` an ``offset`` is the nominal offset the search is centred on.
     spec : Kinect noise model for joints without a variance (``"v1"``, ``"v2"`` or a spec).
@@ -91,7 +91,8 @@ def wrist_stream(
     if calibrate not in CALIBRATE_MODES:
         raise ValueError(f"calibrate: must be one of {CALIBRATE_MODES}, got {calibrate!r}")
     spec = KINECT_PRESETS[spec] if isinstance(spec, str) else spec
-    earth = imu if isinstance(imu, EarthFrameImu) else earth_frame_imu(imu)
+    # the accelerometer-bias response lets the calibration fit the bias with the rotation
+    earth = imu if isinstance(imu, EarthFrameImu) else earth_frame_imu(imu, bias_response=calibrate == "auto")
     one = joints.joint(joint) if joint in joints.joints else None
     if one is None:
         raise ValueError(f"joint {joint!r} not in the Kinect stream; it has {', '.join(joints.joints)}")

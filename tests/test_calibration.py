@@ -8,7 +8,7 @@ from evaluation.scenarios import make_scenario
 from preprocessing.frame_alignment import rotation_angle
 from preprocessing.rotations import to_rotation
 from sensors import CameraPose, ImuRecording, JointStream, default_camera_pose, simulate_imu, simulate_kinect
-from sensors.calibration import calibrate_imu_to_kinect
+from sensors.calibration import ACC_BIAS_STD, calibrate_imu_to_kinect
 from sensors.orientation import EarthFrameImu, earth_frame_imu
 
 CLOCK_SHIFT = 0.237  # s, the IMU clock runs ahead of the scenario's
@@ -112,3 +112,51 @@ def test_offset_can_be_trusted_when_only_the_rotation_is_not(reach):
     assert not cal.reliable and not cal.rotation_reliable
     assert cal.offset_reliable
     assert cal.offset == pytest.approx(expected_offset, abs=5e-3)  # the issue's 5 ms target
+
+
+def _expected_rotation(truth, earth):
+    """camera <- true earth <- the IMU's estimated earth frame, over the first rest (0.5 s)."""
+    return (POSE.rotation @ to_rotation(truth.quat[:50]).mean().as_matrix()
+            @ to_rotation(earth.quat[:50]).mean().as_matrix().T)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_fitting_the_accelerometer_bias_meets_the_rotation_target(seed, reach):
+    # seeds 0 and 1 are the two of benchmarks/calibration.py's five that missed 2 deg without the
+    # bias fit (measured 2.1 and 3.0 deg; with it 1.4 and 1.7 deg)
+    imu, truth, kinect, expected_offset, _ = reach if seed == 0 else _streams(
+        seed=seed, repetitions=3, rest_before=0.8, rest_between=0.5, rest_after=0.6)
+    earth = earth_frame_imu(imu, bias_response=True)
+    cal = calibrate_imu_to_kinect(earth, kinect)
+    plain = calibrate_imu_to_kinect(earth, kinect, acc_bias_std=None)
+    expected = _expected_rotation(truth, earth)
+    err = np.degrees(rotation_angle(cal.rotation, expected))
+    assert err < 2.0  # the issue's target
+    assert err < np.degrees(rotation_angle(plain.rotation, expected)) - 0.5  # the bias was what kept it out
+    assert err < 2 * cal.frame.angle_std_deg  # the stated uncertainty (1.5-1.8 deg) covers the error
+    assert cal.reliable and plain.acc_bias is None
+    assert cal.offset == pytest.approx(expected_offset, abs=5e-3)  # the offset target holds too
+    # the fitted bias against the simulated one, on the axes the motion reveals (posterior std
+    # below half the prior's; a reach turns the sensor about one axis, whose bias stays unseen):
+    # within 3 posterior sigma
+    true_bias = truth.acc_bias.mean(axis=0)
+    seen = cal.acc_bias_std < 0.5 * ACC_BIAS_STD
+    assert seen.sum() >= 2
+    np.testing.assert_array_less(np.abs(cal.acc_bias - true_bias)[seen], 3 * cal.acc_bias_std[seen])
+
+
+def test_a_recording_given_as_readings_gets_the_bias_fit(reach):
+    imu, truth, kinect, _, _ = reach
+    cal = calibrate_imu_to_kinect(imu, kinect)
+    assert cal.acc_bias is not None and cal.acc_bias.shape == (3,)
+    assert calibrate_imu_to_kinect(earth_frame_imu(imu), kinect).acc_bias is None  # no response, no bias fit
+    with pytest.raises(ValueError, match="acc_bias_std"):
+        calibrate_imu_to_kinect(imu, kinect, acc_bias_std=-0.1)
+
+
+def test_one_axis_motion_stays_flagged_with_the_bias_fit():
+    imu, _, kinect, _, _ = _streams("z-line")
+    cal = calibrate_imu_to_kinect(earth_frame_imu(imu, bias_response=True), kinect)
+    assert cal.acc_bias is not None
+    assert not cal.reliable and not cal.rotation_reliable
+    assert cal.frame.condition < 0.01 and cal.frame.angle_std_deg > 10  # measured 0.000 and 108 deg

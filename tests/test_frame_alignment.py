@@ -69,3 +69,68 @@ def test_bad_input_and_caller_arrays():
     before = b.copy()
     wahba_rotation(b, b)
     np.testing.assert_array_equal(b, before)
+
+
+def _smooth_regressors(rng, n, p):
+    """(n, 3, p) regressors that vary slowly along the samples, as a sensor's orientation does."""
+    t = np.linspace(0, 1, n)[:, None, None]
+    return np.sin(2 * np.pi * (t * rng.uniform(0.5, 2, (1, 3, p)) + rng.uniform(0, 1, (1, 3, p))))
+
+
+def test_a_linear_nuisance_is_fitted_with_the_rotation():
+    rng = np.random.default_rng(6)
+    n = 200
+    a = rng.normal(size=(n, 3))
+    g = _smooth_regressors(rng, n, 3)
+    beta = np.array([0.3, -0.2, 0.1])
+    b = (a + np.einsum("nkp,p->nk", g, beta)) @ R_TRUE.T + rng.normal(0, 0.01, (n, 3))
+    fit = wahba_rotation(a, b, regressors=g, regressor_std=1.0)
+    plain = wahba_rotation(a, b)
+    # noise 0.01 per component over 200 pairs: the stated uncertainties are about 0.05 deg and
+    # 0.001; 4 sigma leaves room for the draw
+    assert np.degrees(rotation_angle(fit.rotation, R_TRUE)) < 4 * fit.angle_std_deg
+    np.testing.assert_array_less(np.abs(fit.nuisance - beta), 4 * fit.nuisance_std)
+    # left out, the nuisance tilts the rotation far beyond that
+    assert rotation_angle(plain.rotation, R_TRUE) > 10 * rotation_angle(fit.rotation, R_TRUE)
+
+
+def test_a_nuisance_the_data_cannot_see_stays_at_its_prior():
+    rng = np.random.default_rng(7)
+    n = 100
+    a = rng.normal(size=(n, 3))
+    g = _smooth_regressors(rng, n, 2)
+    g[:, :, 1] = 0.0  # the second parameter has no effect on any vector
+    b = (a + 0.2 * g[:, :, 0]) @ R_TRUE.T + rng.normal(0, 0.01, (n, 3))
+    fit = wahba_rotation(a, b, regressors=g, regressor_std=[0.5, 0.3])
+    assert fit.nuisance[1] == 0.0  # nothing pulls it from the prior's mean (exactly: its column is zero)
+    assert fit.nuisance_std[1] == pytest.approx(0.3, rel=1e-6)  # posterior = prior
+    assert fit.nuisance[0] == pytest.approx(0.2, abs=4 * fit.nuisance_std[0])
+
+
+def test_a_nuisance_that_mimics_a_rotation_widens_the_stated_uncertainty():
+    # G_i beta = beta x a_i is, to first order, a rotation of a_i by beta: the data fix only
+    # R exp([beta]x), so the rotation's marginal uncertainty about every axis is the prior's
+    # std combined with the data's (hand-derived: sqrt(prior^2 + data^2))
+    rng = np.random.default_rng(8)
+    n = 300
+    a = rng.normal(size=(n, 3))
+    g = np.zeros((n, 3, 3))
+    for k in range(3):
+        g[:, :, k] = np.cross(np.eye(3)[k], a)  # column k: e_k x a_i
+    b = a @ R_TRUE.T + rng.normal(0, 0.01, (n, 3))
+    prior = 0.02  # rad
+    plain = wahba_rotation(a, b)
+    fit = wahba_rotation(a, b, regressors=g, regressor_std=prior)
+    expected = np.sqrt(prior**2 + plain.angle_std**2)
+    np.testing.assert_allclose(np.sort(fit.angle_std), np.sort(expected), rtol=0.05)  # 5 %: second-order terms
+    assert fit.angle_std_deg > 5 * plain.angle_std_deg
+
+
+def test_regressors_need_a_prior_and_matching_shapes():
+    a = np.random.default_rng(9).normal(size=(10, 3))
+    with pytest.raises(ValueError, match="regressor_std"):
+        wahba_rotation(a, a, regressors=np.zeros((10, 3, 2)))
+    with pytest.raises(ValueError, match="regressor_std"):
+        wahba_rotation(a, a, regressors=np.zeros((10, 3, 2)), regressor_std=0.0)
+    with pytest.raises(ValueError, match=r"\(10, 3, P\)"):
+        wahba_rotation(a, a, regressors=np.zeros((10, 2)), regressor_std=1.0)

@@ -209,3 +209,21 @@ def test_a_real_trial_that_moves_throughout_has_no_rest():
     assert np.degrees(np.arccos(np.clip(up_body @ f0 / np.linalg.norm(f0), -1, 1))) < 0.5 + step
     with pytest.raises(ValueError, match="init_window"):
         earth_frame_imu(imu, init_window=0.0)
+
+
+def test_bias_response_predicts_the_error_a_known_accelerometer_bias_leaves():
+    # a sensor that turns in place has no linear acceleration, so everything in its lin_acc is
+    # error; a constant accelerometer bias turns with the sensor, and acc_bias_response @ b must
+    # predict what it leaves, through the turn and the slow tilt correction at the rest after it
+    rec, _ = _turning_sensor()
+    bias = np.array([0.3, -0.2, 0.15])  # m/s², about 30 mg: a consumer part's zero-g offset
+    biased = ImuRecording(t=rec.t, acc=rec.acc + bias, gyr=rec.gyr, fs=rec.fs)
+    earth = earth_frame_imu(biased, bias_response=True)
+    assert earth.acc_bias_response.shape == (rec.t.size, 3, 3)
+    assert earth_frame_imu(biased).acc_bias_response is None  # only on request
+    rms = lambda x: float(np.sqrt(np.mean(np.sum(x**2, axis=1))))
+    left = earth.lin_acc - np.einsum("nij,j->ni", earth.acc_bias_response, bias)
+    assert rms(earth.lin_acc) > 0.2  # the bias's error (measured 0.29 m/s² RMS, 0.54 at most)
+    # what remains is the readings' white noise (0.005 m/s² per axis: 0.009 RMS of 3 axes,
+    # measured 0.009); 0.02 allows for the AHRS's departure from linearity at 0.36 m/s²
+    assert rms(left) < 0.02

@@ -104,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     if not isinstance(joints, JointStream):
         raise ValueError(f"{args.kinect}: not a joint file (expected columns t, x, y, z and optionally joint, state)")
     joint = _pick_joint(joints, args.joint)
-    earth = earth_frame_imu(imu)
+    earth = earth_frame_imu(imu, bias_response=auto)  # the response lets the calibration fit the accelerometer bias
     if auto:
         calibration = calibrate_imu_to_kinect(earth, joints, joint=joint).require_reliable()
         earth = replace(earth, t=calibration.to_kinect_clock(earth.t))

@@ -58,7 +58,8 @@ CLOCK_SHIFT = 0.237  # s added to the IMU's timestamps (its clock runs ahead)
 CAMERA_TILT = Rotation.from_euler("zyx", [20, 8, -5], degrees=True).as_matrix()
 
 
-def _pose() -> CameraPose:
+def camera_pose() -> CameraPose:
+    """The benchmark's camera: the default pose turned by ``CAMERA_TILT`` (yaw 20, pitch 8, roll -5 deg)."""
     base = default_camera_pose()
     return CameraPose(rotation=CAMERA_TILT @ base.rotation, origin=base.origin)
 
@@ -73,7 +74,7 @@ def _rest_mask(t: np.ndarray, rests) -> np.ndarray:
 def synthetic(seeds: int, scenario: str = "reach-return", params: dict | None = None) -> list[dict]:
     """Calibrate simulated streams with known offset and rotation; one row per seed and earth frame."""
     rows = []
-    pose = _pose()
+    pose = camera_pose()
     for seed in range(seeds):
         sc = make_scenario(scenario, seed=seed, **(REACH if params is None else params))
         imu, truth = simulate_imu(sc.motion, "bmi160", fs=100.0, seed=seed)

@@ -227,7 +227,11 @@ def calibrate_imu_to_kinect(
     # pair the vectors at the Kinect grid points, the IMU interpolated at the shifted times
     fit_bias = acc_bias_std is not None and earth.acc_bias_response is not None
     if fit_bias:  # the bias's regressors -J(t) go through the same grid, filter and pairing as a_e
-        response = np.asarray(earth.acc_bias_response, dtype=float).reshape(-1, 9)
+        response = np.asarray(earth.acc_bias_response, dtype=float)
+        if response.shape != (np.size(earth.t), 3, 3) or not np.all(np.isfinite(response)):
+            raise ValueError(f"acc_bias_response: expected finite values of shape ({np.size(earth.t)}, 3, 3), got "
+                             f"{response.shape}; compute it with earth_frame_imu(..., bias_response=True)")
+        response = response.reshape(-1, 9)
         stacked = filtered_on_grid(t_imu, np.concatenate([earth.lin_acc, -response], axis=1), dt, cutoff)
         both, p_c = _paired(stacked, kin, fit_t.offset)
         a_e, regressors = both[:, :3], both[:, 3:].reshape(-1, 3, 3)

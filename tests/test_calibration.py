@@ -1,5 +1,7 @@
 """IMU-to-Kinect calibration (sensors.calibration) on simulated streams with known offset and rotation."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
@@ -53,8 +55,9 @@ def test_full_pipeline_from_body_frame_readings(reach):
                 @ to_rotation(earth.quat[:50]).mean().as_matrix().T)
     assert cal.offset == pytest.approx(expected_offset, abs=5e-3)  # target: 5 ms (measured 0.8 ms)
     err = np.degrees(rotation_angle(cal.rotation, expected))
-    # measured 2.1 deg for this seed (0.5-3.0 over seeds 0-4, benchmarks/calibration.py): the
-    # orientation estimate's own errors add to the Kinect noise; the fit's stated uncertainty
+    # without the accelerometer-bias fit (this earth frame carries no bias response): measured
+    # 2.1 deg for this seed (0.5-3.0 over seeds 0-4, benchmarks/calibration.py "no bias fit"): the
+    # IMU's accelerometer bias adds to the Kinect noise; the fit's stated uncertainty
     # (about 1.8 deg) must cover the error within 2 sigma
     assert err < 2 * cal.frame.angle_std_deg
     assert err < 3.0
@@ -152,6 +155,10 @@ def test_a_recording_given_as_readings_gets_the_bias_fit(reach):
     assert calibrate_imu_to_kinect(earth_frame_imu(imu), kinect).acc_bias is None  # no response, no bias fit
     with pytest.raises(ValueError, match="acc_bias_std"):
         calibrate_imu_to_kinect(imu, kinect, acc_bias_std=-0.1)
+    earth = earth_frame_imu(imu, bias_response=True)
+    cut = replace(earth, acc_bias_response=earth.acc_bias_response[:-1])
+    with pytest.raises(ValueError, match="acc_bias_response"):
+        calibrate_imu_to_kinect(cut, kinect)
 
 
 def test_one_axis_motion_stays_flagged_with_the_bias_fit():

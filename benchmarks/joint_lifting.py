@@ -10,14 +10,23 @@ wrist's line of sight during the occlusion interval (z-line-occlusion) or the mi
 the raise (wrist-raise): its IR shadow band (about 11 px wide) falls across the wrist, and at
 times the pole itself hides it. 2-D joints are the true projections plus 1 px Gaussian noise; each is
 lifted (``sensors.joint_lifting.lift_sequence``) from the raw depth and from
-``preprocessing.repair_depth(method="paper"|"improved", roi=frame.roi)``. Printed per scenario
+``preprocessing.repair_depth(method="paper"|"improved", roi=frame.roi)``.
+
+Fairness: the three sources are lifted with the same ``LiftParams`` and the same
+``measured`` masks, ``raw > 0`` of each frame (the pixels the sensor measured). For the raw depth
+that mask is every valid pixel, exactly what the lifter assumes without one, so raw depth has no
+repaired pixels by definition; for the repaired frames it tells the lifter which depths are the
+repair's guesses (repaired-only clusters must continue the joint's path, and a joint on
+repaired pixels is inferred, never tracked). Printed per scenario
 and depth source: the median and 90th-percentile 3-D wrist error (mm) over the frames where the
 wrist was lifted, the dropout rate (wrist not tracked), the same on the frames where the wrist's
 own pixel is a hole in the raw depth, and the share of tracked states.
 
 Real part: the shipped UTD-MHAD depth clips (Kinect v1, 320x240, background removed) with their
 skeleton's wrist projected into the depth image (``KINECT_V1_DEPTH``): the lifted depth against
-the skeleton's own z, with and without repair. The skip session ships no depth frames; its SDK
+the skeleton's own z, with and without repair (masks ``raw > 0`` as above), over each source's
+lifted frames, over the frames all sources lifted, and over the frames only repair let the
+lifter lift (the raw depth's patch was empty). The skip session ships no depth frames; its SDK
 depth-joint indices are compared with the projection of its 3-D joints (preset and fitted
 intrinsics, ``sensors.camera_fit.fit_pinhole``).
 

@@ -19,26 +19,27 @@ frame (uint16 mm, 0 = hole):
 2. **Plausibility: bone length and continuity.** Joints are lifted from the torso outward
    (``BONES``). When a joint's parent (the neighbour nearer the torso) was lifted and a bone
    length is known, a candidate is plausible only if its distance to the parent is within
-   ``bone_tolerance`` (relative) of that length, and, in a sequence, within ``max_speed``
-   times the time elapsed of the joint's last tracked position. Measured candidates are tried
-   first (nearest first: an occluder in front of the joint is the near cluster, the joint the
-   far one). A repaired-only candidate is evidence of the repair's guess, not of the joint: a
-   shadow filled with what lies behind the joint (a torso behind a forearm that points at the
-   camera) sits on the far intersection of the joint's ray with the bone's sphere and passes the
-   bone check. It is taken only when it also continues the joint's path: within ``max_speed``
-   times the time since the previous frame of the joint's position there (whatever its state);
-   without a previous position it is taken as it is. If nothing fits, the joint is hidden
+   ``bone_tolerance`` (relative, at least ``bone_tolerance_min`` m) of that length, and, in a
+   sequence, within ``max_speed`` times the time elapsed of the joint's last tracked position.
+   Measured candidates are tried first (nearest first: an occluder in front of the joint is the
+   near cluster, the joint the far one). A repaired-only candidate is evidence of the repair's
+   guess, not of the joint: a shadow filled with what lies behind the joint (a torso behind a
+   forearm that points at the camera) sits on the far intersection of the joint's ray with the
+   bone's sphere and passes the bone check. It is taken only when it also continues the joint's
+   path: within ``max_speed`` times the time since the previous frame of the joint's position
+   there (its last lifted position, whatever its state) and, when the bone's sphere is known, no
+   more than ``path_margin`` farther from that position than the sphere's intersection nearest
+   to it; without a previous position it is taken as it is. If nothing fits, the joint is hidden
    (behind its own hand, or in a shadow filled with what lies behind it): it is put on its
    pixel's ray at the bone's length from the parent (of the two intersections, the one nearest
-   its position in the previous frame, else its last tracked one, or without either the first
-   behind the measured surface, ``ray_sphere_depth``), else at its last depth, and marked
-   inferred.
+   its last lifted position, else its last tracked one, or without either the first behind the
+   measured surface, ``ray_sphere_depth``), else at its last depth, and marked inferred.
 3. **Tracking state** (Kinect's meaning): 2 tracked when the joint's own pixel holds a
    *measured* depth inside the chosen measured cluster and the checks passed (or could not be
    made); 1 inferred when the depth came only from the patch around a hole, from repaired
    pixels, or from the hidden-joint rule; 0 not tracked when the pixel is outside the image,
    missing (NaN), or the patch holds no valid depth (position NaN). Only tracked joints become
-   the continuity reference of ``lift_sequence``, so a repaired guess never anchors the path.
+   the ``max_speed`` reference of ``lift_sequence``, so a repaired guess never anchors it.
 4. **Variance** (m², isotropic, the ``JointStream.variance`` convention of
    ``sensors.kinect_sim``): the mean of the per-axis variances of the Kinect noise model
    ``KinectSpec.noise_std(z)`` (axial a + b z², lateral a + c z), plus the lateral spread of
@@ -97,7 +98,10 @@ class LiftParams:
     otherwise allow 2.7 cm, less than the surface offsets' uncertainty of about 2 cm plus three
     standard deviations of two joints' lateral pixel noise, 3 √2 · 1 px · 2.5 m / 365 px ≈ 3 cm).
     max_speed : m/s, the fastest a joint may move between frames (arm movements in reaching and
-    rehabilitation stay below about 2-3 m/s at the wrist).
+    rehabilitation stay below about 2-3 m/s at the wrist). path_margin : m, how much farther from
+    the joint's previous position a repaired-only surface may lie than the bone sphere's
+    intersection nearest to it and still be taken (a few cm: the fill's own error at a correctly
+    repaired limb; on the benchmark's wrist-raise, 3-12 cm give the same median).
     pixel_std : px, standard deviation of the 2-D detections. spec : the Kinect noise model.
     """
 
@@ -123,6 +127,8 @@ class LiftParams:
             raise ValueError(f"LiftParams.min_support: a whole number of pixels >= 1, got {self.min_support!r}")
         if any(v < 0 for v in self.surface_offsets.values()) or self.default_offset < 0 or self.pixel_std < 0:
             raise ValueError("LiftParams: surface offsets (m) and pixel_std (px) must be >= 0")
+        if not self.path_margin >= 0 or not self.max_speed > 0:
+            raise ValueError("LiftParams: path_margin (m) must be >= 0 and max_speed (m/s) positive")
 
     def offset(self, joint: str) -> float:
         """m from the visible surface to ``joint``'s centre."""

@@ -17,6 +17,7 @@ from sensors.joint_lifting import (
     lift_sequence,
     lift_variance,
     ray_sphere_depth,
+    ray_sphere_roots,
 )
 from sensors.kinect_sim import KINECT_PRESETS
 from sensors.model import INFERRED, NOT_TRACKED, TRACKED
@@ -135,3 +136,179 @@ def test_repair_rescues_a_wrist_inside_a_shadow():
     # measured 3-48 mm: the repaired shadow takes the depth of the nearest lit wrist skin; 60 mm
     # is still far below the raw depth's dropout and the ~1 m of a lift onto the pole or the wall
     assert np.all(err < 0.06)
+
+
+# --- repaired frames: measured-pixel masks -------------------------------------------------------
+
+def test_measured_mask_of_a_raw_frame_changes_nothing():
+    # raw depth has no repaired pixels: its mask (depth > 0) must give exactly the maskless lift
+    depth = _scene()
+    depth[213:218, 218:223] = 0
+    uv = np.array([[220.0, 215.0], [201.0, 220.0], [300.0, 300.0]])
+    joints = ("WristRight", "ElbowRight", "Head")
+    a = lift_frame(uv, depth, CAM, joints)
+    b = lift_frame(uv, depth, CAM, joints, measured=depth > 0)
+    np.testing.assert_array_equal(a.positions, b.positions)
+    np.testing.assert_array_equal(a.state, b.state)
+    np.testing.assert_array_equal(a.variance, b.variance)
+
+
+def test_measured_pixels_outrank_a_nearer_repaired_surface():
+    # the wrist's own pixel and the 5x5 around it were holes that a repair filled with an
+    # occluder's depth (1.2 m, the shadow filled with foreground); the 24 measured pixels of the
+    # 7x7 patch ring show the wrist skin at 2.0 m
+    depth = _scene()
+    measured = np.ones(CAM.shape, bool)
+    depth[213:218, 218:223] = 1200
+    measured[213:218, 218:223] = False
+    uv = np.array([[220.0, 215.0]])
+    assert lift_frame(uv, depth, CAM, ("WristRight",)).positions[0, 2] == pytest.approx(1.2 + 0.03)  # unmasked
+    out = lift_frame(uv, depth, CAM, ("WristRight",), measured=measured)
+    assert out.positions[0, 2] == pytest.approx(2.0 + SURFACE_OFFSETS["WristRight"])
+    assert out.state[0] == INFERRED       # the own pixel is repaired: never tracked
+
+
+def test_cluster_depth_comes_from_its_measured_pixels():
+    # one cluster (all within the 5 cm gap): 24 measured pixels at 2.000 m, 25 repaired at 2.040 m
+    depth = _scene()
+    measured = np.ones(CAM.shape, bool)
+    depth[213:218, 218:223] = 2040
+    measured[213:218, 218:223] = False
+    cands = depth_candidates(depth, 220, 215, LiftParams(), measured)
+    assert len(cands) == 1 and cands[0].measured == 24 and not cands[0].own
+    assert cands[0].depth == pytest.approx(2.0)                               # the median of the measured ones
+    assert depth_candidates(depth, 220, 215, LiftParams())[0].depth == pytest.approx(2.04)  # all pixels
+
+
+def test_a_joint_on_repaired_pixels_is_inferred_with_the_larger_variance():
+    depth = _scene()
+    uv = np.array([[220.0, 215.0]])
+    tracked = lift_frame(uv, depth, CAM, ("WristRight",))
+    repaired = lift_frame(uv, depth, CAM, ("WristRight",), measured=np.zeros(CAM.shape, bool))
+    np.testing.assert_allclose(repaired.positions, tracked.positions, atol=1e-12)   # same surface
+    assert (tracked.state[0], repaired.state[0]) == (TRACKED, INFERRED)
+    factor = KINECT_PRESETS["v2"].inferred_noise_factor
+    assert repaired.variance[0] > tracked.variance[0] * min(factor**2, 1.0 + 1e-9)
+    assert repaired.variance[0] == pytest.approx(lift_variance(np.array([tracked.positions[0, 2]]), CAM,
+                                                               np.array([INFERRED]))[0], rel=1e-12)
+
+
+def _forearm_toward_camera(wrist_z: float, fill_z: float | None):
+    """Elbow measured at 2.30 m; the forearm (0.27 m) points at the camera with the wrist at
+    ``wrist_z``. Returns (uv (2, 2), depth frame, measured mask, wrist (3,), far root depth):
+    the wrist's 9x9 neighbourhood is repaired with ``fill_z`` m (None: the far intersection of
+    the wrist's ray with the forearm's sphere, minus the wrist's surface offset: the torso
+    behind, as the improved repair fills a shadow)."""
+    elbow = np.array([0.15, 0.05, 2.30])
+    forearm = 0.27
+    dz = elbow[2] - wrist_z
+    wrist = elbow + np.array([0.0, -np.sqrt(forearm**2 - dz**2), -dz])
+    uv = np.array([project(elbow, CAM), project(wrist, CAM)])
+    far = max(ray_sphere_roots(*uv[1], elbow, forearm, CAM))
+    depth = np.full(CAM.shape, 2600, dtype=np.uint16)
+    measured = np.ones(CAM.shape, bool)
+    ce, re = np.round(uv[0]).astype(int)
+    depth[re - 6:re + 7, ce - 6:ce + 7] = round((elbow[2] - SURFACE_OFFSETS["ElbowRight"]) * 1000)
+    cw, rw = np.round(uv[1]).astype(int)
+    fill = far - SURFACE_OFFSETS["WristRight"] if fill_z is None else fill_z
+    depth[rw - 4:rw + 5, cw - 4:cw + 5] = round(fill * 1000)
+    measured[rw - 4:rw + 5, cw - 4:cw + 5] = False
+    return uv, depth, measured, wrist, far
+
+
+@pytest.mark.parametrize("dt", [1 / 30, 0.2])
+def test_a_shadow_filled_with_the_torso_behind_does_not_capture_the_wrist(dt):
+    # frame 0: the wrist's skin measured at 2.10 m. Frame 1: the wrist moved 1 cm toward the
+    # camera into a shadow the repair filled with the torso behind it, which sits on the far
+    # intersection of the wrist's ray with the forearm's sphere and so passes the bone check.
+    # At 1/30 s the torso is beyond max_speed * dt of the path; at 0.2 s it is within reach but
+    # farther from the path than the sphere's near intersection.
+    uv0, depth0, _, wrist0, _ = _forearm_toward_camera(2.10, fill_z=2.10 - SURFACE_OFFSETS["WristRight"])
+    uv1, depth1, measured1, wrist1, far = _forearm_toward_camera(2.09, fill_z=None)
+    joints = ("ElbowRight", "WristRight")
+    bones = {("ElbowRight", "WristRight"): 0.27}
+    assert far - wrist1[2] > 0.3                         # the torso fill is > 30 cm behind the wrist
+    args = (np.array([0.0, dt]), np.stack([uv0, uv1]), [depth0, depth1], CAM, joints, bones)
+    if dt > 0.15:
+        # without a mask the torso fill looks measured, is within reach of the last tracked
+        # position, passes the bone check and is taken (at 1/30 s the reach alone rejects it)
+        fooled = lift_sequence(*args)
+        assert fooled.positions[1, 1, 2] == pytest.approx(far, abs=1e-3)   # 1 mm: the fill's mm rounding
+        assert fooled.state[1, 1] == TRACKED
+    out = lift_sequence(*args, measured=[np.ones(CAM.shape, bool), measured1])
+    # the wrist goes on its ray at the forearm's length from the elbow, the intersection nearest
+    # its path: exact up to the elbow's mm depth rounding (< 1 mm)
+    assert np.linalg.norm(out.positions[1, 1] - wrist1) < 1e-3
+    assert out.state[1, 1] == INFERRED and out.state[1, 0] == TRACKED
+
+
+def test_a_repaired_surface_that_continues_the_path_is_used():
+    # the same shadow, but filled with the wrist's own depth (a correct repair): the lift takes it
+    uv0, depth0, _, _, _ = _forearm_toward_camera(2.10, fill_z=2.10 - SURFACE_OFFSETS["WristRight"])
+    fill = 2.09 - SURFACE_OFFSETS["WristRight"]
+    uv1, depth1, measured1, wrist1, _ = _forearm_toward_camera(2.09, fill_z=fill)
+    out = lift_sequence(np.array([0.0, 1 / 30]), np.stack([uv0, uv1]), [depth0, depth1], CAM,
+                        ("ElbowRight", "WristRight"), {("ElbowRight", "WristRight"): 0.27},
+                        measured=[np.ones(CAM.shape, bool), measured1])
+    np.testing.assert_allclose(out.positions[1, 1], back_project(*uv1[1], round(fill * 1000) / 1000 + 0.03, CAM)[0],
+                               atol=1e-12)
+    assert out.state[1, 1] == INFERRED
+
+
+def test_bad_measured_masks_raise():
+    depth = _scene()
+    uv = np.array([[220.0, 215.0]])
+    with pytest.raises(ValueError, match="measured: expected a bool mask"):
+        lift_frame(uv, depth, CAM, ("WristRight",), measured=np.ones((10, 10), bool))
+    with pytest.raises(ValueError, match="measured: expected a bool mask"):
+        lift_frame(uv, depth, CAM, ("WristRight",), measured=depth)
+    with pytest.raises(ValueError, match="give one per frame"):
+        lift_sequence(np.zeros(1), uv[None], [depth], CAM, ("WristRight",), measured=[depth > 0, depth > 0])
+
+
+def test_improved_repair_with_masks_keeps_the_raised_wrist_off_the_torso():
+    # wrist-raise with the shadowing pole: from about 2.1 s the forearm points at the camera
+    # inside the pole's shadow band, and the improved repair fills the band with the torso
+    # 0.3-0.6 m behind the wrist (the far intersection of its ray with the forearm's sphere)
+    sc = make_scenario("wrist-raise")
+    times = np.r_[0.0, 1 / 3, 2 / 3, np.arange(21, 40) * 2 / 30]   # rest (bone lengths), then 15 Hz
+    frames = render_depth_sequence(sc.motion, times, seed=0, props=shadowing_pole(sc, pole_intervals(sc)))
+    joints = tuple(frames[0].joints_cam)
+    truth = np.stack([[f.joints_cam[j] for j in joints] for f in frames])
+    uv = np.stack([project(x, CAM) for x in truth])
+    w = joints.index("WristRight")
+    pix = np.round(uv[:, w]).astype(int)
+    hole = np.array([f.observed[r, c] == 0 for f, (c, r) in zip(frames, pix)])
+    repaired = [repair_depth(f.observed, "improved", roi=f.roi) for f in frames]
+    masked = lift_sequence(times, uv, repaired, CAM, joints, measured=[f.observed > 0 for f in frames])
+    unmasked = lift_sequence(times, uv, repaired, CAM, joints)
+    err = np.linalg.norm(masked.positions[hole, w] - truth[hole, w], axis=1)
+    fooled = np.linalg.norm(unmasked.positions[hole, w] - truth[hole, w], axis=1)
+    assert hole.sum() >= 12
+    assert fooled.max() > 0.3                   # measured 0.27-0.50 m from 2.1 s on: the torso captures it
+    # measured 4-118 mm, median 14 mm: the hidden wrist sits on the sphere around a lifted elbow
+    # that is itself 2-4 cm off (at the last frame more), and early in the shadow the fill lies
+    # 4-7 cm from the skin. 30 mm on the median and 0.15 m on every frame stay well below the
+    # torso capture's 0.3-0.5 m.
+    assert np.median(err) < 0.03
+    assert np.all(err < 0.15)
+    assert np.all(masked.state[hole, w] == INFERRED)
+
+
+def test_short_bones_get_the_absolute_tolerance_floor():
+    # a 0.16 m bone seen 4 cm short: beyond 15 % (2.4 cm) but within the 5 cm floor
+    joints = ("ElbowRight", "WristRight")
+    depth = np.full(CAM.shape, 2500, dtype=np.uint16)           # the elbow lifts to 2.54 m
+    surface = 2.45
+    uv_w = project(np.array([0.08, 0.0, surface + 0.03]), CAM)
+    c, r = np.round(uv_w).astype(int)
+    depth[r - 4:r + 5, c - 4:c + 5] = int(surface * 1000)
+    uv = np.array([[CAM.cx, CAM.cy], uv_w])
+    elbow = back_project(CAM.cx, CAM.cy, 2.5 + SURFACE_OFFSETS["ElbowRight"], CAM)[0]
+    seen = float(np.linalg.norm(back_project(*uv_w, surface + 0.03, CAM)[0] - elbow))
+    bones = {("ElbowRight", "WristRight"): seen + 0.04}
+    out = lift_frame(uv, depth, CAM, joints, bones)
+    assert out.state[1] == TRACKED and out.positions[1, 2] == pytest.approx(surface + 0.03)
+    strict = lift_frame(uv, depth, CAM, joints, bones, LiftParams(bone_tolerance_min=0.0))
+    assert strict.state[1] == INFERRED
+    assert np.linalg.norm(strict.positions[1] - strict.positions[0]) == pytest.approx(seen + 0.04, rel=1e-9)

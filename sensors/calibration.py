@@ -29,9 +29,10 @@ Steps (array math in ``preprocessing.time_offset`` and ``preprocessing.frame_ali
    deviation ``acc_bias_std`` per axis on b (``preprocessing.frame_alignment.wahba_rotation``
    with regressors ``-J``). The bias turns with the sensor, so in the earth frame its error
    follows the arm's orientation, which changes with the same timing as the acceleration: left
-   in, it tilts the fitted rotation by a degree or more (on the synthetic reach-return, an
-   accelerometer bias of ±40 mg is what keeps the rotation error above 2 deg; heading drift of
-   the earth frame stays below 0.1 deg). The stated rotation uncertainty is marginal over b;
+   in, it tilts the fitted rotation by up to about 1.5 deg (on the synthetic reach-return with
+   a ±40 mg part, ``benchmarks/calibration_error_sources.py``, it is what kept 2 of 5 seeds above
+   2 deg, while the earth frame's heading and tilt stay within 0.15 and 0.25 deg of the first
+   rest over 20 seeds). The stated rotation uncertainty is marginal over b;
 4. the quality of each (peak correlation, peak margin, Wahba condition, rotation uncertainty)
    and the agreement of the aligned vectors (``vector_r``: Pearson r of the components of
    ``R a_e`` against ``p''_c``, pooled; with the fitted bias removed from ``a_e`` when one was fitted).

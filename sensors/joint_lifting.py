@@ -22,7 +22,10 @@ frame (uint16 mm, 0 = hole):
    ``bone_tolerance`` (relative, at least ``bone_tolerance_min`` m) of that length, and, in a
    sequence, within ``max_speed`` times the time elapsed of the joint's last tracked position.
    Measured candidates are tried first (nearest first: an occluder in front of the joint is the
-   near cluster, the joint the far one). A repaired-only candidate is evidence of the repair's
+   near cluster, the joint the far one); one that does not hold the joint's own measured pixel
+   (a neighbour's surface: an occluder, the torso behind) must also lie within ``max_speed``
+   times the time since the previous frame of the joint's last lifted position, whatever its
+   state. A repaired-only candidate is evidence of the repair's
    guess, not of the joint: a shadow filled with what lies behind the joint (a torso behind a
    forearm that points at the camera) sits on the far intersection of the joint's ray with the
    bone's sphere and passes the bone check. It is taken only when it also continues the joint's
@@ -312,6 +315,8 @@ def lift_frame(
         hidden_reference = last[j] if has_path else prev[j]
         sphere = pos[parent] if length is not None else None
         measured_fits = [c for c in candidates if c.measured >= params.min_support and plausible(c)]
+        if has_path:   # a neighbour's surface must continue the joint's path
+            measured_fits = [c for c in measured_fits if c.own or distance_to_path(c.depth + offset) <= step_reach[j]]
         repaired_fits = [c for c in candidates if c.measured < params.min_support and plausible(c)]
         if has_path:
             # a repaired guess must continue the joint's path, and better than the bone's sphere does

@@ -312,3 +312,24 @@ def test_short_bones_get_the_absolute_tolerance_floor():
     strict = lift_frame(uv, depth, CAM, joints, bones, LiftParams(bone_tolerance_min=0.0))
     assert strict.state[1] == INFERRED
     assert np.linalg.norm(strict.positions[1] - strict.positions[0]) == pytest.approx(seen + 0.04, rel=1e-9)
+
+
+def test_a_neighbours_surface_must_continue_the_joints_path():
+    # frame 0: the wrist's skin (2.0 m) measured on its pixel, tracked. Frames 1-10 (30 Hz): its
+    # pixel is a hole but the patch's ring shows the skin (inferred). Frame 11: the patch shows
+    # only an occluder's edge at 1.0 m, which does not hold the wrist's pixel. The last tracked
+    # position is 11/30 s old (reach 1.47 m at 4 m/s, so that check passes), but the last lifted
+    # one is 1/30 s old (reach 0.13 m): the occluder is rejected and the wrist keeps its depth.
+    uv = np.tile([[220.0, 215.0]], (12, 1, 1))
+    frames = [_scene()]
+    for _ in range(10):
+        frames.append(_scene())
+        frames[-1][213:218, 218:223] = 0
+    occluded = _scene()
+    occluded[212:219, 217:224] = 0
+    occluded[212:219, 223] = 1000
+    frames.append(occluded)
+    out = lift_sequence(np.arange(12) / 30, uv, frames, CAM, ("WristRight",))
+    z = 2.0 + SURFACE_OFFSETS["WristRight"]
+    assert out.state[0, 0] == TRACKED and np.all(out.state[1:, 0] == INFERRED)
+    assert out.positions[11, 0, 2] == pytest.approx(z)    # not 1.0 + 0.03

@@ -104,7 +104,9 @@ class LiftParams:
     rehabilitation stay below about 2-3 m/s at the wrist). path_margin : m, how much farther from
     the joint's previous position a repaired-only surface may lie than the bone sphere's
     intersection nearest to it and still be taken (a few cm: the fill's own error at a correctly
-    repaired limb; on the benchmark's wrist-raise, 3-12 cm give the same median).
+    repaired limb, 4-7 cm early in the benchmark's wrist-raise shadow; there 3-12 cm give a
+    22-23 mm median on the hole frames, while 2 cm lets one of three seeds follow the torso
+    fill, and 0 most of them).
     pixel_std : px, standard deviation of the 2-D detections. spec : the Kinect noise model.
     """
 

@@ -32,8 +32,10 @@ the tests prove bit-identical to it.
 
 from __future__ import annotations
 
+import functools
 import inspect
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -146,11 +148,17 @@ def repair_depth(
         repair = _paper
     else:
         from .depth_repair_improved import improved_repair as repair
-    known = [name for name in inspect.signature(repair).parameters if name not in ("depth", "region")]
+    known = _parameter_names(repair)
     unknown = sorted(set(params) - set(known))
     if unknown:
-        raise ValueError(f"unknown parameter(s) {unknown} for method {method!r}; valid ones are {known}")
+        raise ValueError(f"unknown parameter(s) {unknown} for method {method!r}; valid ones are {list(known)}")
     return repair(depth, region, **params)
+
+
+@functools.lru_cache(maxsize=None)
+def _parameter_names(repair: Callable[..., np.ndarray]) -> tuple[str, ...]:
+    """The keyword parameters of a repair method besides ``depth`` and ``region`` (read once)."""
+    return tuple(name for name in inspect.signature(repair).parameters if name not in ("depth", "region"))
 
 
 def _paper(

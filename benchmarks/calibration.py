@@ -6,11 +6,17 @@ Run: ``python benchmarks/calibration.py [--seeds N] [--skip-real]``. Prints
    30 Hz with its 60 ms latency, a camera yawed 20 deg, pitched 8 deg and rolled -5 deg from
    the default pose, the IMU clock 0.237 s ahead): the offset error (ms) and the rotation
    error (deg) against the truth, with the earth frame from ``earth_frame_imu`` using its own
-   rest detection (with the accelerometer bias fitted with the rotation, the default, and
-   without: ``acc_bias_std=None``), using the scenario's true rests, and the ideal earth frame
-   (the simulator's true linear acceleration, no bias to fit); for the bias fit, the fitted
+   rest detection (the default calibration: accelerometer bias fitted with the rotation,
+   ``domain="auto"``; the same forced to ``domain="acceleration"`` and ``"velocity"``; and
+   without the bias fit, ``acc_bias_std=None``), using the scenario's true rests, the ideal
+   earth frame (the simulator's true linear acceleration, no rests, so acceleration only) and
+   the ideal frame with the true rests (an exact ZUPT velocity); for the bias fit, the fitted
    accelerometer bias against the simulator's (its posterior std says which axes the motion
-   reveals);
+   reveals). Per row: the stated std (largest axis), the 95 % error bound
+   (``RotationFit.angle_bound_deg``), ``z2`` (the error's squared Mahalanobis length under the
+   stated covariance: chi-square with 3 degrees of freedom, mean 3, when the stated uncertainty
+   is honest) and the domain used; per earth frame, how many misses beyond 2 deg the result
+   flags as unreliable and the mean z2;
 2. a motion along one axis (z-line), which cannot fix the rotation about that axis: the
    quality figures that flag it (detected rests with the bias fit, and the ideal earth frame);
 3. every UTD-MHAD wrist trial shipped: the offset found, the quality figures, and the
@@ -24,6 +30,15 @@ Run: ``python benchmarks/calibration.py [--seeds N] [--skip-real]``. Prints
    wall-clock offset and at the authors' lag of 94 samples read at 30, 50 and 25 Hz.
 
 Targets (issue 6): offset within 5 ms and rotation within 2 deg on the synthetic movements.
+
+Measured (``--seeds 20 --skip-real``): the default calibration keeps the acceleration fit on all
+20 seeds (the velocity fit's stated uncertainty, median 2.0 deg, is larger than the
+acceleration fit's 1.5 deg on every seed: a reach's velocity points along the reach far more
+than its acceleration does, Wahba condition 0.05 against 0.13, and the weakest axis, the reach
+direction, is the same for both); forced, the velocity fit is within 2 deg on 9/20 against
+15/20. Both stated uncertainties match the errors (mean z2 3.0 velocity, 4.0 acceleration).
+The 95 % bound is 2.6-3.8 deg on every seed, so every result is flagged: all 5 misses (up to
+3.1 deg) and the 15 hits, which 10 s of this movement cannot tell apart from misses.
 Timing: the median wall time of one calibration against an anchor (a float64 sort of 10^6
 values) measured in the same run.
 """
@@ -32,6 +47,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from dataclasses import replace
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -49,7 +65,7 @@ from sensors import (
     simulate_imu,
     simulate_kinect,
 )
-from sensors.calibration import agreement, aligned_accelerations, calibrate_imu_to_kinect
+from sensors.calibration import ERROR_CONFIDENCE, agreement, aligned_accelerations, calibrate_imu_to_kinect
 from sensors.loaders.utd_mhad import WRIST_ACTIONS, parse_stem
 from sensors.orientation import EarthFrameImu, earth_frame_imu
 
@@ -82,12 +98,19 @@ def synthetic(seeds: int, scenario: str = "reach-return", params: dict | None = 
         kinect, ktruth = simulate_kinect(sc.motion, "v2", seed=seed + 100, pose=pose)
         expected_offset = ktruth.latency - CLOCK_SHIFT
         detected = earth_frame_imu(shifted, bias_response=True)
+        ideal = EarthFrameImu(t=truth.t + CLOCK_SHIFT, quat=truth.quat, lin_acc=truth.lin_acc,
+                              rest=np.zeros(truth.t.size, dtype=bool))
         frames = {
             "detected rests": (detected, {}),
+            "acc domain": (detected, {"domain": "acceleration"}),
+            "vel domain": (detected, {"domain": "velocity"}),
             "no bias fit": (detected, {"acc_bias_std": None}),
             "true rests": (earth_frame_imu(shifted, rest=_rest_mask(truth.t, sc.rests), bias_response=True), {}),
-            "ideal": (EarthFrameImu(t=truth.t + CLOCK_SHIFT, quat=truth.quat, lin_acc=truth.lin_acc,
-                                    rest=np.zeros(truth.t.size, dtype=bool)), {}),
+            "ideal": (ideal, {}),
+            # the true rests and a zero bias response (the true acceleration has no bias error), so
+            # that "auto" weighs the velocity fit of an exact ZUPT velocity too
+            "ideal+rests": (replace(ideal, rest=_rest_mask(truth.t, sc.rests),
+                                    acc_bias_response=np.zeros((truth.t.size, 3, 3))), {}),
         }
         for label, (earth, options) in frames.items():
             # the rotation the data define: camera <- true earth <- the IMU's own earth frame, taken
@@ -103,6 +126,8 @@ def synthetic(seeds: int, scenario: str = "reach-return", params: dict | None = 
                 seed=seed, frame=label, duration=float(sc.motion.t[-1] - sc.motion.t[0]),
                 offset_error_ms=(cal.offset - expected_offset) * 1e3,
                 rotation_error_deg=np.degrees(rotation_angle(cal.rotation, expected_rotation)),
+                z2=_error_z2(cal, expected_rotation), domain=cal.domain,
+                bound_deg=cal.frame.angle_bound_deg(ERROR_CONFIDENCE) if cal.frame else float("nan"),
                 stated_std_deg=cal.frame.angle_std_deg if cal.frame else float("nan"),
                 condition=cal.frame.condition if cal.frame else float("nan"),
                 peak=cal.time.peak, vector_r=cal.vector_r, reliable=cal.reliable, seconds=elapsed,
@@ -110,6 +135,16 @@ def synthetic(seeds: int, scenario: str = "reach-return", params: dict | None = 
                 true_acc_bias=truth.acc_bias.mean(axis=0),
             ))
     return rows
+
+
+def _error_z2(cal, expected_rotation: np.ndarray) -> float:
+    """Squared Mahalanobis length of the rotation error under the stated covariance (chi-square
+    with 3 degrees of freedom, mean 3, when the stated uncertainty is honest)."""
+    if cal.frame is None or cal.frame.axes is None:
+        return float("nan")
+    error = Rotation.from_matrix(np.asarray(expected_rotation).T @ cal.rotation).as_rotvec()  # frame A (earth)
+    z = (error @ cal.frame.axes) / cal.frame.angle_std
+    return float(z @ z)
 
 
 def utd_mhad(cutoff: float) -> list[dict]:
@@ -131,7 +166,7 @@ def utd_mhad(cutoff: float) -> list[dict]:
             condition=cal.frame.condition, std_deg=cal.frame.angle_std_deg, vector_r=cal.vector_r,
             magnitude_r=cal.magnitude_r, naive_vector_r=naive_vec, naive_magnitude_r=naive_mag,
             uncorrected_vector_r=uncorrected_vec,
-            reliable=cal.reliable, offset_reliable=cal.offset_reliable,
+            reliable=cal.reliable, offset_reliable=cal.offset_reliable, domain=cal.domain,
         ))
     return rows
 
@@ -172,24 +207,29 @@ def main() -> None:
 
     print("1. synthetic reach-return, target |offset error| <= 5 ms and rotation error <= 2 deg")
     print(f"{'seed':>4} {'earth frame':>15} {'T s':>5} {'off err ms':>10} {'rot err deg':>11} {'stated std':>10} "
-          f"{'cond':>5} {'peak':>5} {'r':>5} reliable")
+          f"{'bound95':>7} {'z2':>6} {'domain':>12} {'cond':>5} {'peak':>5} {'r':>5} reliable")
     rows = synthetic(args.seeds)
     for row in rows:
         print(f"{row['seed']:>4} {row['frame']:>15} {row['duration']:5.1f} {row['offset_error_ms']:10.2f} "
-              f"{row['rotation_error_deg']:11.2f} {row['stated_std_deg']:10.2f} {row['condition']:5.2f} "
-              f"{row['peak']:5.2f} {row['vector_r']:5.2f} {row['reliable']}")
+              f"{row['rotation_error_deg']:11.2f} {row['stated_std_deg']:10.2f} {row['bound_deg']:7.2f} {row['z2']:6.2f} "
+              f"{row['domain']:>12} {row['condition']:5.2f} {row['peak']:5.2f} {row['vector_r']:5.2f} {row['reliable']}")
     for row in rows:
         if row["frame"] == "detected rests":
             print(f"   seed {row['seed']}: fitted accelerometer bias {np.round(row['acc_bias'], 3).tolist()} "
                   f"± {np.round(row['acc_bias_std'], 3).tolist()} m/s², simulated {np.round(row['true_acc_bias'], 3).tolist()}")
-    for label in ("detected rests", "no bias fit", "true rests", "ideal"):
+    for label in ("detected rests", "acc domain", "vel domain", "no bias fit", "true rests", "ideal", "ideal+rests"):
         sel = [r for r in rows if r["frame"] == label]
         off = np.array([abs(r["offset_error_ms"]) for r in sel])
         rot = np.array([r["rotation_error_deg"] for r in sel])
+        misses = rot > 2
+        flagged = sum(not r["reliable"] for r, m in zip(sel, misses) if m)
+        domains = {d: sum(r["domain"] == d for r in sel) for d in ("acceleration", "velocity")}
         print(f"   {label:>15}: |offset error| median {np.median(off):.2f} max {off.max():.2f} ms "
               f"({np.sum(off <= 5)}/{off.size} within 5 ms); rotation error median {np.median(rot):.2f} "
               f"max {rot.max():.2f} deg ({np.sum(rot <= 2)}/{rot.size} within 2 deg); stated std median "
-              f"{np.median([r['stated_std_deg'] for r in sel]):.2f} deg, reliable {sum(r['reliable'] for r in sel)}/{len(sel)}")
+              f"{np.median([r['stated_std_deg'] for r in sel]):.2f} deg, reliable {sum(r['reliable'] for r in sel)}/{len(sel)}, "
+              f"misses > 2 deg flagged {flagged}/{misses.sum()}; error z2 mean {np.mean([r['z2'] for r in sel]):.2f} "
+              f"(3 when the stated uncertainty is honest); domains {domains}")
     seconds = np.median([r["seconds"] for r in rows])
     print(f"   one calibration (earth frame given): {seconds * 1e3:.0f} ms = {seconds / anchor:.1f} x anchor "
           f"(np.sort of 1e6 float64, {anchor * 1e3:.1f} ms)")
@@ -223,7 +263,8 @@ def main() -> None:
           f"{np.median(uncorrected):.3f}, >= naive in {np.sum(uncorrected >= naive - 1e-9)}/{len(utd)}")
     print(f"   offsets: median {np.median(offs):.1f} ms, |offset| <= 150 ms in {np.sum(np.abs(offs) <= 150)}/{len(utd)}; "
           f"reliable {sum(r['reliable'] for r in utd)}/{len(utd)}, offset alone reliable "
-          f"{sum(r['offset_reliable'] for r in utd)}/{len(utd)}")
+          f"{sum(r['offset_reliable'] for r in utd)}/{len(utd)}; rotation fitted on acceleration in "
+          f"{sum(r['domain'] == 'acceleration' for r in utd)}/{len(utd)} (the velocity fit needs motion between two rests)")
     good = [r for r in utd if r["offset_reliable"]]
     if good:
         print(f"   offset-reliable trials: offsets median {np.median([r['offset_ms'] for r in good]):.1f} ms, range "

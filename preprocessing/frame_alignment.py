@@ -51,6 +51,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.stats import chi2
 
 from .time_offset import pooled_pearson
 
@@ -73,6 +74,11 @@ class RotationFit:
     n : number of vector pairs. problems : reasons the fit is not reliable (empty when it is).
     nuisance : (P,) the fitted ``beta`` of the linear nuisance term (None without regressors).
     nuisance_std : (P,) posterior standard deviation of each ``beta_p`` (None without regressors).
+    axes : (3, 3) principal axes of the rotation error in frame A, column i the axis of
+        ``angle_std[i]`` (the last column is ``weakest_axis``): the error rotation vector
+        ``e = log(R_true^T rotation)`` (frame A, rad) has the stated covariance
+        ``axes @ diag(angle_std**2) @ axes.T``, so ``sum((e @ axes / angle_std)**2)`` is
+        chi-square with 3 degrees of freedom when the uncertainty is honest.
     """
 
     rotation: np.ndarray
@@ -85,6 +91,7 @@ class RotationFit:
     problems: tuple[str, ...] = field(default=())
     nuisance: np.ndarray | None = None
     nuisance_std: np.ndarray | None = None
+    axes: np.ndarray | None = None
 
     @property
     def reliable(self) -> bool:
@@ -95,6 +102,26 @@ class RotationFit:
     def angle_std_deg(self) -> float:
         """Largest per-axis rotation standard deviation, degrees."""
         return float(np.degrees(np.max(self.angle_std)))
+
+    def angle_bound_deg(self, confidence: float = 0.95) -> float:
+        """Degrees that the rotation error angle stays below with probability ``confidence``.
+
+        The error rotation vector is Gaussian with variances ``angle_std**2`` about the principal
+        axes, so its squared angle is a weighted sum of chi-square variables; its quantile is
+        taken from the scaled chi-square with the same mean and variance (Satterthwaite 1946):
+        ``c chi2_nu`` with ``c = sum l^2 / sum l`` and ``nu = (sum l)^2 / sum l^2``, l the variances.
+        Infinite when an axis is unobservable.
+        """
+        if not 0 < confidence < 1:
+            raise ValueError(f"confidence: must lie in (0, 1), got {confidence!r}")
+        var = np.asarray(self.angle_std, dtype=float) ** 2
+        if not np.all(np.isfinite(var)):
+            return float("inf")
+        total = float(var.sum())
+        if total == 0:
+            return 0.0
+        scale = float((var**2).sum()) / total
+        return float(np.degrees(np.sqrt(scale * chi2.ppf(confidence, total / scale))))
 
 
 def wahba_rotation(
@@ -180,8 +207,10 @@ def wahba_rotation(
     tiny = 1e-12 * max(float(eigval[-1]), 1e-300)
     with np.errstate(divide="ignore"):
         angle_var = np.where(eigval > tiny, sigma2 / np.maximum(eigval, tiny), np.inf)
-    angle_std = np.sort(np.sqrt(angle_var))
     weakest = eigvec[:, 0]
+    order = np.argsort(angle_var, kind="stable")
+    angle_std = np.sqrt(angle_var[order])
+    axes = eigvec[:, order]
 
     problems = []
     if condition < min_condition:
@@ -197,7 +226,7 @@ def wahba_rotation(
         rotation=rotation, singular_values=signed, condition=condition, angle_std=angle_std,
         weakest_axis=weakest, residual_rms=float(np.sqrt(np.mean(np.sum(resid**2, axis=1)))),
         n=int(n), problems=tuple(problems),
-        nuisance=None if g is None else beta, nuisance_std=nuisance_std,
+        nuisance=None if g is None else beta, nuisance_std=nuisance_std, axes=axes,
     )
 
 

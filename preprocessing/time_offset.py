@@ -141,22 +141,43 @@ def resample_on_grid(t: np.ndarray, values: np.ndarray, dt: float, max_gap: floa
 
 def grid_acceleration(t: np.ndarray, positions: np.ndarray, dt: float, cutoff: float,
                       max_gap: float | None = None) -> GridSignal:
-    """Second time derivative of positions (N, 3) m at times ``t`` (N,) s, on the grid ``k dt``.
+    """Second time derivative of positions (N, 3) m at times ``t`` (N,) s, on the grid ``k dt``:
+    ``grid_derivative(..., order=2)``, (K, 3) m/s²."""
+    return grid_derivative(t, positions, dt, cutoff, order=2, max_gap=max_gap)
+
+
+def grid_velocity(t: np.ndarray, positions: np.ndarray, dt: float, cutoff: float,
+                  max_gap: float | None = None) -> GridSignal:
+    """First time derivative of positions (N, 3) m at times ``t`` (N,) s, on the grid ``k dt``:
+    ``grid_derivative(..., order=1)``, (K, 3) m/s."""
+    return grid_derivative(t, positions, dt, cutoff, order=1, max_gap=max_gap)
+
+
+def grid_derivative(t: np.ndarray, positions: np.ndarray, dt: float, cutoff: float, order: int = 2,
+                    max_gap: float | None = None) -> GridSignal:
+    """``order``-th time derivative (1 or 2) of positions (N, 3) m at times ``t`` (N,) s, on the grid ``k dt``.
 
     The positions are resampled (``resample_on_grid``; NaN rows are missing), low-pass filtered
-    at ``cutoff`` Hz (zero phase) and differentiated twice by central differences
-    (``numpy.gradient``). Returns (K, 3) m/s².
+    at ``cutoff`` Hz (zero phase) and differentiated ``order`` times by central differences
+    (``numpy.gradient``). Returns (K, 3) m/s (order 1) or m/s² (order 2). White position noise
+    of standard deviation s at rate f_s leaves about ``s (2 pi)^order sqrt(2 fc^(2 order + 1) /
+    ((2 order + 1) f_s))`` per axis after an ideal low-pass at fc (e.g. 4 mm at 30 Hz, fc = 1 Hz:
+    3.7 mm/s and 18 mm/s²).
 
     A gap bridged by the linear interpolation (consecutive finite samples more than 1.5 median
-    intervals apart) has a kink at each end, i.e. an impulse in the second derivative that the
-    filter spreads over about one period of ``cutoff``. Grid points within ``1 / cutoff`` s of
-    such a gap are therefore marked invalid.
+    intervals apart) has a kink at each end, i.e. a step in the first derivative and an impulse
+    in the second that the filter spreads over about one period of ``cutoff``. Grid points within
+    ``1 / cutoff`` s of such a gap are therefore marked invalid, as are the first and last
+    ``1 / cutoff`` s (the filter's start-up).
     """
+    if order not in (1, 2):
+        raise ValueError(f"grid_derivative: order must be 1 (velocity) or 2 (acceleration), got {order!r}")
     g = resample_on_grid(t, positions, dt, max_gap)
     if g.values.shape[0] < 8:
-        raise ValueError(f"grid_acceleration: {g.values.shape[0]} grid points are too few to differentiate twice")
-    smooth = low_pass(g.values, 1.0 / dt, cutoff)
-    acc = np.gradient(np.gradient(smooth, dt, axis=0), dt, axis=0)
+        raise ValueError(f"grid_derivative: {g.values.shape[0]} grid points are too few to differentiate")
+    out = low_pass(g.values, 1.0 / dt, cutoff)
+    for _ in range(order):
+        out = np.gradient(out, dt, axis=0)
     t = np.asarray(t, dtype=float)
     finite = np.all(np.isfinite(np.asarray(positions, dtype=float)), axis=1)
     tf = t[finite]
@@ -165,7 +186,7 @@ def grid_acceleration(t: np.ndarray, positions: np.ndarray, dt: float, cutoff: f
     guard = 1.0 / cutoff
     for k in np.flatnonzero(steps > 1.5 * np.median(np.diff(t))):
         valid &= ~((g.t > tf[k] - guard) & (g.t < tf[k + 1] + guard))
-    return GridSignal(t=g.t, values=acc, valid=_without_ends(valid, dt, cutoff), dt=g.dt, k0=g.k0)
+    return GridSignal(t=g.t, values=out, valid=_without_ends(valid, dt, cutoff), dt=g.dt, k0=g.k0)
 
 
 def pooled_pearson(xa: np.ndarray, xb: np.ndarray) -> float:
@@ -375,6 +396,8 @@ __all__ = [
     "low_pass",
     "resample_on_grid",
     "grid_acceleration",
+    "grid_velocity",
+    "grid_derivative",
     "filtered_on_grid",
     "pooled_pearson",
     "Score",

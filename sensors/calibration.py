@@ -32,9 +32,29 @@ Steps (array math in ``preprocessing.time_offset`` and ``preprocessing.frame_ali
    in, it tilts the fitted rotation by up to about 1.5 deg (on the synthetic reach-return with
    a ±40 mg part, ``benchmarks/calibration_error_sources.py``, it is what kept 2 of 5 seeds above
    2 deg, while the earth frame's heading and tilt stay within 0.15 and 0.25 deg of the first
-   rest over 20 seeds). The stated rotation uncertainty is marginal over b;
-4. the quality of each (peak correlation, peak margin, Wahba condition, rotation uncertainty)
-   and the agreement of the aligned vectors (``vector_r``: Pearson r of the components of
+   rest over 20 seeds). The stated rotation uncertainty is marginal over b.
+
+   Domains (``domain``). The Kinect's joint noise grows with each derivative, so when the IMU
+   recording has rests (at least one motion segment between two rests of ``earth.rest``) the
+   rotation is also fitted on velocities: the IMU's earth-frame velocity from
+   ``preprocessing.zupt.zupt_integrate`` (v = 0 at the rests, the linear drift removed per
+   segment; a bias's effect passes through the same linear operator, so the regressors become
+   ``ZUPT(-J)``) against the joint's first derivative (``preprocessing.time_offset.grid_velocity``),
+   both low-passed at ``velocity_cutoff`` (2 Hz: at 1 Hz the ZUPT velocity's own errors,
+   correlated over a whole segment, dominate the residual and the white-residual uncertainty
+   understates the errors). ``"auto"`` keeps the fit with the smaller stated uncertainty
+   (``angle_std_deg``) and says which in ``domain`` / ``domain_reason``; a recording without
+   rests (UTD-MHAD's trials) or without a bias fit gets the acceleration fit. On the synthetic
+   reach-return the acceleration fit wins on all of 20 seeds: a reach's velocity points along
+   the reach far more than its acceleration (Wahba condition 0.05 against 0.13), and the
+   weakest axis, the reach direction, is the same for both (``benchmarks/calibration.py``).
+   A position-domain fit (displacement from each segment's starting rest) spans still fewer
+   directions and is not offered;
+4. the quality of each (peak correlation, peak margin, Wahba condition, rotation uncertainty,
+   and the 95 % bound of the rotation error angle, ``RotationFit.angle_bound_deg(ERROR_CONFIDENCE)``,
+   which must not exceed ``max_rotation_error_deg``, default 2 deg: a 1.5 deg standard deviation
+   cannot guarantee 2 deg, and a result that cannot is flagged, not reported as confident) and
+   the agreement of the aligned vectors (``vector_r``: Pearson r of the components of
    ``R a_e`` against ``p''_c``, pooled; with the fitted bias removed from ``a_e`` when one was fitted).
 
 A result that fails a quality check carries the reasons in ``problems``;
@@ -54,7 +74,9 @@ from preprocessing.time_offset import (
     estimate_time_offset,
     filtered_on_grid,
     grid_acceleration,
+    grid_velocity,
 )
+from preprocessing.zupt import rest_intervals, zupt_integrate
 
 from .model import TRACKED, ImuRecording, JointStream
 from .orientation import EarthFrameImu, earth_frame_imu
@@ -64,6 +86,24 @@ MIN_MOTION = 0.3
 ACC_BIAS_STD = 0.2
 """m/s² (about 20 mg), default prior standard deviation per axis of the accelerometer bias fitted
 with the rotation: consumer MEMS accelerometers state zero-g offsets of ±40 to ±80 mg, read as 3σ."""
+MAX_ROTATION_ERROR_DEG = 2.0
+"""deg, the rotation error the calibration must be able to guarantee (issue 6's target) at
+``ERROR_CONFIDENCE``; a larger bound makes the result unreliable."""
+FUSION_MAX_ROTATION_ERROR_DEG = 5.0
+"""deg, the error bound accepted when the calibration only feeds the fusion (``wrist_stream``,
+``limbtrack fuse --calibrate auto``): a rotation error θ moves about θ·|a| of the arm's
+acceleration into the wrong axes (5 deg of 1 m/s²: 0.09 m/s²) between Kinect fixes; the
+reach-return fused with its calibration (bound 3-4 deg) stays within the 2 cm RMS of a
+known-rotation run (tests/test_fuse_cli.py). The issue's 2 deg remains the calibration's own target."""
+ERROR_CONFIDENCE = 0.95
+"""Probability behind the rotation error bound (``RotationFit.angle_bound``)."""
+DOMAINS = ("auto", "acceleration", "velocity")
+VELOCITY_CUTOFF = 2.0
+"""Hz, low-pass of the velocity fit. The ZUPT velocity's own errors (integrated bias and tilt
+residues, correlated over a whole motion segment) are what a white-residual uncertainty cannot
+describe; at 2 Hz the Kinect's differentiated noise dominates the velocity residual and the
+stated uncertainty matches the errors over 20 synthetic seeds, at 1 Hz it understates them by a
+factor of about 1.4 (``benchmarks/calibration.py``)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -83,6 +123,9 @@ class ImuKinectCalibration:
     acc_bias : (3,) m/s², the sensor-frame accelerometer bias fitted with the rotation (step 3);
         None when none was fitted. acc_bias_std : (3,) m/s², its posterior standard deviation
         (near the prior's on an axis the motion cannot reveal, e.g. the axis the sensor turns about).
+    domain : ``"acceleration"`` or ``"velocity"``, the signals the rotation was fitted on (step 3);
+        domain_reason : why (e.g. no rests for the velocity fit, or which stated uncertainty won).
+    fits : ``{domain: RotationFit}`` of every domain fitted (the chosen one is ``frame``).
     """
 
     offset: float
@@ -96,6 +139,9 @@ class ImuKinectCalibration:
     problems: tuple[str, ...] = ()
     acc_bias: np.ndarray | None = None
     acc_bias_std: np.ndarray | None = None
+    domain: str = "acceleration"
+    domain_reason: str = ""
+    fits: dict | None = None
 
     @property
     def reliable(self) -> bool:
@@ -154,6 +200,8 @@ def calibrate_imu_to_kinect(
     min_motion: float = MIN_MOTION,
     signal: str = "vector",
     acc_bias_std: float | None = ACC_BIAS_STD,
+    domain: str = "auto",
+    velocity_cutoff: float = VELOCITY_CUTOFF,
     **quality: float,
 ) -> ImuKinectCalibration:
     """Estimate the offset and the rotation from the IMU's earth frame to the camera frame.
@@ -174,16 +222,26 @@ def calibrate_imu_to_kinect(
         ``"magnitude"`` (``|a_e|`` against ``|p''_c|`` only).
     acc_bias_std : m/s², prior standard deviation per axis of the accelerometer bias fitted with
         the rotation (step 3); None fits the rotation alone.
+    domain : what the rotation is fitted on (step 3): ``"acceleration"``, ``"velocity"`` (needs
+        rests in the earth frame) or ``"auto"`` (default: both when the recording has rests, the
+        one with the smaller stated uncertainty kept; acceleration alone when it has none).
+    velocity_cutoff : Hz, low-pass of both velocities in the velocity fit (``VELOCITY_CUTOFF``).
     **quality : thresholds passed on: ``min_peak``, ``min_margin`` (time),
-        ``min_condition``, ``max_angle_std_deg`` (rotation).
+        ``min_condition``, ``max_angle_std_deg`` (rotation), and ``max_rotation_error_deg``
+        (default ``MAX_ROTATION_ERROR_DEG``: the rotation error bound at ``ERROR_CONFIDENCE``
+        must not exceed it; ``FUSION_MAX_ROTATION_ERROR_DEG`` is what the fusion adapters accept).
 
-    Raises ``ValueError`` when the streams cannot overlap, or the joint is unknown / never tracked.
+    Raises ``ValueError`` when the streams cannot overlap, the joint is unknown / never tracked,
+    or ``domain="velocity"`` is asked of a recording without rests.
     """
     time_q = {k: quality.pop(k) for k in ("min_peak", "min_margin") if k in quality}
     rot_q = {k: quality.pop(k) for k in ("min_condition", "max_angle_std_deg") if k in quality}
+    max_error = float(quality.pop("max_rotation_error_deg", MAX_ROTATION_ERROR_DEG))
     if quality:
         raise ValueError(f"calibrate_imu_to_kinect: unknown quality threshold(s) {sorted(quality)}; "
-                         "use min_peak, min_margin, min_condition, max_angle_std_deg")
+                         "use min_peak, min_margin, min_condition, max_angle_std_deg, max_rotation_error_deg")
+    if domain not in DOMAINS:
+        raise ValueError(f"domain: must be one of {DOMAINS}, got {domain!r}")
     if acc_bias_std is not None and not (np.isfinite(acc_bias_std) and acc_bias_std > 0):
         raise ValueError(f"acc_bias_std: must be a positive number of m/s² or None (no bias fit), got {acc_bias_std}")
     earth = imu if isinstance(imu, EarthFrameImu) else earth_frame_imu(imu, bias_response=acc_bias_std is not None)
@@ -227,34 +285,93 @@ def calibrate_imu_to_kinect(
 
     # pair the vectors at the Kinect grid points, the IMU interpolated at the shifted times
     fit_bias = acc_bias_std is not None and earth.acc_bias_response is not None
+    response = None
     if fit_bias:  # the bias's regressors -J(t) go through the same grid, filter and pairing as a_e
         response = np.asarray(earth.acc_bias_response, dtype=float)
         if response.shape != (np.size(earth.t), 3, 3) or not np.all(np.isfinite(response)):
             raise ValueError(f"acc_bias_response: expected finite values of shape ({np.size(earth.t)}, 3, 3), got "
                              f"{response.shape}; compute it with earth_frame_imu(..., bias_response=True)")
-        response = response.reshape(-1, 9)
-        stacked = filtered_on_grid(t_imu, np.concatenate([earth.lin_acc, -response], axis=1), dt, cutoff)
-        both, p_c = _paired(stacked, kin, fit_t.offset)
-        a_e, regressors = both[:, :3], both[:, 3:].reshape(-1, 3, 3)
-    else:
-        a_e, p_c = _paired(ime, kin, fit_t.offset)
+    bounded = _bounded_motion(earth.rest)
+    if domain == "velocity" and not bounded:
+        raise ValueError("domain='velocity': the IMU recording has no motion between two rests, so nothing anchors "
+                         "its velocity (zero-velocity updates need a still moment before and after a movement); "
+                         "use domain='acceleration' or 'auto'")
+    a_e, p_c, regressors = _domain_pairs(t_imu, earth.lin_acc, response, kin, fit_t.offset, dt, cutoff)
     if a_e.shape[0] < 10:
         problems.append("fewer than 10 common samples after the shift; rotation not estimated")
         return ImuKinectCalibration(offset=offset, rotation=np.full((3, 3), np.nan), time=fit_t, frame=None,
                                     vector_r=float("nan"), magnitude_r=float("nan"), joint=joint,
                                     magnitude_time=fit_mag, problems=tuple(problems))
-    n_eff = max(a_e.shape[0] * dt * 2 * cutoff, 2.0)  # independent samples of a signal band-limited to cutoff
-    if fit_bias:
-        fit_r = wahba_rotation(a_e, p_c, effective_samples=n_eff, regressors=regressors, regressor_std=acc_bias_std,
-                               **rot_q)
-        a_e = a_e + np.einsum("nkp,p->nk", regressors, fit_r.nuisance)
-    else:
-        fit_r = wahba_rotation(a_e, p_c, effective_samples=n_eff, **rot_q)
+    bias_std = acc_bias_std if fit_bias else None
+    fits = {}
+    if domain in ("auto", "acceleration"):
+        fits["acceleration"] = _domain_fit(a_e, p_c, regressors, bias_std, dt, cutoff, rot_q)
+    # "auto" weighs the velocity fit only with the bias fit: without it the ZUPT velocity keeps the
+    # bias's integrated error, correlated over each segment, and its stated uncertainty is too small
+    if (domain == "velocity" or (domain == "auto" and fit_bias)) and bounded:
+        # velocity: ZUPT per motion segment (v = 0 at the rests, linear drift removed); a bias's
+        # effect passes through the same linear operator, so its regressors are ZUPT(-J)
+        vel = zupt_integrate(earth.t, earth.lin_acc, earth.rest)[0]
+        vel_response = None if response is None else np.stack(
+            [zupt_integrate(earth.t, response[:, :, k], earth.rest)[0] for k in range(3)], axis=2)
+        kin_v = grid_velocity(joints.t, pos, dt, velocity_cutoff)
+        v_e, v_c, v_reg = _domain_pairs(t_imu, vel, vel_response, kin_v, fit_t.offset, dt, velocity_cutoff)
+        if v_e.shape[0] >= 10:
+            fits["velocity"] = _domain_fit(v_e, v_c, v_reg, bias_std, dt, velocity_cutoff, rot_q)
+    chosen, reason = _choose_domain(fits, domain, bounded, fit_bias)
+    fit_r = fits[chosen]
     problems += fit_r.problems
+    bound = fit_r.angle_bound_deg(ERROR_CONFIDENCE)
+    if bound > max_error:
+        problems.append(f"rotation error bound {bound:.1f} deg ({100 * ERROR_CONFIDENCE:g} %, {chosen} fit) > "
+                        f"{max_error:g} deg: the data cannot guarantee the rotation to {max_error:g} deg")
+    if fit_r.nuisance is not None:  # the agreement of the accelerations with the fitted bias removed
+        a_e = a_e + np.einsum("nkp,p->nk", regressors, fit_r.nuisance)
     vector_r, mag_r = agreement(a_e @ fit_r.rotation.T, p_c)
     return ImuKinectCalibration(offset=offset, rotation=fit_r.rotation, time=fit_t, frame=fit_r,
                                 vector_r=vector_r, magnitude_r=mag_r, joint=joint, magnitude_time=fit_mag,
-                                problems=tuple(problems), acc_bias=fit_r.nuisance, acc_bias_std=fit_r.nuisance_std)
+                                problems=tuple(problems), acc_bias=fit_r.nuisance, acc_bias_std=fit_r.nuisance_std,
+                                domain=chosen, domain_reason=reason, fits=fits)
+
+
+def _bounded_motion(rest: np.ndarray) -> bool:
+    """True when at least one motion segment lies between two rests (what ZUPT velocity needs)."""
+    return rest_intervals(np.asarray(rest, dtype=bool)).shape[0] >= 2
+
+
+def _domain_pairs(t_imu: np.ndarray, values: np.ndarray, response: np.ndarray | None, kin: GridSignal,
+                  offset: float, dt: float, cutoff: float) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """IMU vectors (K, 3), Kinect vectors (K, 3) and bias regressors (K, 3, 3) (None without a
+    response) paired on the Kinect grid, the IMU (and its regressors -response) filtered alike."""
+    if response is None:
+        imu_grid = filtered_on_grid(t_imu, np.asarray(values, dtype=float), dt, cutoff)
+        a, b = _paired(imu_grid, kin, offset)
+        return a, b, None
+    stacked = filtered_on_grid(t_imu, np.concatenate([values, -response.reshape(-1, 9)], axis=1), dt, cutoff)
+    both, b = _paired(stacked, kin, offset)
+    return both[:, :3], b, both[:, 3:].reshape(-1, 3, 3)
+
+
+def _domain_fit(a: np.ndarray, b: np.ndarray, regressors: np.ndarray | None, bias_std: float | None,
+                dt: float, cutoff: float, rot_q: dict) -> RotationFit:
+    """Wahba fit of one domain (jointly with the bias when there are regressors)."""
+    n_eff = max(a.shape[0] * dt * 2 * cutoff, 2.0)  # independent samples of a signal band-limited to cutoff
+    if regressors is None:
+        return wahba_rotation(a, b, effective_samples=n_eff, **rot_q)
+    return wahba_rotation(a, b, effective_samples=n_eff, regressors=regressors, regressor_std=bias_std, **rot_q)
+
+
+def _choose_domain(fits: dict, domain: str, bounded: bool, fit_bias: bool) -> tuple[str, str]:
+    """(domain, reason): the requested one, or for "auto" the fit with the smaller stated uncertainty."""
+    if domain != "auto":
+        return domain, f"{domain} requested"
+    if "velocity" not in fits:
+        why = ("no motion between two rests in the IMU recording" if not bounded
+               else "no accelerometer-bias fit" if not fit_bias else "too few velocity pairs")
+        return "acceleration", f"acceleration: {why}, so no velocity fit"
+    acc, vel = fits["acceleration"].angle_std_deg, fits["velocity"].angle_std_deg
+    chosen = "velocity" if vel < acc else "acceleration"
+    return chosen, f"{chosen}: stated uncertainty {min(acc, vel):.2f} deg against {max(acc, vel):.2f} deg"
 
 
 def aligned_accelerations(
@@ -310,4 +427,8 @@ __all__ = [
     "tracked_positions",
     "MIN_MOTION",
     "ACC_BIAS_STD",
+    "MAX_ROTATION_ERROR_DEG",
+    "ERROR_CONFIDENCE",
+    "FUSION_MAX_ROTATION_ERROR_DEG",
+    "DOMAINS",
 ]

@@ -5,8 +5,10 @@ joint with its variance and tracking state.
 feed it from UTD-MHAD, the skip session, CSV files and the simulators.
 
 - ``calibrate="auto"``: ``sensors.calibration.calibrate_imu_to_kinect`` finds the offset and
-  the rotation; an unreliable calibration raises ``ValueError`` with its reasons unless
-  ``allow_unreliable=True`` (then it is returned and flagged in ``calibration.problems``).
+  the rotation (its rotation error bound checked against ``FUSION_MAX_ROTATION_ERROR_DEG``,
+  5 deg, unless ``max_rotation_error_deg`` is given); an unreliable calibration raises
+  ``ValueError`` with its reasons unless ``allow_unreliable=True`` (then it is returned and
+  flagged in ``calibration.problems``).
 - ``calibrate="none"``: nothing is estimated. The offset is ``offset`` (default 0 s: the streams
   already share a clock) and the rotation ``rotation`` (default: the default camera pose's
   ``R_cam←earth``, a level camera facing the subject, ``sensors.kinect_sim.default_camera_pose``).
@@ -23,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .calibration import ImuKinectCalibration, calibrate_imu_to_kinect
+from .calibration import FUSION_MAX_ROTATION_ERROR_DEG, ImuKinectCalibration, calibrate_imu_to_kinect
 from .csv_io import read_csv
 from .joint_lifting import kinect_noise_variance
 from .kinect_sim import KINECT_PRESETS, KinectSpec, default_camera_pose, simulate_kinect
@@ -102,6 +104,8 @@ def wrist_stream(
     if calibrate == "auto":
         if rotation is not None:
             raise ValueError("rotation: only used with calibrate='none' ('auto' estimates it)")
+        # the fusion tolerates a wider rotation error than the calibration's own 2 deg target
+        calibration_params.setdefault("max_rotation_error_deg", FUSION_MAX_ROTATION_ERROR_DEG)
         cal = calibrate_imu_to_kinect(earth, joints, joint=joint, initial_offset=0.0 if offset is None else offset,
                                       **calibration_params)
         if not allow_unreliable:

@@ -10,7 +10,7 @@ from evaluation.scenarios import make_scenario
 from preprocessing.frame_alignment import rotation_angle
 from preprocessing.rotations import to_rotation
 from sensors import CameraPose, ImuRecording, JointStream, default_camera_pose, simulate_imu, simulate_kinect
-from sensors.calibration import ACC_BIAS_STD, calibrate_imu_to_kinect
+from sensors.calibration import ACC_BIAS_STD, FUSION_MAX_ROTATION_ERROR_DEG, calibrate_imu_to_kinect
 from sensors.orientation import EarthFrameImu, earth_frame_imu
 
 CLOCK_SHIFT = 0.237  # s, the IMU clock runs ahead of the scenario's
@@ -42,7 +42,12 @@ def test_ideal_earth_frame_meets_the_targets(reach):
     # only error source here is the Kinect's joint noise)
     assert cal.offset == pytest.approx(expected_offset, abs=5e-3)
     assert np.degrees(rotation_angle(cal.rotation, POSE.rotation)) < 2.0
-    assert cal.reliable and cal.vector_r > 0.95
+    assert cal.vector_r > 0.95 and cal.domain == "acceleration"
+    # but a stated std of about 1.5 deg cannot guarantee 2 deg at 95 %: flagged, not confident
+    # (over 20 seeds this frame misses 2 deg on 6, benchmarks/calibration.py "ideal")
+    assert cal.frame.reliable and cal.frame.angle_bound_deg(0.95) > 2.0
+    assert not cal.reliable and any("error bound" in p for p in cal.problems)
+    assert calibrate_imu_to_kinect(ideal, kinect, max_rotation_error_deg=FUSION_MAX_ROTATION_ERROR_DEG).reliable
 
 
 def test_full_pipeline_from_body_frame_readings(reach):
@@ -137,7 +142,7 @@ def test_fitting_the_accelerometer_bias_meets_the_rotation_target(seed, reach):
     assert err < 2.0  # the target
     assert err < np.degrees(rotation_angle(plain.rotation, expected)) - 0.5  # the bias was what kept it out
     assert err < 2 * cal.frame.angle_std_deg  # the stated uncertainty (1.5-1.8 deg) covers the error
-    assert cal.reliable and plain.acc_bias is None
+    assert cal.frame.reliable and plain.acc_bias is None
     assert cal.offset == pytest.approx(expected_offset, abs=5e-3)  # the offset target holds too
     # the fitted bias against the simulated one, on the axes the motion reveals (posterior std
     # below half the prior's; a reach turns the sensor about one axis, whose bias stays unseen):
@@ -167,3 +172,43 @@ def test_one_axis_motion_stays_flagged_with_the_bias_fit():
     assert cal.acc_bias is not None
     assert not cal.reliable and not cal.rotation_reliable
     assert cal.frame.condition < 0.01 and cal.frame.angle_std_deg > 10  # measured 0.000 and 108 deg
+
+
+def _true_rests(t, rests):
+    mask = np.zeros(t.size, dtype=bool)
+    for a, b in rests:
+        mask |= (t >= a) & (t < b)
+    return mask
+
+
+def test_velocity_domain_recovers_the_rotation_when_the_recording_has_rests():
+    # reach-return with the true linear acceleration and its true rests: the ZUPT velocity is then
+    # exact, and the velocity fit sees only the Kinect's differentiated noise
+    sc = make_scenario("reach-return", seed=0, repetitions=3, rest_before=0.8, rest_between=0.5, rest_after=0.6)
+    _, truth, kinect, expected_offset, ideal = _streams(repetitions=3, rest_before=0.8, rest_between=0.5,
+                                                        rest_after=0.6)
+    # the true acceleration carries no accelerometer bias: its bias response is zero (which lets
+    # "auto" weigh the velocity fit, as it does for any earth frame with a response)
+    with_rests = replace(ideal, rest=_true_rests(truth.t, sc.rests), acc_bias_response=np.zeros((truth.t.size, 3, 3)))
+    cal = calibrate_imu_to_kinect(with_rests, kinect, domain="velocity")
+    assert cal.domain == "velocity" and set(cal.fits) == {"velocity"}
+    err = np.degrees(rotation_angle(cal.rotation, POSE.rotation))
+    # the target (measured 1.66 deg, stated std 1.77 deg at the 2 Hz velocity cutoff; the
+    # acceleration fit gives 1.17 and 1.23 here, so "auto" keeps acceleration)
+    assert err < 2.0
+    assert cal.offset == pytest.approx(expected_offset, abs=5e-3)  # the offset search is the same
+    both = calibrate_imu_to_kinect(with_rests, kinect, domain="auto")
+    assert set(both.fits) == {"acceleration", "velocity"}
+    smaller = min(both.fits, key=lambda d: both.fits[d].angle_std_deg)
+    assert both.domain == smaller and smaller in both.domain_reason
+
+
+def test_a_recording_without_rests_falls_back_to_acceleration_and_says_so(reach):
+    _, _, kinect, _, ideal = reach  # the ideal frame has no rest at all (like UTD-MHAD's trials)
+    cal = calibrate_imu_to_kinect(ideal, kinect, domain="auto")
+    assert cal.domain == "acceleration" and set(cal.fits) == {"acceleration"}
+    assert "no motion between two rests" in cal.domain_reason
+    with pytest.raises(ValueError, match="no motion between two rests"):
+        calibrate_imu_to_kinect(ideal, kinect, domain="velocity")
+    with pytest.raises(ValueError, match="domain"):
+        calibrate_imu_to_kinect(ideal, kinect, domain="position")

@@ -1,5 +1,7 @@
 """Wahba / Kabsch rotation between frames (preprocessing.frame_alignment) on vectors with known rotation."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
@@ -134,3 +136,18 @@ def test_regressors_need_a_prior_and_matching_shapes():
         wahba_rotation(a, a, regressors=np.zeros((10, 3, 2)), regressor_std=0.0)
     with pytest.raises(ValueError, match=r"\(10, 3, P\)"):
         wahba_rotation(a, a, regressors=np.zeros((10, 2)), regressor_std=1.0)
+
+
+def test_angle_bound_matches_the_chi_square_quantiles():
+    # hand-derived: one dominant axis gives the normal's 95 % point 1.96 sigma; three equal axes
+    # the chi-square(3) point sqrt(7.815) = 2.795 sigma (the Satterthwaite form is exact for both)
+    from preprocessing.frame_alignment import RotationFit
+    one = RotationFit(rotation=np.eye(3), singular_values=np.ones(3), condition=1.0,
+                      angle_std=np.radians([0.0, 0.0, 1.0]), weakest_axis=np.array([0, 0, 1.0]), residual_rms=0.0, n=10)
+    assert one.angle_bound_deg(0.95) == pytest.approx(1.960, abs=1e-3)
+    iso = replace(one, angle_std=np.radians([1.0, 1.0, 1.0]))
+    assert iso.angle_bound_deg(0.95) == pytest.approx(2.795, abs=1e-3)
+    assert replace(one, angle_std=np.array([0.0, 0.0, np.inf])).angle_bound_deg() == np.inf
+    with pytest.raises(ValueError, match="confidence"):
+        one.angle_bound_deg(1.5)
+

@@ -11,8 +11,10 @@ from the IMU's earth frame (z up, heading of the first rest) to the camera frame
 ``sensors.kinect_sim.default_camera_pose``) or nine comma-separated numbers, row by row.
 ``--calibrate auto`` finds both from the data (``sensors.calibration.calibrate_imu_to_kinect``:
 cross-correlation of the IMU's earth-frame acceleration with the joint's second derivative, then
-a Wahba fit of the rotation) and refuses, naming the reasons, when the recording cannot
-determine them. The offset it finds puts the IMU on the Kinect's timestamps, so it already holds
+a Wahba fit of the rotation on accelerations or, when the recording has rests and that is better
+determined, on ZUPT velocities) and refuses, naming the reasons, when the recording cannot
+determine them, including a rotation error bound (95 %) above
+``sensors.calibration.FUSION_MAX_ROTATION_ERROR_DEG`` (5 deg). The offset it finds puts the IMU on the Kinect's timestamps, so it already holds
 the Kinect's latency (``--kinect-latency`` must stay 0) and the output times are the Kinect's.
 """
 
@@ -26,7 +28,7 @@ import numpy as np
 from dataclasses import replace
 
 from sensors import ImuRecording, JointStream, Trajectory, read_csv, write_csv
-from sensors.calibration import calibrate_imu_to_kinect
+from sensors.calibration import ERROR_CONFIDENCE, FUSION_MAX_ROTATION_ERROR_DEG, calibrate_imu_to_kinect
 from sensors.kinect_sim import default_camera_pose
 from sensors.orientation import earth_frame_imu
 
@@ -106,11 +108,14 @@ def run(args: argparse.Namespace) -> int:
     joint = _pick_joint(joints, args.joint)
     earth = earth_frame_imu(imu, bias_response=auto)  # the response lets the calibration fit the accelerometer bias
     if auto:
-        calibration = calibrate_imu_to_kinect(earth, joints, joint=joint).require_reliable()
+        calibration = calibrate_imu_to_kinect(earth, joints, joint=joint,
+                                              max_rotation_error_deg=FUSION_MAX_ROTATION_ERROR_DEG).require_reliable()
         earth = replace(earth, t=calibration.to_kinect_clock(earth.t))
         rotation = calibration.rotation
         print(f"limbtrack fuse: calibration offset {1e3 * calibration.offset:+.1f} ms "
-              f"(IMU to Kinect clock), aligned-acceleration r = {calibration.vector_r:.3f}")
+              f"(IMU to Kinect clock), aligned-acceleration r = {calibration.vector_r:.3f}, rotation from the "
+              f"{calibration.domain} fit within {calibration.frame.angle_bound_deg(ERROR_CONFIDENCE):.1f} deg "
+              f"({100 * ERROR_CONFIDENCE:g} %)")
     inputs = camera_frame_inputs(earth, joints, joint=joint, rotation=rotation, kinect_latency=args.kinect_latency)
     result = run_fusion(args.estimator, inputs)
     out = Trajectory(t=result.trajectory.t, pos=result.trajectory.pos, name=args.estimator)

@@ -48,8 +48,9 @@ Steps (array math in ``preprocessing.time_offset`` and ``preprocessing.frame_ali
    reach-return the acceleration fit wins on all of 20 seeds: a reach's velocity points along
    the reach far more than its acceleration (Wahba condition 0.05 against 0.13), and the
    weakest axis, the reach direction, is the same for both (``benchmarks/calibration.py``).
-   A position-domain fit (displacement from each segment's starting rest) spans still fewer
-   directions and is not offered;
+   The two fits' errors about that axis are correlated (r = 0.63 over the 20 seeds), so pooling
+   them would gain little. A position-domain fit (displacement from each segment's starting
+   rest) spans still fewer directions (condition about 0.01) and is not offered;
 4. the quality of each (peak correlation, peak margin, Wahba condition, rotation uncertainty,
    and the 95 % bound of the rotation error angle, ``RotationFit.angle_bound_deg(ERROR_CONFIDENCE)``,
    which must not exceed ``max_rotation_error_deg``, default 2 deg: a 1.5 deg standard deviation
@@ -141,7 +142,7 @@ class ImuKinectCalibration:
     acc_bias_std: np.ndarray | None = None
     domain: str = "acceleration"
     domain_reason: str = ""
-    fits: dict | None = None
+    fits: dict[str, RotationFit] | None = None
 
     @property
     def reliable(self) -> bool:
@@ -156,8 +157,10 @@ class ImuKinectCalibration:
 
     @property
     def rotation_reliable(self) -> bool:
-        """True when the rotation was estimated and passed its checks (condition, uncertainty)."""
-        return self.frame is not None and self.frame.reliable and self.offset_reliable
+        """True when the rotation was estimated and passed its checks (condition, uncertainty,
+        error bound against ``max_rotation_error_deg``)."""
+        return (self.frame is not None and self.frame.reliable and self.offset_reliable
+                and not any(p.startswith(_BOUND_PROBLEM) for p in self.problems))
 
     def require_reliable(self) -> "ImuKinectCalibration":
         """Return self, or raise ``ValueError`` listing why the data cannot determine the calibration."""
@@ -323,7 +326,7 @@ def calibrate_imu_to_kinect(
     problems += fit_r.problems
     bound = fit_r.angle_bound_deg(ERROR_CONFIDENCE)
     if bound > max_error:
-        problems.append(f"rotation error bound {bound:.1f} deg ({100 * ERROR_CONFIDENCE:g} %, {chosen} fit) > "
+        problems.append(f"{_BOUND_PROBLEM} {bound:.1f} deg ({100 * ERROR_CONFIDENCE:g} %, {chosen} fit) > "
                         f"{max_error:g} deg: the data cannot guarantee the rotation to {max_error:g} deg")
     if fit_r.nuisance is not None:  # the agreement of the accelerations with the fitted bias removed
         a_e = a_e + np.einsum("nkp,p->nk", regressors, fit_r.nuisance)
@@ -332,6 +335,9 @@ def calibrate_imu_to_kinect(
                                 vector_r=vector_r, magnitude_r=mag_r, joint=joint, magnitude_time=fit_mag,
                                 problems=tuple(problems), acc_bias=fit_r.nuisance, acc_bias_std=fit_r.nuisance_std,
                                 domain=chosen, domain_reason=reason, fits=fits)
+
+
+_BOUND_PROBLEM = "rotation error bound"
 
 
 def _bounded_motion(rest: np.ndarray) -> bool:

@@ -46,7 +46,8 @@ def test_ideal_earth_frame_meets_the_targets(reach):
     # but a stated std of about 1.5 deg cannot guarantee 2 deg at 95 %: flagged, not confident
     # (over 20 seeds this frame misses 2 deg on 6, benchmarks/calibration.py "ideal")
     assert cal.frame.reliable and cal.frame.angle_bound_deg(0.95) > 2.0
-    assert not cal.reliable and any("error bound" in p for p in cal.problems)
+    assert not cal.reliable and not cal.rotation_reliable and cal.offset_reliable
+    assert any("error bound" in p for p in cal.problems)
     assert calibrate_imu_to_kinect(ideal, kinect, max_rotation_error_deg=FUSION_MAX_ROTATION_ERROR_DEG).reliable
 
 

@@ -40,10 +40,11 @@ DISPLAY_SCALE = 255.0 / 4500.0
 COLUMNS = ("holes", "fill_rate", "mae_mm", "rmse_mm", "gross_rate", "valid_changed")
 
 
-def time_per_frame(repair, frame, runs: int) -> tuple[float, float]:
-    """Median wall time and median CPU time of this process (ms) of ``runs`` repairs of ``frame``
-    after one warm-up run. On a shared machine the CPU time is the fairer figure: it leaves out
-    the time the process waited for a core."""
+def time_per_frame(repair, frame, runs: int) -> tuple[float, float, float]:
+    """The median wall time, the median CPU time of this process and the fastest CPU time (ms) of
+    ``runs`` consecutive repairs of ``frame`` after one warm-up run. On a shared machine the CPU
+    time is the fairer figure (it leaves out the time the process waited for a core) and the
+    fastest run the machine's floor."""
     repair(frame.observed, frame.roi, frame.parallax_px_m)
     wall, cpu = [], []
     for _ in range(runs):
@@ -51,14 +52,16 @@ def time_per_frame(repair, frame, runs: int) -> tuple[float, float]:
         repair(frame.observed, frame.roi, frame.parallax_px_m)
         cpu.append(time.process_time() - c0)
         wall.append(time.perf_counter() - w0)
-    return 1000.0 * statistics.median(wall), 1000.0 * statistics.median(cpu)
+    return 1000.0 * statistics.median(wall), 1000.0 * statistics.median(cpu), 1000.0 * min(cpu)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--runs", type=int, default=20, help="timed runs per method (median reported)")
+    parser.add_argument("--runs", type=int, default=20, help="timed runs per method (median reported; at least 20)")
     parser.add_argument("--frames", type=int, default=4, help="synthetic frames scored")
     args = parser.parse_args()
+    if args.runs < 20:
+        parser.error("--runs: the targets are stated for the median of at least 20 runs")
     cv2.setNumThreads(1)
 
     frames = synthetic_frames(args.frames)
@@ -68,14 +71,16 @@ def main() -> None:
     print(f"threads: cv2 {cv2.getNumThreads()}, numba {os.environ['NUMBA_NUM_THREADS']}; "
           f"median of {args.runs} runs on frame 0 ({zero_count(f0.observed)} holes)\n")
 
+    load = os.getloadavg()
     timed = {name: time_per_frame(repair, f0, args.runs) for name, repair in REPAIRS.items()}
-    times = {name: cpu for name, (_, cpu) in timed.items()}
+    times = {name: cpu for name, (_, cpu, _) in timed.items()}
     telea = times["telea"]
-    print(f"load average at the start: {', '.join(f'{x:.2f}' for x in os.getloadavg())} on {os.cpu_count()} cores")
-    print(f"{'method':<18}{'wall ms/frame':>15}{'CPU ms/frame':>14}{'x faster than telea (CPU)':>28}")
-    for name, (wall, cpu) in timed.items():
-        print(f"{name:<18}{wall:>15.2f}{cpu:>14.2f}{telea / cpu:>28.1f}")
-    print("targets (CPU time): paper-fast <= 2 ms and >= 8x telea; improved <= 5 ms\n")
+    print(f"load average at the start: {', '.join(f'{x:.2f}' for x in load)}, at the end: "
+          f"{', '.join(f'{x:.2f}' for x in os.getloadavg())} on {os.cpu_count()} cores")
+    print(f"{'method':<18}{'wall ms/frame':>15}{'CPU ms/frame':>14}{'fastest CPU ms':>16}{'x faster than telea (CPU)':>28}")
+    for name, (wall, cpu, fastest) in timed.items():
+        print(f"{name:<18}{wall:>15.2f}{cpu:>14.2f}{fastest:>16.2f}{telea / cpu:>28.1f}")
+    print("targets (median CPU time): paper-fast <= 2 ms and >= 8x telea; improved <= 5 ms\n")
 
     print("Quality on the synthetic frames (pooled; errors in mm against the rendered truth;")
     print("'paper-filled' = the holes the paper's filter fills):")

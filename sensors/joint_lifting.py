@@ -36,7 +36,15 @@ frame (uint16 mm, 0 = hole):
    (behind its own hand, or in a shadow filled with what lies behind it): it is put on its
    pixel's ray at the bone's length from the parent (of the two intersections, the one nearest
    its last lifted position, else its last tracked one, or without either the first behind the
-   measured surface, ``ray_sphere_depth``), else at its last depth, and marked inferred.
+   measured surface, ``ray_sphere_depth``), else at its last depth, and marked inferred. A
+   *rigid* joint (``RIGID_JOINTS``: the trunk, neck, head and shoulder girdle, which move with
+   their parent) takes instead the intersection nearest its parent's position plus the offset
+   from the parent it had when both were last tracked. A shoulder hidden behind its raised upper
+   arm has a ray nearly across its bone, so the two intersections lie a few cm on either side of
+   it; choosing by the last lifted position let one guess in front of the shoulder pull every
+   later one to the near side, and the elbow and wrist with it (wrist-raise benchmark, raw
+   depth, the 99 frames after 2.8 s with the shoulder inferred: median shoulder error 52 mm and
+   wrist error 79 mm that way, 28 and 30 mm with the last tracked offset).
 3. **Tracking state** (Kinect's meaning): 2 tracked when the joint's own pixel holds a
    *measured* depth inside the chosen measured cluster and the checks passed (or could not be
    made); 1 inferred when the depth came only from the patch around a hole, from repaired
@@ -77,6 +85,15 @@ BONES: tuple[tuple[str, str], ...] = (
 present in the stream."""
 
 
+RIGID_JOINTS: frozenset[str] = frozenset({
+    "SpineMid", "SpineShoulder", "Neck", "Head", "ShoulderRight", "ShoulderLeft",
+    "Spine", "ShoulderCenter",
+})
+"""Joints held rigidly to their parent (the trunk, the neck and head, the shoulder girdle): a hidden
+one takes the bone-sphere intersection nearest its parent plus its last tracked offset from it
+(``lift_sequence``, module docstring step 2)."""
+
+
 SURFACE_OFFSETS: dict[str, float] = {
     "Head": 0.09, "Neck": 0.05,
     "SpineShoulder": 0.10, "SpineMid": 0.10, "SpineBase": 0.10,
@@ -104,9 +121,11 @@ class LiftParams:
     rehabilitation stay below about 2-3 m/s at the wrist). path_margin : m, how much farther from
     the joint's previous position a repaired-only surface may lie than the bone sphere's
     intersection nearest to it and still be taken (a few cm: the fill's own error at a correctly
-    repaired limb, 4-7 cm early in the benchmark's wrist-raise shadow; there 3-12 cm give a
-    22-23 mm median on the hole frames, while 2 cm lets one of three seeds follow the torso
-    fill, and 0 most of them).
+    repaired limb, 4-7 cm early in the benchmark's wrist-raise shadow; there, improved repair,
+    hole frames, 3, 5 and 12 cm give a 22.5, 23.1 and 23.2 mm median (p90 42-58 mm), while 2 cm
+    lets one of three seeds follow the torso fill for part of the raise (median 26.7 mm, p90
+    437 mm), and 0 most of them (226 mm). On the z-line-occlusion hole frames 3 cm gives 34.8 mm
+    and 5-12 cm 42.8 mm).
     pixel_std : px, standard deviation of the 2-D detections. spec : the Kinect noise model.
     """
 
@@ -253,6 +272,7 @@ def lift_frame(
     measured: np.ndarray | None = None,
     recent: np.ndarray | None = None,
     recent_elapsed: np.ndarray | float | None = None,
+    limbs: np.ndarray | None = None,
 ) -> LiftedFrame:
     """Lift the 2-D joints ``uv`` (J, 2) px of one frame with its depth ``depth_mm`` (H, W) uint16 mm.
 
@@ -265,6 +285,9 @@ def lift_frame(
     positions in the previous frame whatever their state (NaN: none), and recent_elapsed : s
     since that frame; they decide whether a repaired-only surface continues the joint's path and
     which of the two bone-sphere intersections a hidden joint takes (module docstring, step 2).
+    limbs : (J, 3) m, each joint's offset from its parent when both were last tracked (NaN: none,
+    or a joint that is not rigid); where given, a hidden joint takes the intersection nearest its
+    parent's position plus that offset instead.
     A joint whose pixel is NaN or outside the image is not tracked. Raises ``ValueError`` for a
     depth frame that does not match ``intrinsics``, a non-uint16 frame, a ``measured`` mask of
     another shape, or a ``uv`` of the wrong shape.
@@ -282,6 +305,7 @@ def lift_frame(
                              f"{measured.dtype} {measured.shape}; pass raw_depth > 0 for a repaired frame")
     prev = _positions_or_nan(previous, n, "previous")
     last = _positions_or_nan(recent, n, "recent")
+    limb = _positions_or_nan(limbs, n, "limbs")
     reach = _reach(elapsed, params.max_speed, n)
     step_reach = _reach(recent_elapsed, params.max_speed, n)
     pos = np.full((n, 3), np.nan)
@@ -335,6 +359,8 @@ def lift_frame(
             # no surface fits: the joint is hidden (behind its own hand, in a shadow filled with
             # what lies behind it). Put it on its pixel's ray at the bone's length from the parent,
             # or where it was; the nearest surface is the last resort.
+            if sphere is not None and np.all(np.isfinite(limb[j])):
+                hidden_reference = sphere + limb[j]     # a rigid joint: where its last tracked offset puts it
             z = _hidden_depth(u, v, candidates[0].depth, hidden_reference, sphere, length, intrinsics, offset)
             state[j] = INFERRED
         pos[j] = back_project(u, v, z, intrinsics)[0]
@@ -383,7 +409,8 @@ def lift_sequence(
     positions never become that reference, so one wrong guess cannot lock the joint), and with
     each joint's last lifted position (tracked or inferred) as ``recent``: the path a
     repaired-only surface must continue and the side of the bone's sphere a hidden joint stays
-    on. Returns a ``JointStream`` with states and variances.
+    on, and, for the ``RIGID_JOINTS``, each one's offset from its parent in the last frame both
+    were tracked as ``limbs``. Returns a ``JointStream`` with states and variances.
     """
     uv = np.asarray(uv, dtype=float)
     joints = tuple(joints)
@@ -407,13 +434,19 @@ def lift_sequence(
     n = len(joints)
     tracked_pos, tracked_t = np.full((n, 3), np.nan), np.full(n, np.nan)   # last *tracked* position
     lifted_pos, lifted_t = np.full((n, 3), np.nan), np.full(n, np.nan)     # last lifted, any state
+    limbs = np.full((n, 3), np.nan)        # joint - parent when both were last tracked together
+    parents = _parents(joints)
+    rigid = {c: p for c, p in parents.items() if joints[c] in RIGID_JOINTS}
+    child, parent_of = np.array(list(rigid), dtype=int), np.array(list(rigid.values()), dtype=int)
     for k in range(uv.shape[0]):
         frame = lift_frame(uv[k], depth_frames[k], intrinsics, joints, bone_lengths, params,
                            previous=tracked_pos, elapsed=np.where(np.isfinite(tracked_t), t[k] - tracked_t, np.inf),
                            measured=masks[k], recent=lifted_pos,
-                           recent_elapsed=np.where(np.isfinite(lifted_t), t[k] - lifted_t, np.inf))
+                           recent_elapsed=np.where(np.isfinite(lifted_t), t[k] - lifted_t, np.inf), limbs=limbs)
         seen = frame.state == TRACKED
         tracked_pos[seen], tracked_t[seen] = frame.positions[seen], t[k]
+        both = (frame.state[child] == TRACKED) & (frame.state[parent_of] == TRACKED)
+        limbs[child[both]] = frame.positions[child[both]] - frame.positions[parent_of[both]]
         lifted = frame.state != NOT_TRACKED
         lifted_pos[lifted], lifted_t[lifted] = frame.positions[lifted], t[k]
         frames.append(frame)
@@ -493,6 +526,7 @@ def _check_frame(depth_mm: np.ndarray, intrinsics: CameraIntrinsics) -> None:
 
 __all__ = [
     "BONES",
+    "RIGID_JOINTS",
     "Candidate",
     "LiftParams",
     "LiftedFrame",

@@ -333,3 +333,60 @@ def test_a_neighbours_surface_must_continue_the_joints_path():
     z = 2.0 + SURFACE_OFFSETS["WristRight"]
     assert out.state[0, 0] == TRACKED and np.all(out.state[1:, 0] == INFERRED)
     assert out.positions[11, 0, 2] == pytest.approx(z)    # not 1.0 + 0.03
+
+
+# --- rigid joints: a hidden shoulder keeps its side of the trunk -----------------------------------
+
+def _shoulder_behind_the_arm():
+    """SpineShoulder (skin 2.40 m, joint 2.50 m) and ShoulderRight (skin 2.47 m, joint 2.52 m), the
+    shoulder 0.18 m to the side. Frame 0 shows both. Frame 1: the shoulder's pixel and the 5x5
+    around it are holes and its patch's ring shows skin at 2.41 m (it lifts 6 cm in front of the
+    shoulder). Frame 2: the upper arm (skin 2.15 m) covers the shoulder's whole patch. Returns
+    (t, uv (3, 2, 2), frames, shoulder (3,))."""
+    spine, shoulder = np.array([0.0, -0.30, 2.50]), np.array([0.18, -0.30, 2.52])
+    uv = np.array([project(spine, CAM), project(shoulder, CAM)])
+    c, r = np.round(uv[1]).astype(int)
+    trunk = np.full(CAM.shape, 2400, dtype=np.uint16)
+    trunk[r - 8:r + 9, c - 8:c + 9] = 2470
+    ring = trunk.copy()
+    ring[r - 3:r + 4, c - 3:c + 4] = 2410
+    ring[r - 2:r + 3, c - 2:c + 3] = 0
+    arm = trunk.copy()
+    arm[r - 5:r + 6, c - 5:c + 6] = 2150
+    return np.arange(3) / 30, np.stack([uv] * 3), [trunk, ring, arm], shoulder
+
+
+def test_a_hidden_rigid_joint_takes_the_sphere_root_its_last_tracked_offset_points_to():
+    # the bone table says 0.195 m; frame 0 sees 0.181 m (inside the 5 cm floor: tracked), frame 1
+    # the ring's skin, 0.185 m from the spine (plausible: inferred, 6 cm in front). In frame 2 the
+    # arm's surface is 0.35 m from the spine (rejected) and the shoulder is hidden: of the two
+    # roots of its ray with the bone's sphere, the one nearest its last lifted position (frame 1,
+    # in front) is the near one, 9 cm off. The shoulder girdle moves with the trunk, so its
+    # frame-0 offset from the spine is the better reference: it points to the far root, 5 cm off.
+    t, uv, frames, shoulder = _shoulder_behind_the_arm()
+    joints, bones = ("SpineShoulder", "ShoulderRight"), {("SpineShoulder", "ShoulderRight"): 0.195}
+    out = lift_sequence(t, uv, frames, CAM, joints, bones)
+    assert list(out.state[:, 1]) == [TRACKED, INFERRED, INFERRED]
+    assert out.positions[1, 1, 2] == pytest.approx(2.41 + SURFACE_OFFSETS["ShoulderRight"])
+    near, far = ray_sphere_roots(*uv[2, 1], out.positions[2, 0], 0.195, CAM)
+    assert abs(near - out.positions[1, 1, 2]) < abs(far - out.positions[1, 1, 2])   # the path points near
+    assert abs(far - shoulder[2]) < abs(near - shoulder[2]) - 0.03                  # the truth is nearer far
+    assert out.positions[2, 1, 2] == pytest.approx(far, abs=1e-9)
+
+
+def test_a_non_rigid_joint_still_follows_its_last_lifted_position():
+    # the same frames with the joints named as an elbow and a wrist (a forearm turns about the
+    # elbow, so a stale offset says nothing): the hidden wrist takes the root nearest its path
+    t, uv, frames, _ = _shoulder_behind_the_arm()
+    joints, bones = ("ElbowRight", "WristRight"), {("ElbowRight", "WristRight"): 0.195}
+    offsets = {**SURFACE_OFFSETS, "ElbowRight": SURFACE_OFFSETS["SpineShoulder"],
+               "WristRight": SURFACE_OFFSETS["ShoulderRight"]}        # the same depths as above
+    out = lift_sequence(t, uv, frames, CAM, joints, bones, LiftParams(surface_offsets=offsets))
+    assert list(out.state[:, 1]) == [TRACKED, INFERRED, INFERRED]
+    near, _ = ray_sphere_roots(*uv[2, 1], out.positions[2, 0], 0.195, CAM)
+    assert out.positions[2, 1, 2] == pytest.approx(near, abs=1e-9)
+
+
+def test_limbs_of_the_wrong_shape_raise():
+    with pytest.raises(ValueError, match=r"limbs: expected \(1, 3\)"):
+        lift_frame(np.array([[220.0, 215.0]]), _scene(), CAM, ("WristRight",), limbs=np.zeros((2, 3)))

@@ -7,8 +7,9 @@ Run: ``python benchmarks/calibration.py [--seeds N] [--skip-real]``. Prints
    the default pose, the IMU clock 0.237 s ahead): the offset error (ms) and the rotation
    error (deg) against the truth, with the earth frame from ``earth_frame_imu`` using its own
    rest detection (the default calibration: accelerometer bias fitted with the rotation,
-   ``domain="auto"``; the same forced to ``domain="acceleration"`` and ``"velocity"``; and
-   without the bias fit, ``acc_bias_std=None``), using the scenario's true rests, the ideal
+   ``domain="auto"``; the same forced to ``domain="acceleration"``, ``"velocity"`` and
+   ``"position"``; and without the bias fit, ``acc_bias_std=None``), using the scenario's true
+   rests (``"auto"``, and forced to ``"position"``), the ideal
    earth frame (the simulator's true linear acceleration, no rests, so acceleration only) and
    the ideal frame with the true rests (an exact ZUPT velocity); for the bias fit, the fitted
    accelerometer bias against the simulator's (its posterior std says which axes the motion
@@ -39,6 +40,14 @@ direction, is the same for both); forced, the velocity fit is within 2 deg on 9/
 15/20. Both stated uncertainties match the errors (mean z2 3.0 velocity, 4.0 acceleration).
 The 95 % bound is 2.6-3.8 deg on every seed, so every result is flagged: all 5 misses (up to
 3.1 deg) and the 15 hits, which 10 s of this movement cannot tell apart from misses.
+The position fit (ZUPT displacement against the joint's positions, per motion segment) never
+wins with the detected rests: the detector misses the 0.3 s holds between reach and return,
+so each segment spans a whole reach and return, and the ZUPT displacement's slow errors widen
+its stated std to 3-7 deg (errors 3.1-9.0 deg, mean z2 11: still optimistic, but far above
+the acceleration fit's). With the true rests, which bound each reach and each return, forced
+position is within 2 deg on 17/20 (stated std median 1.34 deg, mean z2 2.8), and "auto" picks
+it on 12/20: 16/20 within 2 deg, stated std median 1.31 deg (acceleration alone: 15/20,
+1.44 deg); the ideal frame with its true rests 15/20 (acceleration alone 14/20).
 Timing: the median wall time of one calibration against an anchor (a float64 sort of 10^6
 values) measured in the same run.
 """
@@ -100,12 +109,15 @@ def synthetic(seeds: int, scenario: str = "reach-return", params: dict | None = 
         detected = earth_frame_imu(shifted, bias_response=True)
         ideal = EarthFrameImu(t=truth.t + CLOCK_SHIFT, quat=truth.quat, lin_acc=truth.lin_acc,
                               rest=np.zeros(truth.t.size, dtype=bool))
+        true_rests = earth_frame_imu(shifted, rest=_rest_mask(truth.t, sc.rests), bias_response=True)
         frames = {
             "detected rests": (detected, {}),
             "acc domain": (detected, {"domain": "acceleration"}),
             "vel domain": (detected, {"domain": "velocity"}),
+            "pos domain": (detected, {"domain": "position"}),
             "no bias fit": (detected, {"acc_bias_std": None}),
-            "true rests": (earth_frame_imu(shifted, rest=_rest_mask(truth.t, sc.rests), bias_response=True), {}),
+            "true rests": (true_rests, {}),
+            "true rests pos": (true_rests, {"domain": "position"}),
             "ideal": (ideal, {}),
             # the true rests and a zero bias response (the true acceleration has no bias error), so
             # that "auto" weighs the velocity fit of an exact ZUPT velocity too
@@ -217,13 +229,14 @@ def main() -> None:
         if row["frame"] == "detected rests":
             print(f"   seed {row['seed']}: fitted accelerometer bias {np.round(row['acc_bias'], 3).tolist()} "
                   f"± {np.round(row['acc_bias_std'], 3).tolist()} m/s², simulated {np.round(row['true_acc_bias'], 3).tolist()}")
-    for label in ("detected rests", "acc domain", "vel domain", "no bias fit", "true rests", "ideal", "ideal+rests"):
+    for label in ("detected rests", "acc domain", "vel domain", "pos domain", "no bias fit", "true rests",
+                  "true rests pos", "ideal", "ideal+rests"):
         sel = [r for r in rows if r["frame"] == label]
         off = np.array([abs(r["offset_error_ms"]) for r in sel])
         rot = np.array([r["rotation_error_deg"] for r in sel])
         misses = rot > 2
         flagged = sum(not r["reliable"] for r, m in zip(sel, misses) if m)
-        domains = {d: sum(r["domain"] == d for r in sel) for d in ("acceleration", "velocity")}
+        domains = {d: sum(r["domain"] == d for r in sel) for d in ("acceleration", "velocity", "position")}
         print(f"   {label:>15}: |offset error| median {np.median(off):.2f} max {off.max():.2f} ms "
               f"({np.sum(off <= 5)}/{off.size} within 5 ms); rotation error median {np.median(rot):.2f} "
               f"max {rot.max():.2f} deg ({np.sum(rot <= 2)}/{rot.size} within 2 deg); stated std median "
@@ -264,7 +277,7 @@ def main() -> None:
     print(f"   offsets: median {np.median(offs):.1f} ms, |offset| <= 150 ms in {np.sum(np.abs(offs) <= 150)}/{len(utd)}; "
           f"reliable {sum(r['reliable'] for r in utd)}/{len(utd)}, offset alone reliable "
           f"{sum(r['offset_reliable'] for r in utd)}/{len(utd)}; rotation fitted on acceleration in "
-          f"{sum(r['domain'] == 'acceleration' for r in utd)}/{len(utd)} (the velocity fit needs motion between two rests)")
+          f"{sum(r['domain'] == 'acceleration' for r in utd)}/{len(utd)} (the velocity and position fits need motion between two rests)")
     good = [r for r in utd if r["offset_reliable"]]
     if good:
         print(f"   offset-reliable trials: offsets median {np.median([r['offset_ms'] for r in good]):.1f} ms, range "

@@ -42,15 +42,35 @@ Steps (array math in ``preprocessing.time_offset`` and ``preprocessing.frame_ali
    ``ZUPT(-J)``) against the joint's first derivative (``preprocessing.time_offset.grid_velocity``),
    both low-passed at ``velocity_cutoff`` (2 Hz: at 1 Hz the ZUPT velocity's own errors,
    correlated over a whole segment, dominate the residual and the white-residual uncertainty
-   understates the errors). ``"auto"`` keeps the fit with the smaller stated uncertainty
-   (``angle_std_deg``) and says which in ``domain`` / ``domain_reason``; a recording without
-   rests (UTD-MHAD's trials) or without a bias fit gets the acceleration fit. On the synthetic
-   reach-return the acceleration fit wins on all of 20 seeds: a reach's velocity points along
-   the reach far more than its acceleration (Wahba condition 0.05 against 0.13), and the
-   weakest axis, the reach direction, is the same for both (``benchmarks/calibration.py``).
-   The two fits' errors about that axis are correlated (r = 0.63 over the 20 seeds), so pooling
-   them would gain little. A position-domain fit (displacement from each segment's starting
-   rest) spans still fewer directions (condition about 0.01) and is not offered;
+   understates the errors). The position fit (``"position"``, ``_position_pairs``) takes the
+   joint's positions themselves, where the Kinect is least noisy: the IMU's ZUPT position (the
+   same integration, once more; regressors ``ZUPT(-J)`` again) against the joint at the Kinect's
+   tracked frames, per motion segment (after a rest up to the end of the next rest), each side
+   centred on its own mean over the segment. Centring removes the frames' origins and any error
+   of a segment's starting point, which is common to the whole segment: measured from the
+   position at the starting rest instead, the stated uncertainty understated the errors
+   (mean z2 16 over 20 seeds with the true linear acceleration and rests, 10 with the simulated
+   IMU and the bias fit; 3 is honest). The ZUPT
+   displacement's own error is slow and grows with the segment's length (orientation-dependent
+   accelerometer and tilt errors integrated twice), so the effective sample count comes from
+   the residual: its white part (from differences of consecutive frames) counts one sample per
+   frame, the rest ``LOW_FREQUENCY_DOF_PER_SEGMENT`` per segment (``_position_fit``).
+   ``"auto"`` keeps the fit with the smallest stated uncertainty (``angle_std_deg``) and says
+   which in ``domain`` / ``domain_reason``; a recording without rests (UTD-MHAD's trials) or
+   without a bias fit gets the acceleration fit. On the synthetic reach-return
+   (``benchmarks/calibration.py``, 20 seeds): the earth frame's own rest detection misses the
+   0.3 s holds between reach and return, so each segment is a whole reach and return (2.7 s);
+   the position fit's stated std is then 3-7 deg (errors 3-9 deg, mean z2 11) and "auto" keeps the
+   acceleration fit on every seed (15/20 within 2 deg). With rests that bound each reach and
+   each return (the scenario's true rests), the position fit alone is within 2 deg on 17/20
+   (stated std median 1.34 deg, mean z2 2.8) and "auto" picks it on 12/20 (16/20 within 2 deg
+   against 15/20 before, stated std median 1.31 against 1.44 deg). Displacements point along
+   the reach even more than velocities (Wahba condition about 0.02, so a position result also
+   carries the condition problem), but with the Kinect noise undifferentiated the weak axis is
+   still better determined. A reach's velocity points along the reach far more than its
+   acceleration (Wahba condition 0.05 against 0.13), and the weakest axis, the reach direction,
+   is the same for both; the two fits' errors about that axis are correlated (r = 0.63 over the
+   20 seeds), so pooling them would gain little;
 4. the quality of each (peak correlation, peak margin, Wahba condition, rotation uncertainty,
    and the 95 % bound of the rotation error angle, ``RotationFit.angle_bound_deg(ERROR_CONFIDENCE)``,
    which must not exceed ``max_rotation_error_deg``, default 2 deg: a 1.5 deg standard deviation
@@ -98,7 +118,13 @@ reach-return fused with its calibration (bound 3-4 deg) stays within the 2 cm RM
 known-rotation run (tests/test_fuse_cli.py). The issue's 2 deg remains the calibration's own target."""
 ERROR_CONFIDENCE = 0.95
 """Probability behind the rotation error bound (``RotationFit.angle_bound``)."""
-DOMAINS = ("auto", "acceleration", "velocity")
+DOMAINS = ("auto", "acceleration", "velocity", "position")
+LOW_FREQUENCY_DOF_PER_SEGMENT = 2.0
+"""Independent values per motion segment of the position fit's slowly varying residual (the ZUPT
+displacement's own error, which the linear velocity-drift removal pins to zero at both of the
+segment's rests): the position fit's effective sample count (``_position_fit``). Measured: with it
+the stated uncertainty matches the errors over 20 synthetic seeds (mean z2 2.8 with the true
+rests); a segment's white Kinect noise keeps one sample per frame."""
 VELOCITY_CUTOFF = 2.0
 """Hz, low-pass of the velocity fit. The ZUPT velocity's own errors (integrated bias and tilt
 residues, correlated over a whole motion segment) are what a white-residual uncertainty cannot
@@ -124,7 +150,7 @@ class ImuKinectCalibration:
     acc_bias : (3,) m/s², the sensor-frame accelerometer bias fitted with the rotation (step 3);
         None when none was fitted. acc_bias_std : (3,) m/s², its posterior standard deviation
         (near the prior's on an axis the motion cannot reveal, e.g. the axis the sensor turns about).
-    domain : ``"acceleration"`` or ``"velocity"``, the signals the rotation was fitted on (step 3);
+    domain : ``"acceleration"``, ``"velocity"`` or ``"position"``, the signals the rotation was fitted on (step 3);
         domain_reason : why (e.g. no rests for the velocity fit, or which stated uncertainty won).
     fits : ``{domain: RotationFit}`` of every domain fitted (the chosen one is ``frame``).
     """
@@ -225,9 +251,10 @@ def calibrate_imu_to_kinect(
         ``"magnitude"`` (``|a_e|`` against ``|p''_c|`` only).
     acc_bias_std : m/s², prior standard deviation per axis of the accelerometer bias fitted with
         the rotation (step 3); None fits the rotation alone.
-    domain : what the rotation is fitted on (step 3): ``"acceleration"``, ``"velocity"`` (needs
-        rests in the earth frame) or ``"auto"`` (default: both when the recording has rests, the
-        one with the smaller stated uncertainty kept; acceleration alone when it has none).
+    domain : what the rotation is fitted on (step 3): ``"acceleration"``, ``"velocity"`` or
+        ``"position"`` (both need rests in the earth frame) or ``"auto"`` (default: all three
+        when the recording has rests and the bias is fitted, the one with the smallest stated
+        uncertainty kept; acceleration alone otherwise).
     velocity_cutoff : Hz, low-pass of both velocities in the velocity fit (``VELOCITY_CUTOFF``).
     **quality : thresholds passed on: ``min_peak``, ``min_margin`` (time),
         ``min_condition``, ``max_angle_std_deg`` (rotation), and ``max_rotation_error_deg``
@@ -235,7 +262,7 @@ def calibrate_imu_to_kinect(
         must not exceed it; ``FUSION_MAX_ROTATION_ERROR_DEG`` is what the fusion adapters accept).
 
     Raises ``ValueError`` when the streams cannot overlap, the joint is unknown / never tracked,
-    or ``domain="velocity"`` is asked of a recording without rests.
+    or ``domain="velocity"`` / ``"position"`` is asked of a recording without rests.
     """
     time_q = {k: quality.pop(k) for k in ("min_peak", "min_margin") if k in quality}
     rot_q = {k: quality.pop(k) for k in ("min_condition", "max_angle_std_deg") if k in quality}
@@ -295,8 +322,8 @@ def calibrate_imu_to_kinect(
             raise ValueError(f"acc_bias_response: expected finite values of shape ({np.size(earth.t)}, 3, 3), got "
                              f"{response.shape}; compute it with earth_frame_imu(..., bias_response=True)")
     bounded = _bounded_motion(earth.rest)
-    if domain == "velocity" and not bounded:
-        raise ValueError("domain='velocity': the IMU recording has no motion between two rests, so nothing anchors "
+    if domain in ("velocity", "position") and not bounded:
+        raise ValueError(f"domain={domain!r}: the IMU recording has no motion between two rests, so nothing anchors "
                          "its velocity (zero-velocity updates need a still moment before and after a movement); "
                          "use domain='acceleration' or 'auto'")
     a_e, p_c, regressors = _domain_pairs(t_imu, earth.lin_acc, response, kin, fit_t.offset, dt, cutoff)
@@ -309,8 +336,8 @@ def calibrate_imu_to_kinect(
     fits = {}
     if domain in ("auto", "acceleration"):
         fits["acceleration"] = _domain_fit(a_e, p_c, regressors, bias_std, dt, cutoff, rot_q)
-    # "auto" weighs the velocity fit only with the bias fit: without it the ZUPT velocity keeps the
-    # bias's integrated error, correlated over each segment, and its stated uncertainty is too small
+    # "auto" weighs the velocity and position fits only with the bias fit: without it the ZUPT
+    # integrals keep the bias's integrated error, correlated over each segment
     if (domain == "velocity" or (domain == "auto" and fit_bias)) and bounded:
         # velocity: ZUPT per motion segment (v = 0 at the rests, linear drift removed); a bias's
         # effect passes through the same linear operator, so its regressors are ZUPT(-J)
@@ -321,6 +348,10 @@ def calibrate_imu_to_kinect(
         v_e, v_c, v_reg = _domain_pairs(t_imu, vel, vel_response, kin_v, fit_t.offset, dt, velocity_cutoff)
         if v_e.shape[0] >= 10:
             fits["velocity"] = _domain_fit(v_e, v_c, v_reg, bias_std, dt, velocity_cutoff, rot_q)
+    if (domain == "position" or (domain == "auto" and fit_bias)) and bounded:
+        d_e, d_c, d_reg, segment = _position_pairs(earth, response, joints.t, pos, fit_t.offset)
+        if d_e.shape[0] >= 10:
+            fits["position"] = _position_fit(d_e, d_c, d_reg, segment, bias_std, rot_q)
     chosen, reason = _choose_domain(fits, domain, bounded, fit_bias)
     fit_r = fits[chosen]
     problems += fit_r.problems
@@ -368,16 +399,86 @@ def _domain_fit(a: np.ndarray, b: np.ndarray, regressors: np.ndarray | None, bia
 
 
 def _choose_domain(fits: dict, domain: str, bounded: bool, fit_bias: bool) -> tuple[str, str]:
-    """(domain, reason): the requested one, or for "auto" the fit with the smaller stated uncertainty."""
+    """(domain, reason): the requested one, or for "auto" the fit with the smallest stated uncertainty."""
     if domain != "auto":
+        if domain not in fits:
+            raise ValueError(f"domain={domain!r}: fewer than 10 {domain} pairs between the rests after the shift; "
+                             "record longer movements between still moments, or use domain='auto'")
         return domain, f"{domain} requested"
-    if "velocity" not in fits:
+    if set(fits) == {"acceleration"}:
         why = ("no motion between two rests in the IMU recording" if not bounded
-               else "no accelerometer-bias fit" if not fit_bias else "too few velocity pairs")
-        return "acceleration", f"acceleration: {why}, so no velocity fit"
-    acc, vel = fits["acceleration"].angle_std_deg, fits["velocity"].angle_std_deg
-    chosen = "velocity" if vel < acc else "acceleration"
-    return chosen, f"{chosen}: stated uncertainty {min(acc, vel):.2f} deg against {max(acc, vel):.2f} deg"
+               else "no accelerometer-bias fit" if not fit_bias else "too few velocity and position pairs")
+        return "acceleration", f"acceleration: {why}, so no velocity or position fit"
+    stds = {d: f.angle_std_deg for d, f in fits.items()}
+    chosen = min(stds, key=stds.get)
+    others = ", ".join(f"{d} {v:.2f}" for d, v in stds.items() if d != chosen)
+    return chosen, f"{chosen}: stated uncertainty {stds[chosen]:.2f} deg against {others} deg"
+
+
+def _position_pairs(earth: EarthFrameImu, response: np.ndarray | None, t_kinect: np.ndarray, pos: np.ndarray,
+                    offset: float) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray]:
+    """Displacement pairs of the position fit, per motion segment (step 3).
+
+    The IMU's ZUPT position ``preprocessing.zupt.zupt_integrate`` (the bias's regressors through
+    the same operator) is interpolated at the Kinect's tracked frames whose time minus ``offset``
+    lies in a segment: after the last sample of a rest up to the last sample of the next rest. In
+    each segment both sides are centred on their own means, so neither the frames' origins nor
+    the segment's starting point enter. Returns IMU (K, 3) m (earth frame), Kinect (K, 3) m
+    (camera frame), regressors (K, 3, 3) (None without a response) and the segment index (K,)."""
+    t = np.asarray(earth.t, dtype=float)
+    rest = np.asarray(earth.rest, dtype=bool)
+    stacked = [zupt_integrate(t, earth.lin_acc, rest)[1]]
+    if response is not None:  # -J's three columns through the same ZUPT operator
+        stacked += [zupt_integrate(t, -response[:, :, k], rest)[1] for k in range(3)]
+    imu_pos = np.concatenate(stacked, axis=1)  # (N, 3) or (N, 12): position, then -J's columns
+    runs = rest_intervals(rest)
+    tracked = np.all(np.isfinite(pos), axis=1)
+    a_out, b_out, seg_out = [], [], []
+    for i in range(runs.shape[0] - 1):
+        start, stop = t[runs[i, 1] - 1], t[runs[i + 1, 1] - 1]
+        sel = tracked & (t_kinect - offset > start) & (t_kinect - offset <= stop)
+        if sel.sum() < 3:
+            continue
+        query = t_kinect[sel] - offset
+        a = np.column_stack([np.interp(query, t, imu_pos[:, k]) for k in range(imu_pos.shape[1])])
+        a_out.append(a - a.mean(axis=0))
+        b_out.append(pos[sel] - pos[sel].mean(axis=0))
+        seg_out.append(np.full(query.size, i))
+    if not a_out:
+        return np.zeros((0, 3)), np.zeros((0, 3)), None, np.zeros(0, dtype=int)
+    a, b, segment = np.concatenate(a_out), np.concatenate(b_out), np.concatenate(seg_out)
+    regressors = None if response is None else np.stack([a[:, 3 * (k + 1):3 * (k + 2)] for k in range(3)], axis=2)
+    return a[:, :3], b, regressors, segment
+
+
+def _position_fit(a: np.ndarray, b: np.ndarray, regressors: np.ndarray | None, segment: np.ndarray,
+                  bias_std: float | None, rot_q: dict) -> RotationFit:
+    """Wahba fit of the displacement pairs with an effective sample count from the residual.
+
+    The Kinect's white joint noise makes one independent residual per frame; the ZUPT
+    displacement's own error is slow, correlated over a whole segment. A first fit's residual e
+    (K, 3) is split into the white part, variance ``s_w² = mean(|Δe|²) / 2`` from differences of
+    consecutive frames within a segment, and the rest ``s_l² = s² - s_w²`` (s² the residual's
+    variance); the fit is repeated with ``effective_samples = s² / (s_w² / K + s_l² / M)``,
+    M = ``LOW_FREQUENCY_DOF_PER_SEGMENT`` times the number of segments. A ZUPT error that
+    dominates the residual (a movement whose rests the detector missed) thus widens the stated
+    uncertainty instead of hiding in it."""
+    def fit(n_eff: float) -> RotationFit:
+        if regressors is None:
+            return wahba_rotation(a, b, effective_samples=n_eff, **rot_q)
+        return wahba_rotation(a, b, effective_samples=n_eff, regressors=regressors, regressor_std=bias_std, **rot_q)
+
+    first = fit(float(a.shape[0]))
+    corrected = a if first.nuisance is None else a + np.einsum("nkp,p->nk", regressors, first.nuisance)
+    resid = b - corrected @ first.rotation.T
+    same = segment[1:] == segment[:-1]
+    total = float(np.mean(resid**2))
+    white = min(float(np.mean((resid[1:] - resid[:-1])[same] ** 2)) / 2.0, total) if same.any() else total
+    low_dof = LOW_FREQUENCY_DOF_PER_SEGMENT * np.unique(segment).size
+    if total <= 0:
+        return first
+    n_eff = total / (white / a.shape[0] + (total - white) / low_dof)
+    return fit(max(n_eff, 2.0))
 
 
 def aligned_accelerations(
@@ -437,4 +538,5 @@ __all__ = [
     "ERROR_CONFIDENCE",
     "FUSION_MAX_ROTATION_ERROR_DEG",
     "DOMAINS",
+    "LOW_FREQUENCY_DOF_PER_SEGMENT",
 ]

@@ -199,7 +199,7 @@ def test_velocity_domain_recovers_the_rotation_when_the_recording_has_rests():
     assert err < 2.0
     assert cal.offset == pytest.approx(expected_offset, abs=5e-3)  # the offset search is the same
     both = calibrate_imu_to_kinect(with_rests, kinect, domain="auto")
-    assert set(both.fits) == {"acceleration", "velocity"}
+    assert set(both.fits) == {"acceleration", "velocity", "position"}
     smaller = min(both.fits, key=lambda d: both.fits[d].angle_std_deg)
     assert both.domain == smaller and smaller in both.domain_reason
 
@@ -212,4 +212,66 @@ def test_a_recording_without_rests_falls_back_to_acceleration_and_says_so(reach)
     with pytest.raises(ValueError, match="no motion between two rests"):
         calibrate_imu_to_kinect(ideal, kinect, domain="velocity")
     with pytest.raises(ValueError, match="domain"):
+        calibrate_imu_to_kinect(ideal, kinect, domain="position")
+
+
+REACH = dict(repetitions=3, rest_before=0.8, rest_between=0.5, rest_after=0.6)
+
+
+def test_position_domain_is_exact_on_exact_streams(reach):
+    # the true linear acceleration with its true rests (an exact ZUPT position) against the
+    # Kinect's noise-free joint on the Kinect's clock: the displacement pairs then differ only by
+    # the rotation, the IMU's interpolation between samples and the offset's error (0.2 ms here)
+    sc = make_scenario("reach-return", seed=0, **REACH)
+    _, truth, _, expected_offset, ideal = reach
+    _, ktruth = simulate_kinect(sc.motion, "v2", seed=100, pose=POSE)
+    clean = JointStream(t=ktruth.t + ktruth.latency, positions=ktruth.positions, joints=ktruth.joints)
+    with_rests = replace(ideal, rest=_true_rests(truth.t, sc.rests), acc_bias_response=np.zeros((truth.t.size, 3, 3)))
+    cal = calibrate_imu_to_kinect(with_rests, clean, domain="position")
+    assert cal.domain == "position" and set(cal.fits) == {"position"}
+    # measured 2e-5 deg: 0.01 deg leaves room for the offset's sub-millisecond error times the
+    # wrist's speed, and would catch a segment paired at the wrong start or a shift applied twice
+    assert np.degrees(rotation_angle(cal.rotation, POSE.rotation)) < 0.01
+    assert cal.offset == pytest.approx(expected_offset, abs=5e-3)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_position_domain_wins_when_the_rests_bound_each_movement(seed, reach):
+    # the simulated IMU (bias, noise, gains) with the scenario's true rests, which include the
+    # 0.3 s holds between reach and return, against the noisy Kinect v2 joint
+    imu, truth, kinect, _, _ = reach if seed == 0 else _streams(seed=seed, **REACH)
+    sc = make_scenario("reach-return", seed=seed, **REACH)
+    earth = earth_frame_imu(imu, rest=_true_rests(truth.t, sc.rests), bias_response=True)
+    cal = calibrate_imu_to_kinect(earth, kinect)
+    expected = _expected_rotation(truth, earth)
+    assert set(cal.fits) == {"acceleration", "velocity", "position"}
+    stds = {d: f.angle_std_deg for d, f in cal.fits.items()}
+    # measured: position 1.25 / 1.29 deg against acceleration 1.37 / 1.85 deg
+    assert cal.domain == "position" == min(stds, key=stds.get) and "position" in cal.domain_reason
+    err = np.degrees(rotation_angle(cal.rotation, expected))
+    assert err < 2.0  # the target (measured 1.20 and 0.77 deg)
+    # the stated uncertainty covers the error: within 3 stated sigma of the largest axis
+    assert err < 3 * cal.frame.angle_std_deg
+    assert cal.acc_bias is not None and cal.acc_bias.shape == (3,)
+
+
+def test_position_domain_widens_its_uncertainty_when_the_rests_miss_the_holds(reach):
+    # the detector's own rests miss the 0.3 s holds, so each segment is a whole reach and return
+    # (2.7 s) and the ZUPT displacement's orientation-dependent errors grow over the hold; the
+    # slow part of the residual then sets the effective sample count, and "auto" keeps acceleration
+    imu, truth, kinect, _, _ = reach
+    earth = earth_frame_imu(imu, bias_response=True)
+    cal = calibrate_imu_to_kinect(earth, kinect)
+    assert cal.domain == "acceleration"
+    position = cal.fits["position"]
+    err = np.degrees(rotation_angle(position.rotation, _expected_rotation(truth, earth)))
+    # measured error 4.4 deg with a stated std of 6.6 deg: the stated std must exceed the
+    # acceleration fit's (1.47 deg) and the error must stay within 3 of it
+    assert position.angle_std_deg > cal.fits["acceleration"].angle_std_deg
+    assert err < 3 * position.angle_std_deg
+
+
+def test_position_domain_needs_rests(reach):
+    _, _, kinect, _, ideal = reach
+    with pytest.raises(ValueError, match="domain='position'.*no motion between two rests"):
         calibrate_imu_to_kinect(ideal, kinect, domain="position")

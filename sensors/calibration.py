@@ -108,14 +108,15 @@ ACC_BIAS_STD = 0.2
 """m/s² (about 20 mg), default prior standard deviation per axis of the accelerometer bias fitted
 with the rotation: consumer MEMS accelerometers state zero-g offsets of ±40 to ±80 mg, read as 3σ."""
 MAX_ROTATION_ERROR_DEG = 2.0
-"""deg, the rotation error the calibration must be able to guarantee (issue 6's target) at
+"""deg, the rotation error the calibration must be able to guarantee (the accuracy target of
+``benchmarks/calibration.py``) at
 ``ERROR_CONFIDENCE``; a larger bound makes the result unreliable."""
 FUSION_MAX_ROTATION_ERROR_DEG = 5.0
 """deg, the error bound accepted when the calibration only feeds the fusion (``wrist_stream``,
 ``limbtrack fuse --calibrate auto``): a rotation error θ moves about θ·|a| of the arm's
 acceleration into the wrong axes (5 deg of 1 m/s²: 0.09 m/s²) between Kinect fixes; the
 reach-return fused with its calibration (bound 3-4 deg) stays within the 2 cm RMS of a
-known-rotation run (tests/test_fuse_cli.py). The issue's 2 deg remains the calibration's own target."""
+known-rotation run (tests/test_fuse_cli.py). ``MAX_ROTATION_ERROR_DEG`` remains the calibration's own target."""
 ERROR_CONFIDENCE = 0.95
 """Probability behind the rotation error bound (``RotationFit.angle_bound``)."""
 DOMAINS = ("auto", "acceleration", "velocity", "position")

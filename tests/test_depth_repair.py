@@ -128,6 +128,19 @@ def test_fast_is_bit_identical_to_reference_on_random_frames(case):
     both(d, roi=roi, inside=inside, outside=outside)
 
 
+@pytest.mark.parametrize("case", range(6))
+def test_fast_is_bit_identical_to_reference_with_windows_beyond_the_vector_sides(case):
+    """Outer windows of 13 and 15 px take the counting table instead of the vector mode."""
+    rng = np.random.default_rng(300 + case)
+    rows, cols = int(rng.integers(10, 40)), int(rng.integers(10, 50))
+    d = rng.choice(np.array([800, 801, 1500, 4000], np.uint16), size=(rows, cols))
+    d[rng.random(d.shape) < rng.uniform(0.2, 0.9)] = 0
+    d[-1, -1] = 7  # never all zero
+    inside = PixelFilterParams(5, 13 + 2 * (case % 2), 1 + case, 10 + 5 * case)
+    outside = PixelFilterParams(3, 9 + 2 * (case % 3), 1 + case, 5 + 3 * case)
+    both(d, roi=(cols // 4, rows // 4, cols, rows), inside=inside, outside=outside)
+
+
 @pytest.mark.parametrize("path, encoding, roi", [
     ("TestData/RGBD/other_formats/TUM_depth.png", "tum", (200, 100, 450, 400)),
     ("TestData/RGBD/other_formats/SUN_depth.png", "sun", (100, 50, 400, 300)),

@@ -13,15 +13,16 @@ read and ignored: the caller pads its frame). For each of the side² values, one
 every lane adds 1 to the count of each equal lane; the key ``count * 2**16 + (65535 - value)``
 (0 for a zero) is largest for the largest count and, among equal counts, the smallest value; its
 maximum over the lanes gives the mode. Against a table of 65,536 counters (count, then clear) it
-costs side² x ceil(side²/32) compares instead of a load, store and compare per value and has no
-store-to-load dependency between equal depths: 32 against 84 ns for a 5x5 window and 154 against
-276 ns for 9x9, timed on this project's 2-core Sapphire Rapids machine.
+costs side² x ceil(side²/32) compares instead of a load, store and compare per value, and has no
+store-to-load dependency between equal depths; ``python benchmarks/window_mode.py`` times both,
+per window, in one run.
 
 The vector code is generated as LLVM IR by a numba intrinsic: LLVM lowers the 32-lane vectors to
 what the CPU has (AVX-512: one register; AVX2 or NEON: several), so the result is the same on every
-machine. ``increment`` must be 1; it is a run-time argument so that LLVM keeps each compare-and-add
-a masked add instead of widening every compare mask to a vector first, which measured 2.5x slower
-on 9x9 windows (register spills).
+machine. ``increment`` must be 1 and must reach the compiled loop as a run-time value (an argument of the
+outermost compiled function): LLVM then keeps each compare-and-add a masked add, while a constant 1
+lets it widen every compare mask to a vector first, which spills registers and made 9x9 windows
+2.7x slower in that benchmark.
 """
 
 from __future__ import annotations

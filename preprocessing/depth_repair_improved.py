@@ -59,12 +59,12 @@ KINECT_PARALLAX_PX_M = 365.456 * 0.075
 """px·m: Kinect v2 depth focal length (365.456 px) times a 75 mm emitter-sensor baseline."""
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _is_jump(a: int, b: int, jump_mm: int, jump_rel: float) -> bool:
     return abs(a - b) > max(jump_mm, jump_rel * min(a, b))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _row_slope(row: np.ndarray, anchor: int, step: int, slope_px: int) -> float:
     """Depth change per pixel in direction ``step`` at the valid ``row[anchor]``, from the pixel
     ``slope_px`` behind it; 0 when that pixel is missing or lies across a jump."""
@@ -78,7 +78,7 @@ def _row_slope(row: np.ndarray, anchor: int, step: int, slope_px: int) -> float:
     return (d0 - d_back) / slope_px
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _run_is_jump(row: np.ndarray, a: int, b: int, jump_mm: int, jump_rel: float, slope_px: int) -> bool:
     """Whether the zero run [a, b) of ``row`` separates two surfaces: its neighbours differ by a
     jump even after each is carried across the run along its own row slope."""
@@ -92,7 +92,7 @@ def _run_is_jump(row: np.ndarray, a: int, b: int, jump_mm: int, jump_rel: float,
     return _is_jump(from_left, right, jump_mm, jump_rel) and _is_jump(left, from_right, jump_mm, jump_rel)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _extrapolated(row: np.ndarray, anchor: int, step: int, offset: int, slope_px: int) -> int:
     """Depth ``offset`` pixels beyond the valid ``row[anchor]`` in direction ``step`` (+-1), from
     the slope over ``slope_px`` pixels behind the anchor; the anchor's depth when those pixels are
@@ -108,7 +108,7 @@ def _extrapolated(row: np.ndarray, anchor: int, step: int, offset: int, slope_px
     return d0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _gap_shadow(
     row: np.ndarray, out_row: np.ndarray, a: int, b: int, side: int, parallax_px_m: float,
     jump_mm: int, jump_rel: float, search_px: int,
@@ -231,37 +231,33 @@ def _cluster_fill(
 
 
 @njit(cache=True)
-def _window_table(half: int, cols: int, half_max: int, weight: np.ndarray) -> np.ndarray:
-    """(4, (2*half+1)**2) float64: per pixel of a square window, row by row, its flat offset
-    from the centre in a C-contiguous frame of ``cols`` columns, dr, dc and weight."""
+def _window_terms(half: int, cols: int, half_max: int, weight: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A square window's pixels, row by row: (side**2,) uint64 flat offsets from the window's
+    top-left corner in a C-contiguous frame of ``cols`` columns (unsigned: the compiled loops then
+    index without a negative-index check), and (8, side**2) float64 rows dr, dc, w, w*dr, w*dc,
+    w*dr*dr, w*dr*dc, w*dc*dc (w: the 1/distance^4 weight), each product evaluated left to right
+    as the sums of ``_binned_mode`` once did per pixel."""
     side = 2 * half + 1
-    table = np.empty((4, side * side), np.float64)
+    size = side * side
+    offsets = np.empty(size, np.uint64)
+    terms = np.empty((8, size), np.float64)
     k = 0
     for dr in range(-half, half + 1):
         for dc in range(-half, half + 1):
-            table[0, k] = dr * cols + dc
-            table[1, k] = dr
-            table[2, k] = dc
-            table[3, k] = weight[dr + half_max, dc + half_max]
+            x = float(dr)
+            y = float(dc)
+            w = weight[dr + half_max, dc + half_max]
+            offsets[k] = (dr + half) * cols + dc + half
+            terms[0, k] = x
+            terms[1, k] = y
+            terms[2, k] = w
+            terms[3, k] = w * x
+            terms[4, k] = w * y
+            terms[5, k] = w * x * x
+            terms[6, k] = w * x * y
+            terms[7, k] = w * y * y
             k += 1
-    return table
-
-
-@njit(cache=True)
-def _clipped_window(
-    table: np.ndarray, rows: int, cols: int, r: int, c: int, half: int, half_max: int, weight: np.ndarray
-) -> int:
-    """``_window_table`` for the part of the window at (r, c) inside the frame, with flat
-    indices instead of offsets; returns its number of pixels."""
-    k = 0
-    for rr in range(max(r - half, 0), min(r + half + 1, rows)):
-        for cc in range(max(c - half, 0), min(c + half + 1, cols)):
-            table[0, k] = rr * cols + cc
-            table[1, k] = rr - r
-            table[2, k] = cc - c
-            table[3, k] = weight[rr - r + half_max, cc - c + half_max]
-            k += 1
-    return k
+    return offsets, terms
 
 
 @njit(cache=True)
@@ -285,53 +281,58 @@ def _binned_mode(
             d2 = (i - half_max) ** 2 + (j - half_max) ** 2
             if d2 > 0:
                 weight[i, j] = 1.0 / (d2 * d2)
-    vals = np.empty(side * side, np.float64)
+    vals = np.empty(side * side, np.int64)
     bins = np.empty(side * side, np.int64)
-    wts = np.empty(side * side, np.float64)
-    drs = np.empty(side * side, np.float64)
-    dcs = np.empty(side * side, np.float64)
+    ks = np.empty(side * side, np.uint64)
     flat = src.ravel()
-    # per window half (out, in): rows offset from the centre (flat), dr, dc, weight
-    windows = (_window_table(half_out, cols, half_max, weight), _window_table(half_in, cols, half_max, weight))
-    clipped = np.empty((4, side * side), np.float64)
+    offsets_out, terms_out = _window_terms(half_out, cols, half_max, weight)
+    offsets_in, terms_in = _window_terms(half_in, cols, half_max, weight)
     for r in range(rows):
         for c in range(cols):
             if out[r, c] != 0:
                 continue
-            half = half_in if region[r, c] else half_out
+            inside = region[r, c]
+            half = half_in if inside else half_out
             if box_count(ii, r, c, half) < min_support:
                 continue
+            offsets = offsets_in if inside else offsets_out
+            terms = terms_in if inside else terms_out
+            n = np.uint64(0)
+            b_lo = np.int64(1) << 62
+            b_hi = np.int64(-1)
             if half <= r < rows - half and half <= c < cols - half:  # the window lies inside the frame
-                window = windows[1] if half == half_in else windows[0]
-                base = r * cols + c
-                size = window.shape[1]
-            else:
-                window = clipped
-                base = 0
-                size = _clipped_window(clipped, rows, cols, r, c, half, half_max, weight)
-            n = 0
-            b_lo = 1 << 62
-            b_hi = -1
-            for k in range(size):
-                # gathered without a branch: every pixel is written at slot n, which only a
-                # non-zero depth keeps (v = 0 has bin 1 <= every valid bin)
-                v = np.int64(flat[base + np.int64(window[0, k])])
-                valid = np.int64(v != 0)
-                b = ((v * bin_recip) >> 32) + 1
-                vals[n] = v
-                bins[n] = b
-                wts[n] = window[3, k]
-                drs[n] = window[1, k]
-                dcs[n] = window[2, k]
-                b_lo = min(b_lo, b + (1 - valid) * (1 << 40))
-                b_hi = max(b_hi, b)
-                n += valid
+                corner = np.uint64((r - half) * cols + c - half)
+                for k in range(np.uint64(offsets.shape[0])):
+                    # gathered without a branch: every pixel is written at slot n, which only a
+                    # non-zero depth keeps (v = 0 has bin 1 <= every valid bin)
+                    v = np.int64(flat[corner + offsets[k]])
+                    missing = np.int64(v == 0)
+                    b = ((v * bin_recip) >> 32) + 1
+                    vals[n] = v
+                    bins[n] = b
+                    ks[n] = k
+                    b_lo = min(b_lo, b + missing * (1 << 40))
+                    b_hi = max(b_hi, b)
+                    n += np.uint64(v != 0)
+            else:  # clipped at the border: pixels beyond it count as missing
+                for k in range(np.uint64(offsets.shape[0])):
+                    rr = r + np.int64(terms[0, k])
+                    cc = c + np.int64(terms[1, k])
+                    v = np.int64(src[rr, cc]) if 0 <= rr < rows and 0 <= cc < cols else np.int64(0)
+                    missing = np.int64(v == 0)
+                    b = ((v * bin_recip) >> 32) + 1
+                    vals[n] = v
+                    bins[n] = b
+                    ks[n] = k
+                    b_lo = min(b_lo, b + missing * (1 << 40))
+                    b_hi = max(b_hi, b)
+                    n += np.uint64(v != 0)
             if b_hi - b_lo <= 1:
                 # one cluster holds every depth: the vote cannot change the members
                 chosen = b_lo
             else:
                 for i in range(n):
-                    votes[bins[i]] += wts[i]
+                    votes[bins[i]] += terms[2, ks[i]]
                 best_bin = -1
                 best_vote = -1.0
                 for i in range(n):
@@ -354,17 +355,18 @@ def _binned_mode(
             m = 0
             for i in range(n):
                 if abs(bins[i] - chosen) <= 1:
-                    w = wts[i]
-                    x = drs[i]
-                    y = dcs[i]
-                    z = vals[i]
+                    k = ks[i]
+                    w = terms[2, k]
+                    x = terms[0, k]
+                    y = terms[1, k]
+                    z = float(vals[i])
                     wi = w / z
                     s0 += w
-                    sx += w * x
-                    sy += w * y
-                    sxx += w * x * x
-                    sxy += w * x * y
-                    syy += w * y * y
+                    sx += terms[3, k]
+                    sy += terms[4, k]
+                    sxx += terms[5, k]
+                    sxy += terms[6, k]
+                    syy += terms[7, k]
                     t0 += wi
                     tx += wi * x
                     ty += wi * y

@@ -38,11 +38,12 @@ open. Three stages, each writing only pixels that are still 0:
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 from numba import njit
 
 from .depth_checks import check_odd_window
-from .depth_repair_fast import box_count, valid_integral
+from .depth_repair_fast import box_count
 
 SHADOW_SIDES = {"left": 1, "right": -1}
 """``shadow_side`` names -> the kernel's code (the side of the foreground edge the band lies on)."""
@@ -230,20 +231,27 @@ def _cluster_fill(
     return max(1, min(65535, int(round(mean))))
 
 
+BLOCK = 64
+"""Stage-2 holes fitted together: their sums run side by side in the lanes of vector registers
+(each hole's own sums in its own lane, in the same order as one at a time)."""
+
+
 @njit(cache=True)
 def _window_terms(half: int, cols: int, half_max: int, weight: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """A square window's pixels, row by row: (side**2,) uint64 flat offsets from the window's
-    top-left corner in a C-contiguous frame of ``cols`` columns (unsigned: the compiled loops then
-    index without a negative-index check), and (8, side**2) float64 rows dr, dc, w, w*dr, w*dc,
-    w*dr*dr, w*dr*dc, w*dc*dc (w: the 1/distance^4 weight), each product evaluated left to right
-    as the sums of ``_binned_mode`` once did per pixel."""
+    """A square window's neighbours (every pixel but the centre, row by row): (size,) uint64 flat
+    offsets from the window's top-left corner in a C-contiguous frame of ``cols`` columns
+    (unsigned: the compiled loops then index without a negative-index check), and (8, size)
+    float64 rows dr, dc, w, w*dr, w*dc, w*dr*dr, w*dr*dc, w*dc*dc (w: the 1/distance^4 weight),
+    each product evaluated left to right."""
     side = 2 * half + 1
-    size = side * side
+    size = side * side - 1
     offsets = np.empty(size, np.uint64)
     terms = np.empty((8, size), np.float64)
     k = 0
     for dr in range(-half, half + 1):
         for dc in range(-half, half + 1):
+            if dr == 0 and dc == 0:
+                continue
             x = float(dr)
             y = float(dc)
             w = weight[dr + half_max, dc + half_max]
@@ -261,13 +269,135 @@ def _window_terms(half: int, cols: int, half_max: int, weight: np.ndarray) -> tu
 
 
 @njit(cache=True)
+def _vote(bins: np.ndarray, weights: np.ndarray, n: int, votes: np.ndarray, background_share: float) -> int:
+    """The bin of the winning cluster among ``n`` valid neighbours (their bins and weights, in
+    neighbour order): the cluster (a bin with its two neighbours) with the most vote (each
+    neighbour votes its weight for its bin), ties to the farther, and a farther one when its vote
+    reaches ``background_share`` of the best. ``votes`` is all zeros on entry and on return."""
+    for i in range(n):
+        votes[bins[i]] += weights[i]
+    best_bin = -1
+    best_vote = -1.0
+    for i in range(n):
+        b = bins[i]
+        k = votes[b - 1] + votes[b] + votes[b + 1]
+        if k > best_vote or (k == best_vote and b > best_bin):
+            best_vote = k
+            best_bin = b
+    chosen = best_bin
+    if background_share < 1.0:
+        for i in range(n):
+            b = bins[i]
+            if b > chosen + 1 and votes[b - 1] + votes[b] + votes[b + 1] >= background_share * best_vote:
+                chosen = b
+    for i in range(n):
+        votes[bins[i]] = 0.0
+    return chosen
+
+
+@njit(cache=True)
+def _fit_block(
+    src: np.ndarray, dst: np.ndarray, rs: np.ndarray, cs: np.ndarray, nb: int, half: int,
+    offsets: np.ndarray, terms: np.ndarray, bin_recip: int, votes: np.ndarray, background_share: float,
+    z: np.ndarray, bins: np.ndarray, acc: np.ndarray, b_lo: np.ndarray, b_hi: np.ndarray, chosen: np.ndarray,
+    one_weights: np.ndarray, one_bins: np.ndarray,
+) -> None:
+    """Stage 2 for ``nb`` <= ``BLOCK`` holes (rows ``rs``, columns ``cs``) with enough support,
+    all with the window of half-side ``half`` (neighbour tables ``offsets``, ``terms``): writes
+    their fills into ``dst`` (flat). z, bins: (size * BLOCK,) work space, neighbour-major; acc:
+    (13 * BLOCK,); b_lo, b_hi, chosen: (BLOCK,); one_bins, one_weights: (size,).
+
+    Each hole's lane of a loop over the holes does what a loop over its neighbours would, in the
+    same order; a neighbour outside the chosen cluster adds +-0.0 to the sums, which leaves them
+    unchanged (a sum started at 0.0 is never -0.0)."""
+    rows, cols = src.shape
+    flat = src.ravel()
+    size = np.uint64(offsets.shape[0])
+    blk = np.uint64(BLOCK)
+    unb = np.uint64(nb)
+    far = np.int64(1) << 40  # above every bin
+    for j in range(unb):
+        b_lo[j] = far
+        b_hi[j] = -1
+    for j in range(unb):
+        r = rs[j]
+        c = cs[j]
+        if half <= r < rows - half and half <= c < cols - half:  # the window lies inside the frame
+            corner = np.uint64((r - half) * cols + c - half)
+            for k in range(size):
+                z[k * blk + j] = flat[corner + offsets[k]]
+        else:  # pixels beyond the border count as missing
+            for k in range(size):
+                rr = r + np.int64(terms[0, k])
+                cc = c + np.int64(terms[1, k])
+                z[k * blk + j] = src[rr, cc] if 0 <= rr < rows and 0 <= cc < cols else 0
+    for k in range(size):
+        for j in range(unb):
+            v = z[k * blk + j]
+            b = ((v * bin_recip) >> 32) + 1  # v // bin_mm + 1, see _binned_mode
+            bins[k * blk + j] = b
+            b_lo[j] = min(b_lo[j], b if v != 0 else far)
+            b_hi[j] = max(b_hi[j], b)  # v = 0 has bin 1 <= every valid bin
+    for j in range(unb):
+        if b_hi[j] - b_lo[j] <= 1:
+            chosen[j] = b_lo[j]  # one cluster holds every depth: the vote cannot change the members
+        else:
+            n = np.uint64(0)
+            for k in range(size):  # the valid neighbours, listed without a branch
+                one_bins[n] = bins[k * blk + j]
+                one_weights[n] = terms[2, k]
+                n += np.uint64(z[k * blk + j] != 0)
+            chosen[j] = _vote(one_bins, one_weights, n, votes, background_share)
+    for q in range(np.uint64(10)):
+        for j in range(unb):
+            acc[q * blk + j] = 0.0
+    for j in range(unb):
+        acc[np.uint64(10) * blk + j] = 65535.0
+        acc[np.uint64(11) * blk + j] = 0.0
+        acc[np.uint64(12) * blk + j] = 0.0
+    for k in range(size):
+        x = terms[0, k]
+        y = terms[1, k]
+        w = terms[2, k]
+        wx = terms[3, k]
+        wy = terms[4, k]
+        wxx = terms[5, k]
+        wxy = terms[6, k]
+        wyy = terms[7, k]
+        for j in range(unb):
+            v = z[k * blk + j]
+            member = (v != 0) & (abs(bins[k * blk + j] - chosen[j]) <= 1)
+            zf = float(v) if member else 1.0
+            wi = w / zf
+            acc[j] += w if member else 0.0
+            acc[blk + j] += wx if member else 0.0
+            acc[np.uint64(2) * blk + j] += wy if member else 0.0
+            acc[np.uint64(3) * blk + j] += wxx if member else 0.0
+            acc[np.uint64(4) * blk + j] += wxy if member else 0.0
+            acc[np.uint64(5) * blk + j] += wyy if member else 0.0
+            acc[np.uint64(6) * blk + j] += wi if member else 0.0
+            acc[np.uint64(7) * blk + j] += wi * x if member else 0.0
+            acc[np.uint64(8) * blk + j] += wi * y if member else 0.0
+            acc[np.uint64(9) * blk + j] += w * zf if member else 0.0
+            acc[np.uint64(10) * blk + j] = min(acc[np.uint64(10) * blk + j], zf if member else 65535.0)
+            acc[np.uint64(11) * blk + j] = max(acc[np.uint64(11) * blk + j], zf if member else 0.0)
+            acc[np.uint64(12) * blk + j] += 1.0 if member else 0.0
+    for j in range(unb):
+        dst[rs[j] * cols + cs[j]] = _cluster_fill(
+            acc[j], acc[blk + j], acc[np.uint64(2) * blk + j], acc[np.uint64(3) * blk + j],
+            acc[np.uint64(4) * blk + j], acc[np.uint64(5) * blk + j], acc[np.uint64(6) * blk + j],
+            acc[np.uint64(7) * blk + j], acc[np.uint64(8) * blk + j], acc[np.uint64(9) * blk + j],
+            acc[np.uint64(10) * blk + j], acc[np.uint64(11) * blk + j], np.int64(acc[np.uint64(12) * blk + j]))
+
+
+@njit(cache=True)
 def _binned_mode(
-    src: np.ndarray, out: np.ndarray, region: np.ndarray, half_in: int, half_out: int,
+    src: np.ndarray, out: np.ndarray, region: np.ndarray, ii: np.ndarray, half_in: int, half_out: int,
     min_support: int, bin_mm: int, background_share: float,
 ) -> None:
-    """Stage 2: fills zeros of ``out`` from the depths of ``src`` (the frame after stage 1)."""
+    """Stage 2: fills zeros of ``out`` from the depths of ``src`` (the frame after stage 1, with
+    the same zeros); ``ii`` is the (rows+1, columns+1) integral image of ``src != 0``."""
     rows, cols = src.shape
-    ii = valid_integral(src)
     votes = np.zeros(65535 // bin_mm + 3, np.float64)
     # v // bin_mm as (v * ceil(2**32 / bin_mm)) >> 32, without a division. Exact for every uint16
     # v and bin_mm b in [1, 65535]: the product exceeds v / b by v * e / (b * 2**32), where
@@ -281,100 +411,50 @@ def _binned_mode(
             d2 = (i - half_max) ** 2 + (j - half_max) ** 2
             if d2 > 0:
                 weight[i, j] = 1.0 / (d2 * d2)
-    vals = np.empty(side * side, np.int64)
-    bins = np.empty(side * side, np.int64)
-    ks = np.empty(side * side, np.uint64)
-    flat = src.ravel()
+    size_max = side * side - 1
     offsets_out, terms_out = _window_terms(half_out, cols, half_max, weight)
     offsets_in, terms_in = _window_terms(half_in, cols, half_max, weight)
+    z = np.empty(size_max * BLOCK, np.int64)
+    bins = np.empty(size_max * BLOCK, np.int64)
+    acc = np.empty(13 * BLOCK, np.float64)
+    b_lo = np.empty(BLOCK, np.int64)
+    b_hi = np.empty(BLOCK, np.int64)
+    chosen = np.empty(BLOCK, np.int64)
+    one_weights = np.empty(size_max, np.float64)
+    one_bins = np.empty(size_max, np.int64)
+    # holes waiting for a fit, per window (0: outside the region, 1: inside)
+    wait_r = np.empty((2, BLOCK), np.int64)
+    wait_c = np.empty((2, BLOCK), np.int64)
+    waiting = np.zeros(2, np.int64)
+    halves = np.array([half_out, half_in])
+    holes = np.empty(cols, np.int64)
+    flat = src.ravel()
+    dst = out.ravel()
     for r in range(rows):
-        for c in range(cols):
-            if out[r, c] != 0:
-                continue
-            inside = region[r, c]
-            half = half_in if inside else half_out
-            if box_count(ii, r, c, half) < min_support:
-                continue
-            offsets = offsets_in if inside else offsets_out
-            terms = terms_in if inside else terms_out
-            n = np.uint64(0)
-            b_lo = np.int64(1) << 62
-            b_hi = np.int64(-1)
-            if half <= r < rows - half and half <= c < cols - half:  # the window lies inside the frame
-                corner = np.uint64((r - half) * cols + c - half)
-                for k in range(np.uint64(offsets.shape[0])):
-                    # gathered without a branch: every pixel is written at slot n, which only a
-                    # non-zero depth keeps (v = 0 has bin 1 <= every valid bin)
-                    v = np.int64(flat[corner + offsets[k]])
-                    missing = np.int64(v == 0)
-                    b = ((v * bin_recip) >> 32) + 1
-                    vals[n] = v
-                    bins[n] = b
-                    ks[n] = k
-                    b_lo = min(b_lo, b + missing * (1 << 40))
-                    b_hi = max(b_hi, b)
-                    n += np.uint64(v != 0)
-            else:  # clipped at the border: pixels beyond it count as missing
-                for k in range(np.uint64(offsets.shape[0])):
-                    rr = r + np.int64(terms[0, k])
-                    cc = c + np.int64(terms[1, k])
-                    v = np.int64(src[rr, cc]) if 0 <= rr < rows and 0 <= cc < cols else np.int64(0)
-                    missing = np.int64(v == 0)
-                    b = ((v * bin_recip) >> 32) + 1
-                    vals[n] = v
-                    bins[n] = b
-                    ks[n] = k
-                    b_lo = min(b_lo, b + missing * (1 << 40))
-                    b_hi = max(b_hi, b)
-                    n += np.uint64(v != 0)
-            if b_hi - b_lo <= 1:
-                # one cluster holds every depth: the vote cannot change the members
-                chosen = b_lo
-            else:
-                for i in range(n):
-                    votes[bins[i]] += terms[2, ks[i]]
-                best_bin = -1
-                best_vote = -1.0
-                for i in range(n):
-                    b = bins[i]
-                    k = votes[b - 1] + votes[b] + votes[b + 1]
-                    if k > best_vote or (k == best_vote and b > best_bin):
-                        best_vote = k
-                        best_bin = b
-                chosen = best_bin
-                if background_share < 1.0:
-                    for i in range(n):
-                        b = bins[i]
-                        if b > chosen + 1 and votes[b - 1] + votes[b] + votes[b + 1] >= background_share * best_vote:
-                            chosen = b
-                for i in range(n):
-                    votes[bins[i]] = 0.0
-            s0 = sx = sy = sxx = sxy = syy = t0 = tx = ty = sv = 0.0
-            lo = 65535.0
-            hi = 0.0
-            m = 0
-            for i in range(n):
-                if abs(bins[i] - chosen) <= 1:
-                    k = ks[i]
-                    w = terms[2, k]
-                    x = terms[0, k]
-                    y = terms[1, k]
-                    z = float(vals[i])
-                    wi = w / z
-                    s0 += w
-                    sx += terms[3, k]
-                    sy += terms[4, k]
-                    sxx += terms[5, k]
-                    sxy += terms[6, k]
-                    syy += terms[7, k]
-                    t0 += wi
-                    tx += wi * x
-                    ty += wi * y
-                    sv += w * z
-                    lo = min(lo, z)
-                    hi = max(hi, z)
-                    m += 1
-            out[r, c] = _cluster_fill(s0, sx, sy, sxx, sxy, syy, t0, tx, ty, sv, lo, hi, m)
+        row0 = r * cols
+        n_holes = 0
+        for c in range(cols):  # the row's holes, listed without a branch
+            holes[n_holes] = c
+            n_holes += flat[row0 + c] == 0
+        for q in range(n_holes):
+            c = holes[q]
+            g = np.int64(region[r, c])
+            n = waiting[g]
+            wait_r[g, n] = r
+            wait_c[g, n] = c
+            waiting[g] = n + (box_count(ii, r, c, halves[g]) >= min_support)  # kept only with enough support
+            if waiting[g] == BLOCK:
+                if g == 1:
+                    _fit_block(src, dst, wait_r[1], wait_c[1], BLOCK, half_in, offsets_in, terms_in, bin_recip,
+                               votes, background_share, z, bins, acc, b_lo, b_hi, chosen, one_weights, one_bins)
+                else:
+                    _fit_block(src, dst, wait_r[0], wait_c[0], BLOCK, half_out, offsets_out, terms_out, bin_recip,
+                               votes, background_share, z, bins, acc, b_lo, b_hi, chosen, one_weights, one_bins)
+                waiting[g] = 0
+    _fit_block(src, dst, wait_r[0], wait_c[0], waiting[0], half_out, offsets_out, terms_out, bin_recip,
+               votes, background_share, z, bins, acc, b_lo, b_hi, chosen, one_weights, one_bins)
+    _fit_block(src, dst, wait_r[1], wait_c[1], waiting[1], half_in, offsets_in, terms_in, bin_recip,
+               votes, background_share, z, bins, acc, b_lo, b_hi, chosen, one_weights, one_bins)
 
 
 @njit(cache=True)
@@ -445,19 +525,6 @@ def _nearest_cross(img: np.ndarray) -> None:
         pass
 
 
-@njit(cache=True)
-def _improved_kernel(
-    depth: np.ndarray, region: np.ndarray, side: int, parallax_px_m: float, margin_px: int, edge_px: int,
-    jump_mm: int, jump_rel: float, slope_px: int, gap_search_px: int, half_in: int, half_out: int,
-    min_support: int, bin_mm: int, background_share: float,
-) -> np.ndarray:
-    out = depth.copy()
-    _shadow_rule(depth, out, side, parallax_px_m, margin_px, edge_px, jump_mm, jump_rel, slope_px, gap_search_px)
-    _binned_mode(out.copy(), out, region, half_in, half_out, min_support, bin_mm, background_share)
-    _nearest_cross(out)
-    return out
-
-
 def improved_repair(
     depth: np.ndarray,
     region: np.ndarray,
@@ -512,8 +579,13 @@ def improved_repair(
                               ("parallax_px_m", parallax_px_m, 1000.0)):
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= float(value) <= high:
             raise ValueError(f"{name}: expected a number in [0, {high}], got {value!r}")
-    return _improved_kernel(
-        np.ascontiguousarray(depth), np.ascontiguousarray(region), SHADOW_SIDES[shadow_side],
-        float(parallax_px_m), int(shadow_margin_px), int(edge_px), int(jump_mm), float(jump_rel), int(slope_px),
-        int(gap_search_px), half_in, half_out, int(min_support), int(bin_mm), float(background_share),
-    )
+    depth = np.ascontiguousarray(depth)
+    out = depth.copy()
+    _shadow_rule(depth, out, SHADOW_SIDES[shadow_side], float(parallax_px_m), int(shadow_margin_px), int(edge_px),
+                 int(jump_mm), float(jump_rel), int(slope_px), int(gap_search_px))
+    src = out.copy()
+    valid_count = cv2.integral((src != 0).view(np.uint8))  # int32 (rows+1, columns+1), as valid_integral
+    _binned_mode(src, out, np.ascontiguousarray(region), valid_count, half_in, half_out, int(min_support),
+                 int(bin_mm), float(background_share))
+    _nearest_cross(out)
+    return out

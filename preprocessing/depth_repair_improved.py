@@ -170,17 +170,25 @@ def _shadow_rule(
 ) -> None:
     """Stage 1 (writes only zeros of ``out``)."""
     rows, cols = depth.shape
+    edges = np.empty(cols + 1, np.int64)
+    flat = depth.ravel()
+    ucols = np.uint64(cols)
     for r in range(rows):
         row = depth[r]
-        c = 0
-        while c < cols:
-            if row[c] != 0:
-                c += 1
-                continue
-            a = c
-            while c < cols and row[c] == 0:
-                c += 1
-            b = c  # zero run [a, b)
+        # the row's zero runs as the columns where zero and non-zero alternate, listed without a
+        # branch (a pixel before column 0 counts as non-zero): run k is [edges[2k], edges[2k+1])
+        row0 = np.uint64(r) * ucols
+        n_edges = np.uint64(0)
+        prev = np.uint64(0)
+        for c in range(ucols):
+            zero = np.uint64(flat[row0 + c] == 0)
+            edges[n_edges] = c
+            n_edges += zero ^ prev
+            prev = zero
+        edges[n_edges] = cols  # closes a run that reaches the last column
+        for e in range(0, n_edges, 2):
+            a = edges[e]
+            b = edges[e + 1]  # zero run [a, b)
             if a == 0 or b == cols:
                 continue
             left = np.int64(row[a - 1])
@@ -476,17 +484,23 @@ def _nearest_cross_round(img: np.ndarray) -> bool:
     above = np.full(cols, -1, np.int64)
     last_zero = np.full(cols, -2, np.int64)
     left = False
+    edges = np.empty(cols + 1, np.int64)
+    flat = img.ravel()
+    ucols = np.uint64(cols)
     for r in range(rows):
         row = img[r]
-        c = 0
-        while c < cols:
-            if row[c] != 0:
-                c += 1
-                continue
-            a = c
-            while c < cols and row[c] == 0:
-                c += 1
-            b = c  # zero run [a, b) of the row; row[a - 1] and row[b] are not written below
+        row0 = np.uint64(r) * ucols
+        n_edges = np.uint64(0)  # the row's zero runs, listed as in _shadow_rule
+        prev = np.uint64(0)
+        for c in range(ucols):
+            zero = np.uint64(flat[row0 + c] == 0)
+            edges[n_edges] = c
+            n_edges += zero ^ prev
+            prev = zero
+        edges[n_edges] = cols
+        for e in range(0, n_edges, 2):
+            a = edges[e]
+            b = edges[e + 1]  # zero run [a, b) of the row; row[a - 1] and row[b] are not written below
             for k in range(a, b):
                 d_start = k - a + 1 if a > 0 else cols + 1
                 d_end = b - k if b < cols else cols + 1

@@ -214,7 +214,7 @@ def _shadow_rule(
                 _gap_shadow(row, out[r], a, b, side, parallax_px_m, jump_mm, jump_rel, gap_search_px)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _cluster_fill(
     s0: float, sx: float, sy: float, sxx: float, sxy: float, syy: float,
     t0: float, tx: float, ty: float, sv: float, lo: float, hi: float, n: int,
@@ -222,21 +222,20 @@ def _cluster_fill(
     """Weighted least-squares plane 1/z = a + b*dr + c*dc through n members (from their weighted
     sums: s* of the offsets, t* of 1/z, sv of z), evaluated at the centre (a); the weighted mean
     depth sv/s0 when the plane is ill-posed or predicts a depth more than half the members' depth
-    span [lo, hi] outside it."""
+    span [lo, hi] outside it. Written without a branch (both candidates are computed; a division
+    by an ill-posed determinant gives inf or nan, which the test rejects), so that a loop over
+    many clusters can run in vector lanes."""
     mean = sv / s0
     # Cramer's rule on [[s0 sx sy] [sx sxx sxy] [sy sxy syy]] [a b c]' = [t0 tx ty]'
     m00 = sxx * syy - sxy * sxy
     m01 = sx * syy - sxy * sy
     m02 = sx * sxy - sxx * sy
     det = s0 * m00 - sx * m01 + sy * m02
-    if n >= 4 and det > 1e-9 * s0 * s0 * s0:
-        inv_a = (t0 * m00 - sx * (tx * syy - sxy * ty) + sy * (tx * sxy - sxx * ty)) / det
-        if inv_a > 0:
-            z = 1.0 / inv_a
-            slack = 0.5 * (hi - lo) + 1.0
-            if lo - slack <= z <= hi + slack:
-                return max(1, min(65535, int(round(z))))
-    return max(1, min(65535, int(round(mean))))
+    inv_a = (t0 * m00 - sx * (tx * syy - sxy * ty) + sy * (tx * sxy - sxx * ty)) / det
+    z = 1.0 / inv_a
+    slack = 0.5 * (hi - lo) + 1.0
+    plane = (n >= 4) & (det > 1e-9 * s0 * s0 * s0) & (inv_a > 0) & (lo - slack <= z) & (z <= hi + slack)
+    return max(1, min(65535, int(round(z if plane else mean))))
 
 
 BLOCK = 64
@@ -390,12 +389,15 @@ def _fit_block(
             acc[np.uint64(10) * blk + j] = min(acc[np.uint64(10) * blk + j], zf if member else 65535.0)
             acc[np.uint64(11) * blk + j] = max(acc[np.uint64(11) * blk + j], zf if member else 0.0)
             acc[np.uint64(12) * blk + j] += 1.0 if member else 0.0
+    fills = b_lo  # free again
     for j in range(unb):
-        dst[rs[j] * cols + cs[j]] = _cluster_fill(
+        fills[j] = _cluster_fill(
             acc[j], acc[blk + j], acc[np.uint64(2) * blk + j], acc[np.uint64(3) * blk + j],
             acc[np.uint64(4) * blk + j], acc[np.uint64(5) * blk + j], acc[np.uint64(6) * blk + j],
             acc[np.uint64(7) * blk + j], acc[np.uint64(8) * blk + j], acc[np.uint64(9) * blk + j],
             acc[np.uint64(10) * blk + j], acc[np.uint64(11) * blk + j], np.int64(acc[np.uint64(12) * blk + j]))
+    for j in range(unb):
+        dst[rs[j] * cols + cs[j]] = fills[j]
 
 
 @njit(cache=True)
@@ -438,6 +440,8 @@ def _binned_mode(
     holes = np.empty(cols, np.int64)
     flat = src.ravel()
     dst = out.ravel()
+    ii_flat = ii.ravel()
+    icols = np.uint64(cols + 1)
     for r in range(rows):
         row0 = r * cols
         n_holes = 0
@@ -450,7 +454,16 @@ def _binned_mode(
             n = waiting[g]
             wait_r[g, n] = r
             wait_c[g, n] = c
-            waiting[g] = n + (box_count(ii, r, c, halves[g]) >= min_support)  # kept only with enough support
+            half = halves[g]
+            if half <= r < rows - half and half <= c < cols - half:  # the window lies inside the frame
+                top = np.uint64(r - half) * icols
+                bottom = np.uint64(r + half + 1) * icols
+                c0 = np.uint64(c - half)
+                c1 = np.uint64(c + half + 1)
+                support = ii_flat[bottom + c1] - ii_flat[top + c1] - ii_flat[bottom + c0] + ii_flat[top + c0]
+            else:
+                support = box_count(ii, r, c, half)
+            waiting[g] = n + (support >= min_support)  # kept only with enough support
             if waiting[g] == BLOCK:
                 if g == 1:
                     _fit_block(src, dst, wait_r[1], wait_c[1], BLOCK, half_in, offsets_in, terms_in, bin_recip,

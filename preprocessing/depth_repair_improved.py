@@ -275,7 +275,7 @@ def _window_terms(half: int, cols: int, half_max: int, weight: np.ndarray) -> tu
     return offsets, terms
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _vote(bins: np.ndarray, weights: np.ndarray, n: int, votes: np.ndarray, background_share: float) -> int:
     """The bin of the winning cluster among ``n`` valid neighbours (their bins and weights, in
     neighbour order): the cluster (a bin with its two neighbours) with the most vote (each
@@ -285,18 +285,18 @@ def _vote(bins: np.ndarray, weights: np.ndarray, n: int, votes: np.ndarray, back
         votes[bins[i]] += weights[i]
     best_bin = -1
     best_vote = -1.0
-    for i in range(n):
+    for i in range(n):  # without a branch on the votes
         b = bins[i]
         k = votes[b - 1] + votes[b] + votes[b + 1]
-        if k > best_vote or (k == best_vote and b > best_bin):
-            best_vote = k
-            best_bin = b
+        better = (k > best_vote) | ((k == best_vote) & (b > best_bin))
+        best_vote = k if better else best_vote
+        best_bin = b if better else best_bin
     chosen = best_bin
     if background_share < 1.0:
         for i in range(n):
             b = bins[i]
-            if b > chosen + 1 and votes[b - 1] + votes[b] + votes[b + 1] >= background_share * best_vote:
-                chosen = b
+            farther = (b > chosen + 1) & (votes[b - 1] + votes[b] + votes[b + 1] >= background_share * best_vote)
+            chosen = b if farther else chosen
     for i in range(n):
         votes[bins[i]] = 0.0
     return chosen

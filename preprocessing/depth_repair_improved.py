@@ -163,6 +163,26 @@ def _gap_shadow(
         out_row[k] = far
 
 
+@njit(cache=True, inline="always")
+def _row_zero_runs(flat: np.ndarray, row0: int, cols: int, marks: np.ndarray, runs: np.ndarray) -> int:
+    """The zero runs of the row ``flat[row0:row0 + cols]`` as the columns where zero and non-zero
+    alternate (a pixel before column 0 counts as non-zero): run k is [runs[2k], runs[2k+1]),
+    the last one ending at ``cols`` if it reaches the end; returns the number of entries
+    (twice the runs). ``marks``, ``runs``: (cols + 1,) uint8 and int64 work space. The changes
+    are marked in one pass the compiler vectorises, then listed without a branch."""
+    ucols = np.uint64(cols)
+    urow0 = np.uint64(row0)
+    marks[0] = flat[urow0] == 0
+    for c in range(np.uint64(1), ucols):
+        marks[c] = (flat[urow0 + c] == 0) != (flat[urow0 + c - np.uint64(1)] == 0)
+    n = np.uint64(0)
+    for c in range(ucols):
+        runs[n] = c
+        n += np.uint64(marks[c])
+    runs[n] = cols
+    return np.int64(n + (n & np.uint64(1)))
+
+
 @njit(cache=True)
 def _shadow_rule(
     depth: np.ndarray, out: np.ndarray, side: int, parallax_px_m: float, margin_px: int,
@@ -171,21 +191,11 @@ def _shadow_rule(
     """Stage 1 (writes only zeros of ``out``)."""
     rows, cols = depth.shape
     edges = np.empty(cols + 1, np.int64)
+    marks = np.empty(cols + 1, np.uint8)
     flat = depth.ravel()
-    ucols = np.uint64(cols)
     for r in range(rows):
         row = depth[r]
-        # the row's zero runs as the columns where zero and non-zero alternate, listed without a
-        # branch (a pixel before column 0 counts as non-zero): run k is [edges[2k], edges[2k+1])
-        row0 = np.uint64(r) * ucols
-        n_edges = np.uint64(0)
-        prev = np.uint64(0)
-        for c in range(ucols):
-            zero = np.uint64(flat[row0 + c] == 0)
-            edges[n_edges] = c
-            n_edges += zero ^ prev
-            prev = zero
-        edges[n_edges] = cols  # closes a run that reaches the last column
+        n_edges = _row_zero_runs(flat, r * cols, cols, marks, edges)
         for e in range(0, n_edges, 2):
             a = edges[e]
             b = edges[e + 1]  # zero run [a, b)
@@ -437,20 +447,26 @@ def _binned_mode(
     wait_c = np.empty((2, BLOCK), np.int64)
     waiting = np.zeros(2, np.int64)
     halves = np.array([half_out, half_in])
-    holes = np.empty(cols, np.int64)
+    holes = np.empty(cols, np.uint64)
+    marks = np.empty(cols, np.uint8)
     flat = src.ravel()
     dst = out.ravel()
+    inside = region.ravel().view(np.uint8)
     ii_flat = ii.ravel()
     icols = np.uint64(cols + 1)
+    ucols = np.uint64(cols)
     for r in range(rows):
-        row0 = r * cols
-        n_holes = 0
-        for c in range(cols):  # the row's holes, listed without a branch
+        row0 = np.uint64(r) * ucols
+        for c in range(ucols):  # the row's holes: marked in a vectorised pass, listed without a branch
+            marks[c] = flat[row0 + c] == 0
+        n_holes = np.uint64(0)
+        for c in range(ucols):
             holes[n_holes] = c
-            n_holes += flat[row0 + c] == 0
+            n_holes += np.uint64(marks[c])
         for q in range(n_holes):
-            c = holes[q]
-            g = np.int64(region[r, c])
+            uc = holes[q]
+            c = np.int64(uc)
+            g = np.int64(inside[row0 + uc])
             n = waiting[g]
             wait_r[g, n] = r
             wait_c[g, n] = c
@@ -498,19 +514,11 @@ def _nearest_cross_round(img: np.ndarray) -> bool:
     last_zero = np.full(cols, -2, np.int64)
     left = False
     edges = np.empty(cols + 1, np.int64)
+    marks = np.empty(cols + 1, np.uint8)
     flat = img.ravel()
-    ucols = np.uint64(cols)
     for r in range(rows):
         row = img[r]
-        row0 = np.uint64(r) * ucols
-        n_edges = np.uint64(0)  # the row's zero runs, listed as in _shadow_rule
-        prev = np.uint64(0)
-        for c in range(ucols):
-            zero = np.uint64(flat[row0 + c] == 0)
-            edges[n_edges] = c
-            n_edges += zero ^ prev
-            prev = zero
-        edges[n_edges] = cols
+        n_edges = _row_zero_runs(flat, r * cols, cols, marks, edges)
         for e in range(0, n_edges, 2):
             a = edges[e]
             b = edges[e + 1]  # zero run [a, b) of the row; row[a - 1] and row[b] are not written below

@@ -232,9 +232,9 @@ def _cluster_fill(
     """Weighted least-squares plane 1/z = a + b*dr + c*dc through n members (from their weighted
     sums: s* of the offsets, t* of 1/z, sv of z), evaluated at the centre (a); the weighted mean
     depth sv/s0 when the plane is ill-posed or predicts a depth more than half the members' depth
-    span [lo, hi] outside it. Written without a branch (both candidates are computed; a division
-    by an ill-posed determinant gives inf or nan, which the test rejects), so that a loop over
-    many clusters can run in vector lanes."""
+    span [lo, hi] outside it. Written without a branch on the data: both candidates are computed
+    and the plane test selects one (a division by an ill-posed determinant gives inf or nan, which
+    the test rejects; hence the numpy error model, which returns them instead of raising)."""
     mean = sv / s0
     # Cramer's rule on [[s0 sx sy] [sx sxx sxy] [sy sxy syy]] [a b c]' = [t0 tx ty]'
     m00 = sxx * syy - sxy * sxy
@@ -480,13 +480,14 @@ def _binned_mode(
             else:
                 support = box_count(ii, r, c, half)
             waiting[g] = n + (support >= min_support)  # kept only with enough support
-            if waiting[g] == BLOCK:
+            if waiting[g] == BLOCK:  # (passed as waiting[g], not BLOCK: one compiled _fit_block)
                 if g == 1:
-                    _fit_block(src, dst, wait_r[1], wait_c[1], BLOCK, half_in, offsets_in, terms_in, bin_recip,
+                    _fit_block(src, dst, wait_r[1], wait_c[1], waiting[1], half_in, offsets_in, terms_in, bin_recip,
                                votes, background_share, z, bins, acc, b_lo, b_hi, chosen, one_weights, one_bins)
                 else:
-                    _fit_block(src, dst, wait_r[0], wait_c[0], BLOCK, half_out, offsets_out, terms_out, bin_recip,
-                               votes, background_share, z, bins, acc, b_lo, b_hi, chosen, one_weights, one_bins)
+                    _fit_block(src, dst, wait_r[0], wait_c[0], waiting[0], half_out, offsets_out, terms_out,
+                               bin_recip, votes, background_share, z, bins, acc, b_lo, b_hi, chosen, one_weights,
+                               one_bins)
                 waiting[g] = 0
     _fit_block(src, dst, wait_r[0], wait_c[0], waiting[0], half_out, offsets_out, terms_out, bin_recip,
                votes, background_share, z, bins, acc, b_lo, b_hi, chosen, one_weights, one_bins)

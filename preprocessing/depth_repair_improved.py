@@ -621,7 +621,7 @@ def improved_repair(
                  int(jump_mm), float(jump_rel), int(slope_px), int(gap_search_px))
     src = out.copy()
     valid_count = cv2.integral((src != 0).view(np.uint8))  # int32 (rows+1, columns+1), as valid_integral
-    _binned_mode(src, out, np.ascontiguousarray(region), valid_count, half_in, half_out, int(min_support),
+    _binned_mode(src, out, np.ascontiguousarray(region, dtype=bool), valid_count, half_in, half_out, int(min_support),
                  int(bin_mm), float(background_share))
     _nearest_cross(out)
     return out

@@ -30,31 +30,6 @@ DEPTH_LEVELS = 1 << 16
 
 
 @njit(cache=True)
-def valid_integral(depth: np.ndarray) -> np.ndarray:
-    """Integral image (rows+1, columns+1) int32 of ``depth != 0``: ii[r, c] = valid pixels in [0:r, 0:c]."""
-    rows, cols = depth.shape
-    ii = np.zeros((rows + 1, cols + 1), np.int32)
-    for r in range(rows):
-        run = 0
-        for c in range(cols):
-            run += depth[r, c] != 0
-            ii[r + 1, c + 1] = ii[r, c + 1] + run
-    return ii
-
-
-@njit(cache=True)
-def box_count(ii: np.ndarray, r: int, c: int, half: int) -> int:
-    """Valid pixels in the (2*half+1)-square window centred on (r, c), clipped at the border."""
-    rows = ii.shape[0] - 1
-    cols = ii.shape[1] - 1
-    r0 = max(r - half, 0)
-    r1 = min(r + half + 1, rows)
-    c0 = max(c - half, 0)
-    c1 = min(c + half + 1, cols)
-    return ii[r1, c1] - ii[r0, c1] - ii[r1, c0] + ii[r0, c0]
-
-
-@njit(cache=True)
 def window_offsets(half: int, cols: int) -> np.ndarray:
     """(2*half+1)**2 uint64 offsets, row by row, of a square window's pixels from its top-left
     corner in a C-contiguous frame of ``cols`` columns (unsigned: the compiled loops index

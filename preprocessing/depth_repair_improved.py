@@ -43,7 +43,6 @@ import numpy as np
 from numba import njit
 
 from .depth_checks import check_odd_window
-from .depth_repair_fast import box_count
 
 SHADOW_SIDES = {"left": 1, "right": -1}
 """``shadow_side`` names -> the kernel's code (the side of the foreground edge the band lies on)."""
@@ -58,6 +57,19 @@ unweighted row/column choice; on the punched real frames it costs 2.5 mm of MAE.
 
 KINECT_PARALLAX_PX_M = 365.456 * 0.075
 """px·m: Kinect v2 depth focal length (365.456 px) times a 75 mm emitter-sensor baseline."""
+
+
+@njit(cache=True)
+def _clipped_box_count(ii: np.ndarray, r: int, c: int, half: int) -> int:
+    """Valid pixels in the (2*half+1)-square window centred on (r, c), clipped at the border, from
+    ``ii``, the (rows+1, columns+1) integral image of the valid mask."""
+    rows = ii.shape[0] - 1
+    cols = ii.shape[1] - 1
+    r0 = max(r - half, 0)
+    r1 = min(r + half + 1, rows)
+    c0 = max(c - half, 0)
+    c1 = min(c + half + 1, cols)
+    return ii[r1, c1] - ii[r0, c1] - ii[r1, c0] + ii[r0, c0]
 
 
 @njit(cache=True, inline="always")
@@ -478,7 +490,7 @@ def _binned_mode(
                 c1 = np.uint64(c + half + 1)
                 support = ii_flat[bottom + c1] - ii_flat[top + c1] - ii_flat[bottom + c0] + ii_flat[top + c0]
             else:
-                support = box_count(ii, r, c, half)
+                support = _clipped_box_count(ii, r, c, half)
             waiting[g] = n + (support >= min_support)  # kept only with enough support
             if waiting[g] == BLOCK:  # (passed as waiting[g], not BLOCK: one compiled _fit_block)
                 if g == 1:
@@ -620,7 +632,7 @@ def improved_repair(
     _shadow_rule(depth, out, SHADOW_SIDES[shadow_side], float(parallax_px_m), int(shadow_margin_px), int(edge_px),
                  int(jump_mm), float(jump_rel), int(slope_px), int(gap_search_px))
     src = out.copy()
-    valid_count = cv2.integral((src != 0).view(np.uint8))  # int32 (rows+1, columns+1), as valid_integral
+    valid_count = cv2.integral((src != 0).view(np.uint8))  # int32 (rows+1, columns+1): [r, c] = valid pixels in [0:r, 0:c]
     _binned_mode(src, out, np.ascontiguousarray(region, dtype=bool), valid_count, half_in, half_out, int(min_support),
                  int(bin_mm), float(background_share))
     _nearest_cross(out)

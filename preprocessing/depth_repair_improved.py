@@ -446,6 +446,7 @@ def _binned_mode(
     size_max = side * side - 1
     offsets_out, terms_out = _window_terms(half_out, cols, half_max, weight)
     offsets_in, terms_in = _window_terms(half_in, cols, half_max, weight)
+    window_offsets, window_terms = (offsets_out, offsets_in), (terms_out, terms_in)  # by g (1: inside the region)
     z = np.empty(size_max * BLOCK, np.int64)
     bins = np.empty(size_max * BLOCK, np.int64)
     acc = np.empty(13 * BLOCK, np.float64)
@@ -492,19 +493,13 @@ def _binned_mode(
             else:
                 support = _clipped_box_count(ii, r, c, half)
             waiting[g] = n + (support >= min_support)  # kept only with enough support
-            if waiting[g] == BLOCK:  # (passed as waiting[g], not BLOCK: one compiled _fit_block)
-                if g == 1:
-                    _fit_block(src, dst, wait_r[1], wait_c[1], waiting[1], half_in, offsets_in, terms_in, bin_recip,
-                               votes, background_share, z, bins, acc, b_lo, b_hi, chosen, one_weights, one_bins)
-                else:
-                    _fit_block(src, dst, wait_r[0], wait_c[0], waiting[0], half_out, offsets_out, terms_out,
-                               bin_recip, votes, background_share, z, bins, acc, b_lo, b_hi, chosen, one_weights,
-                               one_bins)
+            if waiting[g] == BLOCK:  # (the count passed at run time, not BLOCK: one compiled _fit_block)
+                _fit_block(src, dst, wait_r[g], wait_c[g], waiting[g], halves[g], window_offsets[g], window_terms[g],
+                           bin_recip, votes, background_share, z, bins, acc, b_lo, b_hi, chosen, one_weights, one_bins)
                 waiting[g] = 0
-    _fit_block(src, dst, wait_r[0], wait_c[0], waiting[0], half_out, offsets_out, terms_out, bin_recip,
-               votes, background_share, z, bins, acc, b_lo, b_hi, chosen, one_weights, one_bins)
-    _fit_block(src, dst, wait_r[1], wait_c[1], waiting[1], half_in, offsets_in, terms_in, bin_recip,
-               votes, background_share, z, bins, acc, b_lo, b_hi, chosen, one_weights, one_bins)
+    for g in range(2):  # the holes still waiting
+        _fit_block(src, dst, wait_r[g], wait_c[g], waiting[g], halves[g], window_offsets[g], window_terms[g],
+                   bin_recip, votes, background_share, z, bins, acc, b_lo, b_hi, chosen, one_weights, one_bins)
 
 
 @njit(cache=True)

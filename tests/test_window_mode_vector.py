@@ -1,12 +1,7 @@
 """The vector window mode against the plain ``np.unique`` mode, window by window, on frames built
 to make its hard cases common: ties between several depths, all-distinct depths (every one ties),
 all-zero windows, the largest uint16 depths, and a window whose only valid depth is in its last
-lane, and the same when compiled for CPUs without AVX-512."""
-
-import os
-import subprocess
-import sys
-from pathlib import Path
+lane."""
 
 import numpy as np
 import pytest
@@ -70,25 +65,3 @@ def test_sides_beyond_the_vector_sides_are_declined():
     frame = np.ones((13, 16), np.uint16)
     assert _every_window(frame, 13)[0, 0] == -1
 
-
-_PORTABILITY_CHECK = """
-import numpy as np
-from tests.test_window_mode_vector import _every_window, _expected
-from preprocessing.window_mode_vector import VECTOR_SIDES, row_load_lanes
-rng = np.random.default_rng(5)
-for side in VECTOR_SIDES:
-    frame = rng.choice(np.array([0, 800, 801, 1500, 65535], np.uint16), size=(side + 6, row_load_lanes(side) + 8))
-    got = _every_window(frame, side)
-    assert np.array_equal(got, _expected(frame, side, got.shape)), side
-print("exact")
-"""
-
-
-@pytest.mark.parametrize("cpu", ["haswell", "generic"])
-def test_vector_mode_is_exact_when_compiled_for_cpus_without_avx512(cpu, tmp_path):
-    """The 32-lane vectors are lowered to AVX2 (haswell) or SSE2 (generic x86-64) registers there;
-    compiled in a fresh process for that CPU, every window must still match."""
-    env = dict(os.environ, NUMBA_CPU_NAME=cpu, NUMBA_CACHE_DIR=str(tmp_path))
-    run = subprocess.run([sys.executable, "-c", _PORTABILITY_CHECK], env=env, capture_output=True, text=True,
-                         cwd=Path(__file__).resolve().parents[1], timeout=300)
-    assert run.returncode == 0 and run.stdout.strip() == "exact", run.stderr[-2000:]

@@ -11,9 +11,9 @@ import argparse
 import time
 import numpy as np
 
-from sensors.camera import KINECT_V2_DEPTH
-from sensors.depth_sim import render_depth_frame
-from sensors.kinect_sim import default_camera_pose
+from limbtrack.sensors.camera import KINECT_V2_DEPTH
+from limbtrack.sensors.depth_sim import render_depth_frame
+from limbtrack.sensors.kinect_sim import default_camera_pose
 
 POSE = default_camera_pose()  # camera 2.5 m in front of the subject at 1.0 m height
 JOINTS = {k: np.array(v) for k, v in {

@@ -61,10 +61,10 @@ from dataclasses import replace
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from evaluation.scenarios import make_scenario
-from preprocessing.frame_alignment import rotation_angle, wahba_rotation
-from preprocessing.rotations import to_rotation
-from sensors import (
+from limbtrack.evaluation.scenarios import make_scenario
+from limbtrack.preprocessing.frame_alignment import rotation_angle, wahba_rotation
+from limbtrack.preprocessing.rotations import to_rotation
+from limbtrack.sensors import (
     CameraPose,
     ImuRecording,
     default_camera_pose,
@@ -74,9 +74,9 @@ from sensors import (
     simulate_imu,
     simulate_kinect,
 )
-from sensors.calibration import ERROR_CONFIDENCE, agreement, aligned_accelerations, calibrate_imu_to_kinect
-from sensors.loaders.utd_mhad import WRIST_ACTIONS, parse_stem
-from sensors.orientation import EarthFrameImu, earth_frame_imu
+from limbtrack.sensors.calibration import ERROR_CONFIDENCE, agreement, aligned_accelerations, calibrate_imu_to_kinect
+from limbtrack.sensors.loaders.utd_mhad import WRIST_ACTIONS, parse_stem
+from limbtrack.sensors.orientation import EarthFrameImu, earth_frame_imu
 
 REACH = dict(repetitions=3, rest_before=0.8, rest_between=0.5, rest_after=0.6)  # about 10.5 s
 CLOCK_SHIFT = 0.237  # s added to the IMU's timestamps (its clock runs ahead)

@@ -24,12 +24,12 @@ import argparse
 import numpy as np
 
 from calibration import CLOCK_SHIFT, REACH, camera_pose  # benchmarks/calibration.py (this directory is on sys.path when run)
-from evaluation.scenarios import make_scenario
-from preprocessing.frame_alignment import rotation_angle
-from preprocessing.rotations import to_rotation
-from sensors import ImuRecording, simulate_imu, simulate_kinect
-from sensors.calibration import calibrate_imu_to_kinect
-from sensors.orientation import earth_frame_imu
+from limbtrack.evaluation.scenarios import make_scenario
+from limbtrack.preprocessing.frame_alignment import rotation_angle
+from limbtrack.preprocessing.rotations import to_rotation
+from limbtrack.sensors import ImuRecording, simulate_imu, simulate_kinect
+from limbtrack.sensors.calibration import calibrate_imu_to_kinect
+from limbtrack.sensors.orientation import earth_frame_imu
 
 SOURCES = {
     "default IMU": {},

@@ -21,7 +21,7 @@ import time
 
 import pandas as pd
 
-from evaluation.compare import compare
+from limbtrack.evaluation.compare import compare
 
 TIMING = ("cost_us_per_sample", "latency_mean_ms", "latency_max_ms")
 

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from sensors import dataset_path
-from sensors.loaders import (
+from limbtrack.sensors import dataset_path
+from limbtrack.sensors.loaders import (
     broad_trial_path,
     load_broad_trial,
     load_skip_session,

@@ -23,7 +23,7 @@ import time  # noqa: E402
 import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 
-from evaluation.depth_protocol import (  # noqa: E402
+from limbtrack.evaluation.depth_protocol import (  # noqa: E402
     PAPER_TABLE_2,
     REPAIRS,
     evaluate,
@@ -32,7 +32,7 @@ from evaluation.depth_protocol import (  # noqa: E402
     utd_frames,
     utd_table,
 )
-from preprocessing.depth_metrics import format_table, mse, zero_count  # noqa: E402
+from limbtrack.preprocessing.depth_metrics import format_table, mse, zero_count  # noqa: E402
 
 DISPLAY_SCALE = 255.0 / 4500.0
 """8-bit display units per mm (0-4.5 m mapped to 0-255), one guess at the paper's MSE units."""

@@ -40,15 +40,15 @@ from filterpy.kalman import KalmanFilter
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from estimators import BayesianFusion, ConfidenceFusion, GatedKalman, KalmanBaseline  # noqa: E402
-from evaluation.fusion_runner import (  # noqa: E402
+from limbtrack.estimators import BayesianFusion, ConfidenceFusion, GatedKalman, KalmanBaseline  # noqa: E402
+from limbtrack.evaluation.fusion_runner import (  # noqa: E402
     imu_only,
     kinect_only,
     run_fusion,
     run_offline,
     simulated_case,
 )
-from evaluation.scenarios import make_scenario  # noqa: E402
+from limbtrack.evaluation.scenarios import make_scenario  # noqa: E402
 
 KINECT_FRAME = 1 / 30
 PAPER_LATENCY = 1.2

@@ -32,16 +32,16 @@ import numpy as np
 from scipy.integrate import cumulative_trapezoid
 from scipy.spatial.transform import Rotation
 
-from evaluation.scenarios import make_scenario
-from preprocessing.rotations import rotate, to_rotation
-from preprocessing.zero_velocity import ZeroVelocityParams
-from preprocessing.zupt import rest_intervals, zupt_integrate
-from sensors import ImuRecording, load_broad_trial
-from sensors.imu_sim import simulate_imu
-from sensors.imu_tracking import imu_trajectory, integrate_earth_frame
-from sensors.loaders.broad import broad_trial_path
-from sensors.orientation import earth_frame_imu
-from sensors.validation import STANDARD_GRAVITY
+from limbtrack.evaluation.scenarios import make_scenario
+from limbtrack.preprocessing.rotations import rotate, to_rotation
+from limbtrack.preprocessing.zero_velocity import ZeroVelocityParams
+from limbtrack.preprocessing.zupt import rest_intervals, zupt_integrate
+from limbtrack.sensors import ImuRecording, load_broad_trial
+from limbtrack.sensors.imu_sim import simulate_imu
+from limbtrack.sensors.imu_tracking import imu_trajectory, integrate_earth_frame
+from limbtrack.sensors.loaders.broad import broad_trial_path
+from limbtrack.sensors.orientation import earth_frame_imu
+from limbtrack.sensors.validation import STANDARD_GRAVITY
 
 METHODS = ("naive", "paper", "zupt")
 PAPER_ERROR_MM = 7.8

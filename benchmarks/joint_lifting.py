@@ -42,17 +42,17 @@ import time
 
 import numpy as np
 
-from evaluation.scenarios import make_scenario
-from preprocessing.depth_repair import repair_depth
-from sensors import KINECT_V1_DEPTH, KINECT_V2_DEPTH, load_utd_mhad_depth, load_utd_mhad_trial, project
-from sensors.camera_fit import fit_pinhole
-from sensors.datasets import dataset_path
-from sensors.loaders._files import read_mat
-from evaluation.occluders import pole_intervals, shadowing_pole
-from sensors.depth_sim import render_depth_sequence
-from sensors.joint_lifting import LiftParams, lift_sequence
-from sensors.kinect_sim import KINECT_PRESETS
-from sensors.model import NOT_TRACKED, TRACKED
+from limbtrack.evaluation.scenarios import make_scenario
+from limbtrack.preprocessing.depth_repair import repair_depth
+from limbtrack.sensors import KINECT_V1_DEPTH, KINECT_V2_DEPTH, load_utd_mhad_depth, load_utd_mhad_trial, project
+from limbtrack.sensors.camera_fit import fit_pinhole
+from limbtrack.sensors.datasets import dataset_path
+from limbtrack.sensors.loaders._files import read_mat
+from limbtrack.evaluation.occluders import pole_intervals, shadowing_pole
+from limbtrack.sensors.depth_sim import render_depth_sequence
+from limbtrack.sensors.joint_lifting import LiftParams, lift_sequence
+from limbtrack.sensors.kinect_sim import KINECT_PRESETS
+from limbtrack.sensors.model import NOT_TRACKED, TRACKED
 
 SOURCES = ("raw", "paper", "improved")
 WRIST = "WristRight"

@@ -18,9 +18,9 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 from numba import njit  # noqa: E402
 
-from evaluation.depth_protocol import synthetic_frames  # noqa: E402
-from preprocessing.depth_repair_fast import DEPTH_LEVELS, window_mode, window_offsets  # noqa: E402
-from preprocessing.window_mode_vector import VECTOR_SIDES, row_load_lanes, square_window_mode  # noqa: E402
+from limbtrack.evaluation.depth_protocol import synthetic_frames  # noqa: E402
+from limbtrack.preprocessing.depth_repair_fast import DEPTH_LEVELS, window_mode, window_offsets  # noqa: E402
+from limbtrack.preprocessing.window_mode_vector import VECTOR_SIDES, row_load_lanes, square_window_mode  # noqa: E402
 
 
 @njit(cache=True)

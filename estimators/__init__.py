@@ -1,5 +1,9 @@
 """Fusion estimators: pure math on arrays, filterpy-compatible classes."""
 
+if __name__ != "limbtrack.estimators":  # the folder imported as a top-level package, e.g. from the repo root
+    raise ImportError("this folder is the package limbtrack.estimators: import it as 'limbtrack.estimators' "
+                      f"(after 'pip install -e .'), not as '{__name__}'")
+
 from .bayesian import BayesianFusion, bayesian_fusion
 from .confidence import confidence_distance, confidence_distance_3d, rolling_std, RollingStd
 from .confidence_fusion import ConfidenceDecision, ConfidenceFusion

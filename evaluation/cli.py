@@ -12,6 +12,8 @@ import importlib
 import sys
 from typing import Sequence
 
+from limbtrack import __version__
+
 COMMANDS = ("simulate", "fuse", "imu_track", "compare", "repair_depth")
 """Module names under ``evaluation.commands``, in the order ``--help`` lists them."""
 
@@ -22,9 +24,10 @@ def build_parser() -> argparse.ArgumentParser:
         prog="limbtrack",
         description="Track an arm by fusing a wrist-worn IMU with Kinect joints.",
     )
+    parser.add_argument("--version", action="version", version=f"limbtrack {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in COMMANDS:
-        importlib.import_module(f"evaluation.commands.{name}").register(sub)
+        importlib.import_module(f".commands.{name}", __package__).register(sub)
     return parser
 
 

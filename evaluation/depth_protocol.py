@@ -21,12 +21,12 @@ from typing import Callable, Mapping, Sequence
 import cv2
 import numpy as np
 
-from preprocessing.depth_holes import PunchedFrame, punch_holes
-from preprocessing.depth_metrics import RepairScores, outline_band, score_repair, HOLE_TYPE_NAMES
-from preprocessing.depth_repair import repair_depth
-from sensors.datasets import dataset_path
-from sensors.depth_sim import DepthFrame, render_depth_frame
-from sensors.loaders.depth_frames import load_utd_mhad_depth, read_depth_png
+from limbtrack.preprocessing.depth_holes import PunchedFrame, punch_holes
+from limbtrack.preprocessing.depth_metrics import RepairScores, outline_band, score_repair, HOLE_TYPE_NAMES
+from limbtrack.preprocessing.depth_repair import repair_depth
+from limbtrack.sensors.datasets import dataset_path
+from limbtrack.sensors.depth_sim import DepthFrame, render_depth_frame
+from limbtrack.sensors.loaders.depth_frames import load_utd_mhad_depth, read_depth_png
 
 from .scenarios import make_scenario
 

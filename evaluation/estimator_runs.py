@@ -33,9 +33,9 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from estimators import ConfidenceFusion, GatedKalman
-from sensors import Trajectory
-from sensors.model import NOT_TRACKED
+from limbtrack.estimators import ConfidenceFusion, GatedKalman
+from limbtrack.sensors import Trajectory
+from limbtrack.sensors.model import NOT_TRACKED
 
 from . import fusion_runner
 from .fusion_runner import ESTIMATOR_NAMES, kinect_only, make_estimator

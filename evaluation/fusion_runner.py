@@ -38,10 +38,10 @@ from typing import Any
 import numpy as np
 from filterpy.common import Saver
 
-from estimators import BayesianFusion, ConfidenceFusion, GatedKalman, KalmanBaseline
-from preprocessing.rate_alignment import StreamingAligner
-from preprocessing.zupt import zupt_integrate
-from sensors.model import NOT_TRACKED, JointStream, Trajectory
+from limbtrack.estimators import BayesianFusion, ConfidenceFusion, GatedKalman, KalmanBaseline
+from limbtrack.preprocessing.rate_alignment import StreamingAligner
+from limbtrack.preprocessing.zupt import zupt_integrate
+from limbtrack.sensors.model import NOT_TRACKED, JointStream, Trajectory
 
 ESTIMATOR_NAMES = ("bayesian", "confidence", "kalman", "gated-kalman")
 
@@ -441,11 +441,11 @@ def simulated_case(name: str, seed: int, orientation: str = "oracle",
     occlusions : Kinect occlusion intervals; default the scenario's own.
     Rests come from the zero-velocity detector either way (never from the truth).
     """
-    from preprocessing.rotations import rotate, to_rotation
-    from sensors.imu_sim import simulate_imu
-    from sensors.kinect_sim import default_camera_pose, simulate_kinect
-    from sensors.orientation import earth_frame_imu
-    from sensors.validation import STANDARD_GRAVITY
+    from limbtrack.preprocessing.rotations import rotate, to_rotation
+    from limbtrack.sensors.imu_sim import simulate_imu
+    from limbtrack.sensors.kinect_sim import default_camera_pose, simulate_kinect
+    from limbtrack.sensors.orientation import earth_frame_imu
+    from limbtrack.sensors.validation import STANDARD_GRAVITY
 
     from .scenarios import make_scenario
 

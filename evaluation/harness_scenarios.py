@@ -40,14 +40,14 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from preprocessing.rotations import to_rotation
-from sensors import ImuRecording, JointStream, Motion
-from sensors.imu_sim import simulate_imu
-from sensors.imu_tracking import integrate_earth_frame
-from sensors.kinect_sim import CLEAN, LOST, CameraPose, default_camera_pose, simulate_kinect
-from sensors.loaders import BroadTrial, broad_trial_path, load_broad_trial, load_utd_mhad_trial, shipped_utd_mhad_trials
-from sensors.model import NOT_TRACKED
-from sensors.orientation import EarthFrameImu, earth_frame_imu
+from limbtrack.preprocessing.rotations import to_rotation
+from limbtrack.sensors import ImuRecording, JointStream, Motion
+from limbtrack.sensors.imu_sim import simulate_imu
+from limbtrack.sensors.imu_tracking import integrate_earth_frame
+from limbtrack.sensors.kinect_sim import CLEAN, LOST, CameraPose, default_camera_pose, simulate_kinect
+from limbtrack.sensors.loaders import BroadTrial, broad_trial_path, load_broad_trial, load_utd_mhad_trial, shipped_utd_mhad_trials
+from limbtrack.sensors.model import NOT_TRACKED
+from limbtrack.sensors.orientation import EarthFrameImu, earth_frame_imu
 
 from .fusion_runner import FusionInputs, camera_frame_inputs
 from .scenarios import SCENARIO_NAMES, make_scenario
@@ -168,7 +168,7 @@ def calibration_rotation(earth: EarthFrameImu, joints: JointStream, max_offset: 
     streams share one clock. The label says ``"calibration"``, with the calibration's own
     quality problems appended when it flags any."""
     try:
-        from sensors.calibration import calibrate_imu_to_kinect
+        from limbtrack.sensors.calibration import calibrate_imu_to_kinect
     except ImportError:
         return None
     try:

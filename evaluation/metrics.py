@@ -24,8 +24,8 @@ from typing import Callable, Sequence
 import numpy as np
 from scipy.stats import chi2
 
-from estimators.consistency import chi2_bounds, nees
-from sensors.kinect_sim import FROZEN, INFERRED_NOISY, JUMP
+from limbtrack.estimators.consistency import chi2_bounds, nees
+from limbtrack.sensors.kinect_sim import FROZEN, INFERRED_NOISY, JUMP
 
 from .estimator_runs import EstimatorResult
 from .harness_scenarios import Case

@@ -13,8 +13,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from sensors.depth_sim import Capsule
-from sensors.kinect_sim import CameraPose, default_camera_pose
+from limbtrack.sensors.depth_sim import Capsule
+from limbtrack.sensors.kinect_sim import CameraPose, default_camera_pose
 
 from .scenarios import Scenario
 

@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from sensors import ImuRecording, JointStream, KinectTruth  # noqa: E402
+from limbtrack.sensors import ImuRecording, JointStream, KinectTruth  # noqa: E402
 
 from .scenarios import Scenario  # noqa: E402
 

@@ -23,8 +23,8 @@ from typing import Sequence, Union
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from preprocessing.rotations import from_rotation
-from sensors.motion_sampling import continuous_quat
+from limbtrack.preprocessing.rotations import from_rotation
+from limbtrack.sensors.motion_sampling import continuous_quat
 
 from .motion_profiles import Profile
 

@@ -32,7 +32,7 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from sensors.model import Motion
+from limbtrack.sensors.model import Motion
 
 from .motion_profiles import Profile, constant, minimum_jerk, minimum_jerk_bump, piecewise_minimum_jerk
 from .rigid_chain import chain

@@ -1,5 +1,9 @@
 """Signal and image algorithms: IMU integration and drift correction, depth repair, rate alignment."""
 
+if __name__ != "limbtrack.preprocessing":  # the folder imported as a top-level package, e.g. from the repo root
+    raise ImportError("this folder is the package limbtrack.preprocessing: import it as 'limbtrack.preprocessing' "
+                      f"(after 'pip install -e .'), not as '{__name__}'")
+
 from .rate_alignment import AlignedSample, StreamingAligner, align_rates, interpolate_between
 from .zero_velocity import ZeroVelocityDetector, detect_zero_velocity
 from .zupt import StreamingZupt, ZuptIntegrator, zupt_integrate
@@ -21,16 +25,15 @@ __all__ = [
 
 
 def __getattr__(name: str):
-    """``preprocessing.imu_trajectory`` is the DESIGN.md contract name of ``sensors.imu_trajectory``.
+    """``limbtrack.preprocessing.imu_trajectory``: the DESIGN.md contract name, kept as an alias.
 
-    The contract returns a ``sensors.Trajectory`` and needs the orientation adapter
-    (``sensors.orientation``), so the function lives in ``sensors.imu_tracking``, which composes
-    the array-level algorithms of this package. This alias resolves it on first access only, so
-    importing ``preprocessing`` never imports ``sensors`` and no algorithm here depends on it; it
-    is the one deliberate exception to the import direction, kept for the contract name.
+    The function returns a ``Trajectory`` and needs the orientation adapter, so it lives in
+    ``limbtrack.sensors.imu_tracking`` and the facade (``limbtrack.imu_trajectory``) is its
+    home. This alias asks the facade for it on first access only: importing this package never
+    imports ``sensors``, and no algorithm here depends on it.
     """
     if name == "imu_trajectory":
         import importlib
 
-        return importlib.import_module("sensors.imu_tracking").imu_trajectory
-    raise AttributeError(f"module 'preprocessing' has no attribute {name!r}")
+        return importlib.import_module("limbtrack").imu_trajectory
+    raise AttributeError(f"module 'limbtrack.preprocessing' has no attribute {name!r}")

@@ -34,43 +34,15 @@ from __future__ import annotations
 
 import functools
 import inspect
-from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
-from .depth_checks import RoiLike, check_count_threshold, check_depth_frame, check_odd_window, roi_mask
+from .depth_checks import RoiLike, check_depth_frame, roi_mask
+from .pixel_filter_params import PixelFilterParams
 
 METHODS = ("paper", "improved")
 """Names accepted by ``repair_depth(method=...)``."""
-
-
-@dataclass(frozen=True)
-class PixelFilterParams:
-    """Windows and thresholds of the two-window pixel filter (paper eq. 16).
-
-    inner, outer: odd side lengths (pixels) of the square windows centred on the candidate,
-        3 <= inner < outer.
-    t1, t2: thresholds on n1, n2, the counts of valid (non-zero) pixels in the inner and outer
-        window; the candidate is filled when n1 >= t1 or n2 >= t2. 1 <= t1 <= inner**2 - 1 and
-        1 <= t2 <= outer**2 - 1 (the centre itself is missing).
-    """
-
-    inner: int
-    outer: int
-    t1: int
-    t2: int
-
-    def __post_init__(self) -> None:
-        inner = check_odd_window(self.inner, "inner")
-        outer = check_odd_window(self.outer, "outer")
-        if inner >= outer:
-            raise ValueError(
-                f"inner window {inner} must be smaller than the outer window {outer} (paper eq. 16 "
-                "nests the inner window inside the outer one)"
-            )
-        check_count_threshold(self.t1, "t1", inner)
-        check_count_threshold(self.t2, "t2", outer)
 
 
 PAPER_INSIDE = PixelFilterParams(inner=5, outer=9, t1=8, t2=20)

@@ -23,7 +23,7 @@ import cv2
 import numpy as np
 from numba import njit
 
-from .depth_repair import PixelFilterParams
+from .pixel_filter_params import PixelFilterParams
 from .filter_candidates_vector import BLOCK, candidate_block
 from .window_mode_vector import row_load_lanes, square_window_mode, VECTOR_SIDES
 

@@ -1,5 +1,9 @@
 """Data model, loaders for real recordings, sensor simulators and sensor adapters."""
 
+if __name__ != "limbtrack.sensors":  # the folder imported as a top-level package, e.g. from the repo root
+    raise ImportError("this folder is the package limbtrack.sensors: import it as 'limbtrack.sensors' "
+                      f"(after 'pip install -e .'), not as '{__name__}'")
+
 from .csv_io import read_csv, write_csv
 from .model import INFERRED, NOT_TRACKED, TRACKED, ImuRecording, JointStream, Motion, Trajectory, nominal_rate
 from .validation import STANDARD_GRAVITY

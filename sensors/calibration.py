@@ -88,8 +88,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from preprocessing.frame_alignment import RotationFit, rotation_invariant_score, wahba_rotation
-from preprocessing.time_offset import (
+from limbtrack.preprocessing.frame_alignment import RotationFit, rotation_invariant_score, wahba_rotation
+from limbtrack.preprocessing.time_offset import (
     GridSignal,
     TimeOffset,
     estimate_time_offset,
@@ -97,7 +97,7 @@ from preprocessing.time_offset import (
     grid_acceleration,
     grid_velocity,
 )
-from preprocessing.zupt import rest_intervals, zupt_integrate
+from limbtrack.preprocessing.zupt import rest_intervals, zupt_integrate
 
 from .model import TRACKED, ImuRecording, JointStream
 from .orientation import EarthFrameImu, earth_frame_imu

@@ -31,7 +31,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from preprocessing.rotations import from_rotation, to_rotation
+from limbtrack.preprocessing.rotations import from_rotation, to_rotation
 
 from .presets import resolve_spec
 from .model import ImuRecording, Motion

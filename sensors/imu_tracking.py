@@ -25,11 +25,11 @@ from collections import deque
 import imufusion
 import numpy as np
 
-from preprocessing.imu_integration import naive_integrate, paper_integrate
-from preprocessing.sample_checks import MAX_GAP_PERIODS, check_sample_times, check_unsaturated
-from preprocessing.rotations import rotate
-from preprocessing.zero_velocity import ZeroVelocityDetector
-from preprocessing.zupt import ZuptIntegrator, zupt_integrate
+from limbtrack.preprocessing.imu_integration import naive_integrate, paper_integrate
+from limbtrack.preprocessing.sample_checks import MAX_GAP_PERIODS, check_sample_times, check_unsaturated
+from limbtrack.preprocessing.rotations import rotate
+from limbtrack.preprocessing.zero_velocity import ZeroVelocityDetector
+from limbtrack.preprocessing.zupt import ZuptIntegrator, zupt_integrate
 
 from .model import Trajectory
 from .orientation import UP, EarthFrameImu, ahrs_settings, earth_frame_imu, tilt_quaternion

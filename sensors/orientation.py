@@ -57,13 +57,13 @@ from types import SimpleNamespace
 import imufusion
 import numpy as np
 
-from preprocessing.rotations import from_rotation, rotate, to_rotation
-from preprocessing.zero_velocity import (
+from limbtrack.preprocessing.rotations import from_rotation, rotate, to_rotation
+from limbtrack.preprocessing.zero_velocity import (
     ZeroVelocityParams,
     detect_zero_velocity,
     estimate_rest_reference,
 )
-from preprocessing.zupt import rest_intervals
+from limbtrack.preprocessing.zupt import rest_intervals
 
 from .validation import frozen_copy
 

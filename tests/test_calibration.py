@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from evaluation.scenarios import make_scenario
-from preprocessing.frame_alignment import rotation_angle
-from preprocessing.rotations import to_rotation
-from sensors import CameraPose, ImuRecording, JointStream, default_camera_pose, simulate_imu, simulate_kinect
-from sensors.calibration import ACC_BIAS_STD, FUSION_MAX_ROTATION_ERROR_DEG, calibrate_imu_to_kinect
-from sensors.orientation import EarthFrameImu, earth_frame_imu
+from limbtrack.evaluation.scenarios import make_scenario
+from limbtrack.preprocessing.frame_alignment import rotation_angle
+from limbtrack.preprocessing.rotations import to_rotation
+from limbtrack.sensors import CameraPose, ImuRecording, JointStream, default_camera_pose, simulate_imu, simulate_kinect
+from limbtrack.sensors.calibration import ACC_BIAS_STD, FUSION_MAX_ROTATION_ERROR_DEG, calibrate_imu_to_kinect
+from limbtrack.sensors.orientation import EarthFrameImu, earth_frame_imu
 
 CLOCK_SHIFT = 0.237  # s, the IMU clock runs ahead of the scenario's
 BASE = default_camera_pose()
@@ -98,7 +98,7 @@ def test_untracked_or_unknown_joint_raises(reach):
 
 
 def test_a_still_arm_is_flagged_too_weak():
-    from sensors import Motion
+    from limbtrack.sensors import Motion
 
     t = np.arange(0, 8, 0.001)
     n = t.size

@@ -3,13 +3,13 @@
 import numpy as np
 import pytest
 
-from evaluation.scenarios import make_scenario
-from preprocessing.frame_alignment import rotation_angle
-from sensors import default_camera_pose, simulate_imu, simulate_kinect, write_csv
-from sensors.joint_lifting import kinect_noise_variance
-from sensors.kinect_sim import KINECT_PRESETS
-from sensors.orientation import EarthFrameImu
-from sensors.wrist_stream import (
+from limbtrack.evaluation.scenarios import make_scenario
+from limbtrack.preprocessing.frame_alignment import rotation_angle
+from limbtrack.sensors import default_camera_pose, simulate_imu, simulate_kinect, write_csv
+from limbtrack.sensors.joint_lifting import kinect_noise_variance
+from limbtrack.sensors.kinect_sim import KINECT_PRESETS
+from limbtrack.sensors.orientation import EarthFrameImu
+from limbtrack.sensors.wrist_stream import (
     wrist_stream,
     wrist_stream_from_csv,
     wrist_stream_from_simulation,

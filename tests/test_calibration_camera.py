@@ -4,10 +4,10 @@ SDK's own depth-joint indices of the skip session."""
 import numpy as np
 import pytest
 
-from sensors import KINECT_V2_DEPTH, CameraIntrinsics, project
-from sensors.camera_fit import fit_pinhole
-from sensors.datasets import dataset_path
-from sensors.loaders._files import read_mat
+from limbtrack.sensors import KINECT_V2_DEPTH, CameraIntrinsics, project
+from limbtrack.sensors.camera_fit import fit_pinhole
+from limbtrack.sensors.datasets import dataset_path
+from limbtrack.sensors.loaders._files import read_mat
 
 
 def test_exact_pairs_give_the_intrinsics_back():

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from sensors.camera import KINECT_V1_DEPTH, KINECT_V2_DEPTH, CameraIntrinsics, back_project, in_image, project
+from limbtrack.sensors.camera import KINECT_V1_DEPTH, KINECT_V2_DEPTH, CameraIntrinsics, back_project, in_image, project
 
 
 def test_hand_derived_pixel_v2():

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
-from evaluation.cli import main
-from evaluation.scenarios import SCENARIO_NAMES, make_scenario
-from sensors import ImuRecording, JointStream, Trajectory, read_csv, simulate_imu, simulate_kinect
+from limbtrack.evaluation.cli import main
+from limbtrack.evaluation.scenarios import SCENARIO_NAMES, make_scenario
+from limbtrack.sensors import ImuRecording, JointStream, Trajectory, read_csv, simulate_imu, simulate_kinect
 
 RTOL = 1e-8
 """write_csv keeps 9 significant digits, so values read back agree to a relative 5e-9."""

@@ -4,11 +4,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-import evaluation
-from evaluation.compare import COLUMNS, check_seeds, compare
-from evaluation.fusion_runner import kinect_only
-from evaluation.estimator_runs import run_estimator
-from evaluation.harness_scenarios import build_case
+from limbtrack import evaluation
+from limbtrack.evaluation.compare import COLUMNS, check_seeds, compare
+from limbtrack.evaluation.fusion_runner import kinect_only
+from limbtrack.evaluation.estimator_runs import run_estimator
+from limbtrack.evaluation.harness_scenarios import build_case
 
 SCENARIO = "x-move-bmi160"
 TIMING = ("cost_us_per_sample", "latency_mean_ms", "latency_max_ms")
@@ -104,7 +104,7 @@ def test_bad_workers():
 def test_an_unexpected_failure_is_reported_and_the_rest_still_runs(monkeypatch):
     import importlib
 
-    harness = importlib.import_module("evaluation.compare")  # the module (evaluation.compare is the function)
+    harness = importlib.import_module("limbtrack.evaluation.compare")  # the module (evaluation.compare is the function)
 
     real = harness.run_estimator
 
@@ -132,7 +132,7 @@ def test_kinect_interp_bridges_a_real_hold_out_by_linear_interpolation():
 
 
 def test_paper_pipeline_fuses_the_papers_imu_track():
-    from evaluation.estimator_runs import run_estimator
+    from limbtrack.evaluation.estimator_runs import run_estimator
 
     case = build_case(SCENARIO, 0)
     whole = run_estimator("confidence-paper-imu", case)

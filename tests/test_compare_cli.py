@@ -3,8 +3,8 @@
 import pandas as pd
 import pytest
 
-from evaluation import cli
-from evaluation.commands import compare as command
+from limbtrack.evaluation import cli
+from limbtrack.evaluation.commands import compare as command
 
 
 def test_writes_results_summary_and_figures(tmp_path, capsys):
@@ -69,7 +69,7 @@ def test_atomic_write_replaces_an_existing_file(tmp_path):
 
 def test_scheduler_without_a_cluster_is_a_clean_error():
     pytest.importorskip("distributed")
-    from evaluation.executors import make_executor
+    from limbtrack.evaluation.executors import make_executor
 
     with pytest.raises(ValueError, match="cannot connect to the Dask scheduler"):
         with make_executor(scheduler="tcp://127.0.0.1:1", connect_timeout=1.0):

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from evaluation.harness_scenarios import (
+from limbtrack.evaluation.harness_scenarios import (
     DEFAULT_SCENARIOS,
     HARNESS_SCENARIOS,
     build_case,
@@ -14,9 +14,9 @@ from evaluation.harness_scenarios import (
     orientation_rotation,
     resolve_scenarios,
 )
-from sensors import JointStream, load_utd_mhad_trial
-from sensors.kinect_sim import CLEAN
-from sensors.orientation import EarthFrameImu
+from limbtrack.sensors import JointStream, load_utd_mhad_trial
+from limbtrack.sensors.kinect_sim import CLEAN
+from limbtrack.sensors.orientation import EarthFrameImu
 
 
 def _clean_kinect_error(case):
@@ -44,7 +44,7 @@ def test_semi_real_kinect_is_simulated_in_the_optical_frame():
 
 
 def test_semi_real_imu_rotation_agrees_with_the_optical_orientation():
-    from evaluation.harness_scenarios import broad_case
+    from limbtrack.evaluation.harness_scenarios import broad_case
 
     a = broad_case(14, 0)
     b = broad_case(14, 0, alignment="oracle-orientation")
@@ -124,8 +124,8 @@ def test_resolve_groups_base_names_and_defaults():
 
 
 def test_gate_decisions_line_up_with_the_kinect_samples_they_judged():
-    from evaluation.estimator_runs import run_estimator
-    from sensors.kinect_sim import JUMP
+    from limbtrack.evaluation.estimator_runs import run_estimator
+    from limbtrack.sensors.kinect_sim import JUMP
 
     case = build_case("z-line-occlusion-bmi160", 0)
     result = run_estimator("gated-kalman", case)

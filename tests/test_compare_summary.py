@@ -2,8 +2,8 @@
 
 import pandas as pd
 
-from evaluation.metrics import nees_bounds
-from evaluation.summary import aggregate, group_problems, overall_table, paper_figures_table, ratio_matrix, scenario_table
+from limbtrack.evaluation.metrics import nees_bounds
+from limbtrack.evaluation.summary import aggregate, group_problems, overall_table, paper_figures_table, ratio_matrix, scenario_table
 
 
 def _table():

@@ -6,13 +6,13 @@ import pytest
 from scipy.integrate import quad
 from scipy.stats import chi2, norm
 
-from estimators.confidence import (
+from limbtrack.estimators.confidence import (
     RollingStd,
     confidence_distance,
     confidence_distance_3d,
     rolling_std,
 )
-from estimators.support import FailureHysteresis, distance_matrix, sensor_support, support, support_matrix
+from limbtrack.estimators.support import FailureHysteresis, distance_matrix, sensor_support, support, support_matrix
 
 
 def test_distance_equals_twice_the_integral_of_eq18():
@@ -109,7 +109,7 @@ def test_rolling_std_batch_equals_streaming_and_numpy():
 
 
 def test_scalar_support_is_eq22_bit_for_bit():
-    from estimators.support import support_value
+    from limbtrack.estimators.support import support_value
 
     eps1, eps, eps2 = 0.6, 0.8, 0.95
     d = np.concatenate([np.linspace(0.0, 1.0, 2001), [eps1, eps, eps2, np.nextafter(eps, 0), np.nextafter(eps, 1)]])

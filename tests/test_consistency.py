@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 from scipy.stats import chi2
 
-from estimators import average_nees_inside, chi2_bounds, nees, nis
-from evaluation.fusion_runner import run_fusion, simulated_case
+from limbtrack.estimators import average_nees_inside, chi2_bounds, nees, nis
+from limbtrack.evaluation.fusion_runner import run_fusion, simulated_case
 
 
 def test_nees_hand_case():

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from sensors import ImuRecording, JointStream, Trajectory, read_csv, write_csv
+from limbtrack.sensors import ImuRecording, JointStream, Trajectory, read_csv, write_csv
 
 
 def test_round_trip_each_kind(tmp_path):

@@ -4,9 +4,9 @@ frames, and the Kinect-shaped hole punching of real frames."""
 import numpy as np
 import pytest
 
-from preprocessing import mse, repair_table, score_repair, zero_count
-from preprocessing.depth_holes import BLOB, EDGE, SHADOW, SPECKLE, punch_holes
-from preprocessing.depth_metrics import format_table, outline_band
+from limbtrack.preprocessing import mse, repair_table, score_repair, zero_count
+from limbtrack.preprocessing.depth_holes import BLOB, EDGE, SHADOW, SPECKLE, punch_holes
+from limbtrack.preprocessing.depth_metrics import format_table, outline_band
 
 
 def test_zero_count_is_eq_26():
@@ -123,7 +123,7 @@ def test_punching_is_seeded():
 
 
 def test_nearest_valid_anchor_and_silhouette_interior():
-    from evaluation.depth_protocol import nearest_fill, silhouette_interior
+    from limbtrack.evaluation.depth_protocol import nearest_fill, silhouette_interior
 
     d = np.array([[0, 5, 0, 0, 9]], np.uint16)
     np.testing.assert_array_equal(nearest_fill(d), [[5, 5, 5, 9, 9]])  # distances 1|0|1 vs 2|1|0

@@ -4,10 +4,10 @@ variable parameters, bit-identity of the fast form with the reference, and bad i
 import numpy as np
 import pytest
 
-from preprocessing import PixelFilterParams, repair_depth
-from preprocessing.depth_repair import window_mode
-from sensors.datasets import dataset_path
-from sensors.loaders.depth_frames import load_utd_mhad_depth, read_depth_png
+from limbtrack.preprocessing import PixelFilterParams, repair_depth
+from limbtrack.preprocessing.depth_repair import window_mode
+from limbtrack.sensors.datasets import dataset_path
+from limbtrack.sensors.loaders.depth_frames import load_utd_mhad_depth, read_depth_png
 
 SMALL = PixelFilterParams(inner=3, outer=5, t1=3, t2=10)
 """3x3 / 5x5 windows, fill when >= 3 of the 8 inner or >= 10 of the 24 outer neighbours are valid."""

@@ -4,9 +4,9 @@ no valid pixel changed, the input untouched; accuracy against ground truth on a 
 import numpy as np
 import pytest
 
-from evaluation.depth_protocol import REPAIRS, evaluate, synthetic_frames
-from preprocessing import repair_depth
-from preprocessing.depth_repair_improved import KINECT_PARALLAX_PX_M
+from limbtrack.evaluation.depth_protocol import REPAIRS, evaluate, synthetic_frames
+from limbtrack.preprocessing import repair_depth
+from limbtrack.preprocessing.depth_repair_improved import KINECT_PARALLAX_PX_M
 
 P = KINECT_PARALLAX_PX_M  # 365.456 px * 0.075 m = 27.41 px m
 

@@ -5,8 +5,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from sensors.camera import KINECT_V1_DEPTH, KINECT_V2_DEPTH, back_project, project
-from sensors.depth_sim import (
+from limbtrack.sensors.camera import KINECT_V1_DEPTH, KINECT_V2_DEPTH, back_project, project
+from limbtrack.sensors.depth_sim import (
     HOLE_DARK,
     HOLE_NONE,
     HOLE_RANGE,
@@ -17,8 +17,8 @@ from sensors.depth_sim import (
     render_depth_frame,
     render_depth_sequence,
 )
-from sensors.kinect_sim import default_camera_pose
-from sensors.model import Motion
+from limbtrack.sensors.kinect_sim import default_camera_pose
+from limbtrack.sensors.model import Motion
 
 # The default pose of docs/architecture.md: camera 2.5 m in front of the subject, 1.0 m high.
 POSE = SimpleNamespace(

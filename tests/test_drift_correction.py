@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from preprocessing.drift_correction import (
+from limbtrack.preprocessing.drift_correction import (
     correct_displacement,
     correct_velocity,
     polynomial_coefficients,
@@ -11,7 +11,7 @@ from preprocessing.drift_correction import (
     zero_value_displacement,
     zero_value_velocity,
 )
-from preprocessing.imu_integration import naive_integrate, paper_integrate, paper_stages
+from limbtrack.preprocessing.imu_integration import naive_integrate, paper_integrate, paper_stages
 
 T = np.linspace(2.0, 6.0, 401)  # starts at 2 s: the formulas use t - t[0]
 

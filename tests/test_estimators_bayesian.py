@@ -6,7 +6,7 @@ import pytest
 from filterpy.common import Saver
 from filterpy.kalman import KalmanFilter
 
-from estimators import BayesianFusion, ConfidenceFusion, bayesian_fusion
+from limbtrack.estimators import BayesianFusion, ConfidenceFusion, bayesian_fusion
 
 
 def test_two_equal_variance_readings_fuse_to_their_mean():
@@ -196,7 +196,7 @@ def test_confidence_decisions_equal_the_array_forms_of_eq18_22(method):
     # the filter computes eq. 18-22 on Python floats; every recorded distance and support must be
     # the number the array functions give for the recorded readings and sigmas (no tolerance in
     # the paper method: the same operations; chi2 solves with a Cholesky factor, so 1e-12)
-    from estimators.support import distance_matrix, support_matrix
+    from limbtrack.estimators.support import distance_matrix, support_matrix
 
     rng = np.random.default_rng(4)
     truth = np.cumsum(rng.normal(0, 0.003, (80, 3)), axis=0) + [0.1, 0.2, 2.0]
@@ -226,7 +226,7 @@ def test_confidence_decisions_equal_the_array_forms_of_eq18_22(method):
 def test_decision_log_builds_deferred_records_in_order():
     from dataclasses import dataclass
 
-    from estimators.decision_log import DecisionLog
+    from limbtrack.estimators.decision_log import DecisionLog
 
     @dataclass(frozen=True)
     class Rec:

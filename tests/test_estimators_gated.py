@@ -9,8 +9,8 @@ from filterpy.common import Saver
 from filterpy.kalman import IMMEstimator
 from scipy.stats import chi2
 
-from estimators import GatedKalman, KalmanBaseline
-from estimators.gated_kalman import ACTIONS
+from limbtrack.estimators import GatedKalman, KalmanBaseline
+from limbtrack.estimators.gated_kalman import ACTIONS
 
 
 def _settled(**kw) -> GatedKalman:

@@ -7,7 +7,7 @@ import pytest
 from filterpy.common import Saver
 from filterpy.kalman import IMMEstimator, KalmanFilter
 
-from estimators import KalmanBaseline, rts_smooth
+from limbtrack.estimators import KalmanBaseline, rts_smooth
 
 
 def _bare_copy(kf: KalmanBaseline) -> KalmanFilter:

@@ -6,7 +6,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from evaluation.fusion_runner import (
+from limbtrack.evaluation.fusion_runner import (
     ESTIMATOR_NAMES,
     camera_frame_inputs,
     imu_only,
@@ -14,7 +14,7 @@ from evaluation.fusion_runner import (
     run_fusion,
     simulated_case,
 )
-from sensors import JointStream
+from limbtrack.sensors import JointStream
 
 
 @pytest.fixture(scope="module")
@@ -148,7 +148,7 @@ def test_unknown_estimator():
 
 
 def test_offline_rts_smoothing_beats_the_filter(occlusion_case):
-    from evaluation.fusion_runner import run_offline
+    from limbtrack.evaluation.fusion_runner import run_offline
 
     case = occlusion_case
     for name in ("kalman", "gated-kalman"):

@@ -10,9 +10,9 @@ import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from evaluation import figures  # noqa: E402
-from evaluation.estimator_runs import run_all  # noqa: E402
-from evaluation.harness_scenarios import build_case  # noqa: E402
+from limbtrack.evaluation import figures  # noqa: E402
+from limbtrack.evaluation.estimator_runs import run_all  # noqa: E402
+from limbtrack.evaluation.harness_scenarios import build_case  # noqa: E402
 
 
 @pytest.fixture(scope="module")

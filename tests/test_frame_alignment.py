@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from preprocessing.frame_alignment import rotation_angle, wahba_rotation
+from limbtrack.preprocessing.frame_alignment import rotation_angle, wahba_rotation
 
 R_TRUE = Rotation.from_euler("zyx", [35, -20, 10], degrees=True).as_matrix()
 
@@ -141,7 +141,7 @@ def test_regressors_need_a_prior_and_matching_shapes():
 def test_angle_bound_matches_the_chi_square_quantiles():
     # hand-derived: one dominant axis gives the normal's 95 % point 1.96 sigma; three equal axes
     # the chi-square(3) point sqrt(7.815) = 2.795 sigma (the Satterthwaite form is exact for both)
-    from preprocessing.frame_alignment import RotationFit
+    from limbtrack.preprocessing.frame_alignment import RotationFit
     one = RotationFit(rotation=np.eye(3), singular_values=np.ones(3), condition=1.0,
                       angle_std=np.radians([0.0, 0.0, 1.0]), weakest_axis=np.array([0, 0, 1.0]), residual_rms=0.0, n=10)
     assert one.angle_bound_deg(0.95) == pytest.approx(1.960, abs=1e-3)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from preprocessing.frequency_integration import band_pass, frequency_integrate
+from limbtrack.preprocessing.frequency_integration import band_pass, frequency_integrate
 
 FS = 100.0
 N = 1000  # 10 s: bin spacing 0.1 Hz

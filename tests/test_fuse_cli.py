@@ -4,13 +4,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from evaluation.cli import main
-from evaluation.scenarios import make_scenario
-from sensors import Trajectory, read_csv, write_csv
-from sensors.imu_sim import simulate_imu
-from sensors.kinect_sim import default_camera_pose, simulate_kinect
-from sensors.orientation import earth_frame_imu
-from preprocessing.rotations import to_rotation
+from limbtrack.evaluation.cli import main
+from limbtrack.evaluation.scenarios import make_scenario
+from limbtrack.sensors import Trajectory, read_csv, write_csv
+from limbtrack.sensors.imu_sim import simulate_imu
+from limbtrack.sensors.kinect_sim import default_camera_pose, simulate_kinect
+from limbtrack.sensors.orientation import earth_frame_imu
+from limbtrack.preprocessing.rotations import to_rotation
 
 
 @pytest.fixture(scope="module")

@@ -6,11 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from evaluation.scenarios import make_scenario
-from preprocessing.rotations import angle_between, from_rotation, rotate, to_rotation
-from sensors import STANDARD_GRAVITY as G
-from sensors import Motion
-from sensors.imu_sim import IMU_PRESETS, quantise, simulate_imu
+from limbtrack.evaluation.scenarios import make_scenario
+from limbtrack.preprocessing.rotations import angle_between, from_rotation, rotate, to_rotation
+from limbtrack.sensors import STANDARD_GRAVITY as G
+from limbtrack.sensors import Motion
+from limbtrack.sensors.imu_sim import IMU_PRESETS, quantise, simulate_imu
 
 IDEAL = dict(acc_noise_density=0.0, gyr_noise_density=0.0, acc_turn_on_bias=0.0, gyr_turn_on_bias=0.0,
              acc_bias_instability=0.0, gyr_bias_instability=0.0, acc_random_walk=0.0, gyr_random_walk=0.0,
@@ -240,7 +240,7 @@ def test_caller_motion_is_not_modified():
 
 
 def test_truth_sampling_interpolates_inside_the_span_and_refuses_outside():
-    from sensors.motion_sampling import continuous_quat, sample_motion
+    from limbtrack.sensors.motion_sampling import continuous_quat, sample_motion
 
     sc = make_scenario("wrist-raise")
     mid = sample_motion(sc.motion, np.array([2.0005]))

@@ -6,12 +6,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from evaluation.cli import main
-from evaluation.scenarios import make_scenario
-from sensors import read_csv, write_csv
-from sensors.imu_sim import simulate_imu
-from sensors.imu_tracking import imu_trajectory
-from sensors.loaders.utd_mhad import shipped_utd_mhad_trials, utd_mhad_paths
+from limbtrack.evaluation.cli import main
+from limbtrack.evaluation.scenarios import make_scenario
+from limbtrack.sensors import read_csv, write_csv
+from limbtrack.sensors.imu_sim import simulate_imu
+from limbtrack.sensors.imu_tracking import imu_trajectory
+from limbtrack.sensors.loaders.utd_mhad import shipped_utd_mhad_trials, utd_mhad_paths
 
 
 @pytest.fixture(scope="module")
@@ -43,8 +43,8 @@ def test_naive_integration_drifts(x_move):
 
 
 def test_the_contract_alias_is_the_same_function():
-    import preprocessing
-    import sensors
+    from limbtrack import preprocessing
+    from limbtrack import sensors
 
     assert preprocessing.imu_trajectory is sensors.imu_trajectory
 
@@ -123,8 +123,8 @@ def test_cli_utd_mhad_finds_the_skeleton_by_stem(tmp_path, capsys):
 
 
 def test_streaming_tracker_agrees_with_the_batch_form(x_move):
-    from preprocessing.zero_velocity import estimate_rest_reference
-    from sensors.imu_tracking import StreamingImuTracker
+    from limbtrack.preprocessing.zero_velocity import estimate_rest_reference
+    from limbtrack.sensors.imu_tracking import StreamingImuTracker
 
     recording, truth = x_move
     _, gyro_bias = estimate_rest_reference(recording.acc, recording.gyr, recording.fs)

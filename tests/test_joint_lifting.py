@@ -4,12 +4,12 @@ rendered frames where repair must rescue a wrist inside a shadow."""
 import numpy as np
 import pytest
 
-from evaluation.occluders import pole_intervals, shadowing_pole
-from evaluation.scenarios import make_scenario
-from preprocessing.depth_repair import repair_depth
-from sensors import KINECT_V1_DEPTH, KINECT_V2_DEPTH, back_project, project
-from sensors.depth_sim import render_depth_sequence
-from sensors.joint_lifting import (
+from limbtrack.evaluation.occluders import pole_intervals, shadowing_pole
+from limbtrack.evaluation.scenarios import make_scenario
+from limbtrack.preprocessing.depth_repair import repair_depth
+from limbtrack.sensors import KINECT_V1_DEPTH, KINECT_V2_DEPTH, back_project, project
+from limbtrack.sensors.depth_sim import render_depth_sequence
+from limbtrack.sensors.joint_lifting import (
     SURFACE_OFFSETS,
     LiftParams,
     depth_candidates,
@@ -19,8 +19,8 @@ from sensors.joint_lifting import (
     ray_sphere_depth,
     ray_sphere_roots,
 )
-from sensors.kinect_sim import KINECT_PRESETS
-from sensors.model import INFERRED, NOT_TRACKED, TRACKED
+from limbtrack.sensors.kinect_sim import KINECT_PRESETS
+from limbtrack.sensors.model import INFERRED, NOT_TRACKED, TRACKED
 
 CAM = KINECT_V2_DEPTH
 

@@ -6,11 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from evaluation.scenarios import make_scenario
-from sensors import INFERRED, NOT_TRACKED, TRACKED, Motion
-from sensors.kinect_sim import (FROZEN, INFERRED_NOISY, JUMP, KINECT_PRESETS, LOST, STATE_OF_ARTEFACT, CameraPose,
+from limbtrack.evaluation.scenarios import make_scenario
+from limbtrack.sensors import INFERRED, NOT_TRACKED, TRACKED, Motion
+from limbtrack.sensors.kinect_sim import (FROZEN, INFERRED_NOISY, JUMP, KINECT_PRESETS, LOST, STATE_OF_ARTEFACT, CameraPose,
                                 default_camera_pose, simulate_kinect)
-from sensors.motion_sampling import sample_motion
+from limbtrack.sensors.motion_sampling import sample_motion
 
 QUIET = dict(spontaneous_rate=0.0)
 

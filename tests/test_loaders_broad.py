@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 import scipy.io
 
-import sensors
-from sensors.loaders import broad
+from limbtrack import sensors
+from limbtrack.sensors.loaders import broad
 
 FS = 285.7142857142857  # sampling_rate stored in both files (= 2000 / 7)
 
@@ -137,7 +137,7 @@ def test_input_file_not_modified(trial14):
 
 
 def test_runs_and_gap_report_hand_cases():
-    from sensors.loaders.intervals import gap_report, true_runs
+    from limbtrack.sensors.loaders.intervals import gap_report, true_runs
 
     mask = np.array([True, True, False, True, False, False, True])
     assert true_runs(mask).tolist() == [[0, 2], [3, 4], [6, 7]]

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-import sensors
-from sensors.datasets import DATASETS_ENV
+from limbtrack import sensors
+from limbtrack.sensors.datasets import DATASETS_ENV
 
 FOLDERS = ("broad", "kinect-imu-skip", "rgbd-frames", "utd-mhad")
 

@@ -7,8 +7,8 @@ import cv2
 import numpy as np
 import pytest
 
-import sensors
-from sensors.loaders import depth_frames
+from limbtrack import sensors
+from limbtrack.sensors.loaders import depth_frames
 
 
 def frame(*parts: str):

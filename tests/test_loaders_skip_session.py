@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 import scipy.io
 
-import sensors
-from sensors.loaders import skip_session
+from limbtrack import sensors
+from limbtrack.sensors.loaders import skip_session
 
 
 @pytest.fixture(scope="module")

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 import scipy.io
 
-import sensors
-from sensors.loaders import utd_mhad
+from limbtrack import sensors
+from limbtrack.sensors.loaders import utd_mhad
 
 G = 9.80665
 # d_iner holds 6-decimal values; the loader multiplies them by exact constants, so float64

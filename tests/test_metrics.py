@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 from scipy.stats import chi2
 
-from evaluation.estimator_runs import EstimatorResult
-from evaluation.fusion_runner import FusionInputs
-from evaluation.harness_scenarios import Case
-from evaluation.metrics import METRICS, nees_bounds, paired, score
-from sensors import Trajectory
+from limbtrack.evaluation.estimator_runs import EstimatorResult
+from limbtrack.evaluation.fusion_runner import FusionInputs
+from limbtrack.evaluation.harness_scenarios import Case
+from limbtrack.evaluation.metrics import METRICS, nees_bounds, paired, score
+from limbtrack.sensors import Trajectory
 
 
 def _case(t_truth, truth_pos, dense=True, occlusions=(), artefact=None, m=10):

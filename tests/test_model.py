@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sensors import STANDARD_GRAVITY, ImuRecording, JointStream, Motion, Trajectory
+from limbtrack.sensors import STANDARD_GRAVITY, ImuRecording, JointStream, Motion, Trajectory
 
 
 def _imu_arrays(n: int = 50, fs: float = 100.0):

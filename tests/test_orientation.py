@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from preprocessing.rotations import from_rotation, rotate, to_rotation
-from sensors import ImuRecording
-from sensors.orientation import earth_frame_imu, tilt_quaternion
+from limbtrack.preprocessing.rotations import from_rotation, rotate, to_rotation
+from limbtrack.sensors import ImuRecording
+from limbtrack.sensors.orientation import earth_frame_imu, tilt_quaternion
 
 FS = 100.0
 G = 9.81
@@ -128,8 +128,8 @@ def _tilt_error_deg(quat_est, quat_true):
 
 
 def _wrist_raise(seed=0):
-    from evaluation.scenarios import make_scenario
-    from sensors.imu_sim import simulate_imu
+    from limbtrack.evaluation.scenarios import make_scenario
+    from limbtrack.sensors.imu_sim import simulate_imu
 
     scenario = make_scenario("wrist-raise", seed)
     rec, truth = simulate_imu(scenario.motion, "bmi160", fs=FS, seed=seed)
@@ -196,7 +196,7 @@ def test_a_recording_without_rest_starts_from_the_accelerometer_and_says_so():
 
 
 def test_a_real_trial_that_moves_throughout_has_no_rest():
-    from sensors import load_utd_mhad_trial
+    from limbtrack.sensors import load_utd_mhad_trial
 
     imu, _ = load_utd_mhad_trial("a9_s1_t1")  # moves from the first sample to the last (SOURCE.md)
     earth = earth_frame_imu(imu)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from preprocessing.rate_alignment import StreamingAligner, align_rates, interpolate_between
+from limbtrack.preprocessing.rate_alignment import StreamingAligner, align_rates, interpolate_between
 
 
 def test_eq17_hand_case():

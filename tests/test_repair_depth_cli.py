@@ -6,8 +6,8 @@ import cv2
 import numpy as np
 import pytest
 
-from evaluation.cli import main
-from preprocessing import repair_depth
+from limbtrack.evaluation.cli import main
+from limbtrack.preprocessing import repair_depth
 
 
 def write_png(path, image):

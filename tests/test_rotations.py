@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from preprocessing.rotations import angle_between, from_rotation, rotate, rotate_inverse, to_rotation
+from limbtrack.preprocessing.rotations import angle_between, from_rotation, rotate, rotate_inverse, to_rotation
 
 # 90 degrees about earth z: cos(45°) + sin(45°)·k, stored [w, x, y, z]
 QZ90 = np.array([np.sqrt(0.5), 0.0, 0.0, np.sqrt(0.5)])

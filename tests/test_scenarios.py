@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_trapezoid
 
-from evaluation.scenarios import SCENARIO_NAMES, make_scenario, scenario_defaults
-from preprocessing.rotations import rotate, to_rotation
+from limbtrack.evaluation.scenarios import SCENARIO_NAMES, make_scenario, scenario_defaults
+from limbtrack.preprocessing.rotations import rotate, to_rotation
 
 SEEDS = (0, 3)
 
@@ -210,8 +210,8 @@ def test_bad_input_fails_clearly():
 
 def test_rigid_chain_rates_match_numerical_derivatives_for_crossed_axes():
     """Two rotating, non-parallel axes exercise the ω_C × (C_kᵀ e_k θ_k') term of α_b."""
-    from evaluation.motion_profiles import minimum_jerk
-    from evaluation.rigid_chain import chain
+    from limbtrack.evaluation.motion_profiles import minimum_jerk
+    from limbtrack.evaluation.rigid_chain import chain
 
     h = 1e-4
     t = np.arange(0.0, 1.0 + h / 2, h)
@@ -235,7 +235,7 @@ def test_rigid_chain_rates_match_numerical_derivatives_for_crossed_axes():
 
 
 def test_minimum_jerk_profile_has_the_textbook_values():
-    from evaluation.motion_profiles import minimum_jerk, minimum_jerk_bump, piecewise_minimum_jerk
+    from limbtrack.evaluation.motion_profiles import minimum_jerk, minimum_jerk_bump, piecewise_minimum_jerk
 
     t = np.array([0.5, 1.0, 1.5, 2.0, 3.0])
     p = minimum_jerk(t, start=1.0, duration=1.0, amplitude=0.3)

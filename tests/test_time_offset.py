@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from preprocessing.time_offset import estimate_time_offset, grid_acceleration, parabolic_vertex, resample_on_grid
+from limbtrack.preprocessing.time_offset import estimate_time_offset, grid_acceleration, parabolic_vertex, resample_on_grid
 
 
 def _smooth_signal(seed: int, duration: float = 12.0, fs: float = 200.0):

@@ -14,8 +14,8 @@ import pytest
 _CHECK = """
 import numpy as np
 from tests.test_window_mode_vector import _every_window, _expected
-from preprocessing.depth_repair import PixelFilterParams, repair_depth
-from preprocessing.window_mode_vector import VECTOR_SIDES, row_load_lanes
+from limbtrack.preprocessing.depth_repair import PixelFilterParams, repair_depth
+from limbtrack.preprocessing.window_mode_vector import VECTOR_SIDES, row_load_lanes
 rng = np.random.default_rng(5)
 for side in VECTOR_SIDES:
     frame = rng.choice(np.array([0, 800, 801, 1500, 65535], np.uint16), size=(side + 6, row_load_lanes(side) + 8))

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from numba import njit
 
-from preprocessing.depth_repair import window_mode
-from preprocessing.window_mode_vector import VECTOR_SIDES, row_load_lanes, square_window_mode
+from limbtrack.preprocessing.depth_repair import window_mode
+from limbtrack.preprocessing.window_mode_vector import VECTOR_SIDES, row_load_lanes, square_window_mode
 
 
 def _every_window(frame, side):

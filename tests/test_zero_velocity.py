@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from preprocessing.zero_velocity import ZeroVelocityDetector, detect_zero_velocity, estimate_rest_reference
-from preprocessing.zupt import rest_intervals
+from limbtrack.preprocessing.zero_velocity import ZeroVelocityDetector, detect_zero_velocity, estimate_rest_reference
+from limbtrack.preprocessing.zupt import rest_intervals
 
 FS = 100.0
 G = 9.81

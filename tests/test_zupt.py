@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from preprocessing.zupt import StreamingZupt, rest_intervals, zupt_integrate
+from limbtrack.preprocessing.zupt import StreamingZupt, rest_intervals, zupt_integrate
 
 FS = 100.0
 G = 9.81
@@ -88,7 +88,7 @@ def test_streaming_matches_batch_at_rests_with_bounded_delay():
     np.testing.assert_array_equal([e[0] for e in emitted], t)  # in order, one per sample
     p_stream = np.array([e[1] for e in emitted])
     # the batch form on the same rests (the stream's own decisions)
-    from preprocessing.zero_velocity import detect_zero_velocity
+    from limbtrack.preprocessing.zero_velocity import detect_zero_velocity
 
     rest = detect_zero_velocity(body_acc, gyr, FS, gyro_bias=np.zeros(3))
     _, p_batch = zupt_integrate(t, lin, rest)

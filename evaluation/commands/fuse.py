@@ -27,10 +27,10 @@ import numpy as np
 
 from dataclasses import replace
 
-from sensors import ImuRecording, JointStream, Trajectory, read_csv, write_csv
-from sensors.calibration import ERROR_CONFIDENCE, FUSION_MAX_ROTATION_ERROR_DEG, calibrate_imu_to_kinect
-from sensors.kinect_sim import default_camera_pose
-from sensors.orientation import earth_frame_imu
+from limbtrack.sensors import ImuRecording, JointStream, Trajectory, read_csv, write_csv
+from limbtrack.sensors.calibration import ERROR_CONFIDENCE, FUSION_MAX_ROTATION_ERROR_DEG, calibrate_imu_to_kinect
+from limbtrack.sensors.kinect_sim import default_camera_pose
+from limbtrack.sensors.orientation import earth_frame_imu
 
 from ..fusion_runner import ESTIMATOR_NAMES, camera_frame_inputs, run_fusion
 

@@ -16,9 +16,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from sensors import ImuRecording, load_broad, load_utd_mhad, read_csv, write_csv
-from sensors.imu_tracking import METHODS, imu_trajectory
-from sensors.model import Trajectory
+from limbtrack.sensors import ImuRecording, load_broad, load_utd_mhad, read_csv, write_csv
+from limbtrack.sensors.imu_tracking import METHODS, imu_trajectory
+from limbtrack.sensors.model import Trajectory
 
 FORMATS = ("csv", "broad", "utd-mhad")
 

@@ -14,9 +14,9 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from preprocessing.depth_metrics import zero_count
-from preprocessing.depth_repair import METHODS, repair_depth
-from sensors.loaders.depth_frames import read_png16
+from limbtrack.preprocessing.depth_metrics import zero_count
+from limbtrack.preprocessing.depth_repair import METHODS, repair_depth
+from limbtrack.sensors.loaders.depth_frames import read_png16
 
 
 def parse_roi(text: str) -> tuple[int, int, int, int]:

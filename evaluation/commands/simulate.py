@@ -18,7 +18,7 @@ import argparse
 import json
 from pathlib import Path
 
-from sensors import IMU_PRESETS, KINECT_PRESETS, simulate_imu, simulate_kinect, write_csv
+from limbtrack.sensors import IMU_PRESETS, KINECT_PRESETS, simulate_imu, simulate_kinect, write_csv
 
 from ..overview_plot import plot_overview
 from ..scenarios import SCENARIO_NAMES, make_scenario

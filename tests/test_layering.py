@@ -136,3 +136,19 @@ def test_facade_names_and_version(tmp_path):
     assert out.returncode == 0, out.stderr
     cli = subprocess.run([sys.executable, "-m", "limbtrack.evaluation.cli", "--version"], capture_output=True, text=True, cwd=tmp_path)
     assert cli.returncode == 0 and cli.stdout.strip() == f"limbtrack {out.stdout.strip()}"
+
+
+def test_the_distribution_installs_one_top_level_name():
+    """``top_level.txt`` of the installed distribution lists ``limbtrack`` and nothing else, and the
+    editable finder maps exactly the package folders under it."""
+    import importlib.metadata as md
+
+    dist = md.distribution("limbtrack")
+    assert dist.read_text("top_level.txt").split() == ["limbtrack"]
+    code = (
+        "import importlib.util as u; "
+        "print(*[u.find_spec('limbtrack.' + p).submodule_search_locations[0] for p in "
+        f"{list(PACKAGES)!r}])"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd="/")
+    assert [Path(p).resolve() for p in out.stdout.split()] == [ROOT / p for p in PACKAGES]

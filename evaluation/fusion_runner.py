@@ -54,6 +54,8 @@ class FusionInputs:
     imu_pos : (N, 3) m, IMU-only position track (anchored at the first Kinect fix).
     t_kinect : (M,) s, arrival times. kinect_pos : (M, 3) m, NaN where not tracked.
     kinect_state : (M,) 0/1/2. kinect_latency : s, capture-to-arrival delay (0 if unknown).
+    imu_ok : (N,) bool, False where an IMU fault detector distrusts the sample (None: all trusted);
+        passed to estimators whose class sets ``accepts_imu_faults``.
     """
 
     t_imu: np.ndarray
@@ -64,6 +66,7 @@ class FusionInputs:
     kinect_pos: np.ndarray
     kinect_state: np.ndarray
     kinect_latency: float = 0.0
+    imu_ok: np.ndarray | None = None
 
 
 @dataclass

@@ -1,0 +1,276 @@
+"""Movement segmentation of a wrist track: filter, speed, onsets and offsets, movements split at rests.
+
+The pipeline (defaults in ``SegmentationParams``):
+
+1. **Low-pass**: each finite stretch of the positions (K, 3) m is filtered by a Butterworth
+   low-pass of order 2 at 6 Hz, run forward and backward (zero phase; the effective order is 4).
+   This is the usual choice for reaching kinematics from motion capture (e.g. Murphy et al.,
+   "Kinematic variables quantifying upper-extremity performance after stroke during reaching and
+   drinking from a glass", Neurorehabil. Neural Repair 25:71 (2011), 6 Hz) and it removes the
+   Kinect's frame-to-frame jitter, which a speed would otherwise amplify.
+2. **Speed**: ``|d p / dt|`` by central differences of the filtered positions, m/s.
+3. **Active stretches, split at rests**: a stretch starts when the speed rises above
+   ``enter_speed_mps`` and ends when it falls below ``exit_speed_mps`` (hysteresis, so jitter
+   around one threshold does not chop a movement); stretches separated by less than
+   ``min_rest_s`` are merged, stretches shorter than ``min_duration_s`` are dropped. Each
+   movement owns the samples from the middle of the rest before it to the middle of the rest
+   after it.
+4. **Onset and offset**: inside its own samples, a movement runs from the first to the last
+   sample whose speed is at least ``fraction`` of the movement's peak speed (``fraction`` = 0.10,
+   the common choice; the drinking-task protocol of Murphy et al. 2011 uses 0.02,
+   ``DRINKING_TASK``). A movement still above that level at the edge of the track or of a gap
+   was cut by it; it is dropped and a note says so.
+5. **Smoothness support**: SPARC and LDLJ see the speed profile from the onset and offset
+   continued down the flanks while the speed keeps falling, to ``tail_fraction`` (2 %) of the
+   peak or the flank's trough (the noise floor). Cutting the profile at 10 % of its peak puts a
+   step into its spectrum: a minimum-jerk reach cut at 10 % has SPARC -1.53 instead of -1.40,
+   while cut at 5 % or below it keeps -1.400. LDLJ depends on where the profile is cut whatever
+   the level (its (t2 - t1)^3 and the end jerk): a minimum-jerk reach gives -4.67 on its 2 %
+   support against -5.32 for the whole profile (closed form), so compare LDLJ only between
+   tracks segmented alike.
+
+Nothing here modifies its inputs. Positions may hold NaN rows (gaps, untracked samples): the
+filter runs on each finite stretch separately and no movement crosses a gap.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from limbtrack.preprocessing.time_offset import low_pass
+
+
+@dataclass(frozen=True)
+class SegmentationParams:
+    """How movements are found (see the module docstring).
+
+    cutoff_hz : low-pass cut-off (Hz); filter_order : Butterworth order of each pass.
+    fraction : onset/offset at this fraction of the movement's peak speed (0.10; 0.02 for the
+        drinking task).
+    tail_fraction : the smoothness support (SPARC, LDLJ) continues down the speed's flanks to
+        this fraction of the peak or to the flank's trough, whichever comes first (0.02).
+    enter_speed_mps, exit_speed_mps : hysteresis thresholds (m/s) of the active stretches. The
+        exit threshold sits above the speed noise of a Kinect v2 wrist after the 6 Hz filter
+        (about 0.02-0.04 m/s rms), the enter threshold above twice that.
+    min_rest_s : s, shorter pauses do not split a movement.
+    min_duration_s : s, shorter active stretches are dropped (a jerk of jitter is not a movement).
+    sampling_tolerance : largest relative deviation of a sampling interval from the median one.
+    """
+
+    cutoff_hz: float = 6.0
+    filter_order: int = 2
+    fraction: float = 0.10
+    enter_speed_mps: float = 0.10
+    exit_speed_mps: float = 0.05
+    tail_fraction: float = 0.02
+    min_rest_s: float = 0.25
+    min_duration_s: float = 0.30
+    sampling_tolerance: float = 0.05
+
+    def __post_init__(self) -> None:
+        if not 0 < self.fraction < 1:
+            raise ValueError(f"fraction: the onset level is a fraction of the peak speed in (0, 1), got {self.fraction!r}")
+        if not 0 < self.exit_speed_mps <= self.enter_speed_mps:
+            raise ValueError(f"exit_speed_mps ({self.exit_speed_mps!r}) must be positive and at most "
+                             f"enter_speed_mps ({self.enter_speed_mps!r}) m/s")
+        for name in ("cutoff_hz", "min_duration_s"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name}: must be positive, got {getattr(self, name)!r}")
+        if self.min_rest_s < 0 or self.sampling_tolerance < 0 or self.filter_order < 1:
+            raise ValueError("min_rest_s and sampling_tolerance must be >= 0 and filter_order >= 1")
+
+
+DEFAULT_PARAMS = SegmentationParams()
+DRINKING_TASK = SegmentationParams(fraction=0.02)
+"""The drinking-task protocol's onset and offset at 2 % of the peak speed (Murphy et al. 2011)."""
+
+
+@dataclass(frozen=True)
+class Movement:
+    """One movement: sample indices of its onset ``start``, offset ``end`` (inclusive) and peak
+    speed ``peak``, and of its smoothness support ``tail_start`` ... ``tail_end`` (inclusive): the
+    onset and offset continued down the speed's flanks (see ``onsets_offsets``)."""
+
+    start: int
+    end: int
+    peak: int
+    tail_start: int
+    tail_end: int
+
+
+@dataclass(frozen=True)
+class Segmentation:
+    """A segmented track.
+
+    t : (K,) s; fs : Hz; pos : (K, 3) m low-passed positions (NaN in gaps); speed : (K,) m/s
+    (NaN in gaps); movements : in time order; notes : why samples or movements were left out.
+    """
+
+    t: np.ndarray
+    fs: float
+    pos: np.ndarray
+    speed: np.ndarray
+    movements: tuple[Movement, ...]
+    notes: tuple[str, ...] = field(default=())
+
+
+def sample_rate(t: np.ndarray, tolerance: float = DEFAULT_PARAMS.sampling_tolerance) -> float:
+    """The sample rate (Hz) of uniformly sampled times ``t`` (K,) s; a clear ``ValueError`` otherwise."""
+    t = np.asarray(t, dtype=float)
+    if t.ndim != 1 or t.size < 2:
+        raise ValueError(f"t: need a 1-D array of at least 2 times, got shape {t.shape}")
+    if not np.all(np.isfinite(t)):
+        raise ValueError("t: times hold NaN or inf; drop those rows")
+    dt = np.diff(t)
+    if np.any(dt <= 0):
+        i = int(np.flatnonzero(dt <= 0)[0])
+        raise ValueError(f"t: times must increase strictly (sample {i + 1} at {t[i + 1]!r} s); sort and de-duplicate them")
+    step = float(np.median(dt))
+    spread = float(np.max(np.abs(dt - step)) / step)
+    if spread > tolerance:
+        raise ValueError(
+            f"t: irregular sampling (intervals from {dt.min():.4g} to {dt.max():.4g} s around a median of {step:.4g} s, "
+            f"{100 * spread:.0f} % off; at most {100 * tolerance:g} % allowed); resample the track onto a uniform grid "
+            "first (limbtrack.assessment.uniform_track, which `limbtrack assess` applies)")
+    return 1.0 / step
+
+
+def finite_runs(valid: np.ndarray) -> list[tuple[int, int]]:
+    """(start, stop) index pairs (stop exclusive) of the runs of True in ``valid`` (K,) bool."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], valid.astype(np.int8), [0]])))
+    return [(int(a), int(b)) for a, b in zip(edges[::2], edges[1::2])]
+
+
+def smoothed_track(t: np.ndarray, pos: np.ndarray, params: SegmentationParams = DEFAULT_PARAMS
+                   ) -> tuple[float, np.ndarray, np.ndarray, list[str]]:
+    """(fs, low-passed positions (K, 3) m, speed (K,) m/s, notes) of a uniformly sampled track.
+
+    Each finite stretch is filtered on its own; stretches shorter than ``min_duration_s`` (or the
+    filter's 3 samples) stay NaN, and a note counts them.
+    """
+    fs = sample_rate(t, params.sampling_tolerance)
+    p = np.asarray(pos, dtype=float)
+    if p.shape != (np.size(t), 3):
+        raise ValueError(f"pos: expected shape ({np.size(t)}, 3) m to match t, got {p.shape}")
+    if not params.cutoff_hz < fs / 2:
+        raise ValueError(f"the track is sampled at {fs:.3g} Hz, too slowly for the {params.cutoff_hz:g} Hz low-pass "
+                         f"(it needs more than {2 * params.cutoff_hz:g} Hz); pass a lower cutoff_hz")
+    valid = np.all(np.isfinite(p), axis=1)
+    if not valid.any():
+        raise ValueError("pos: every sample is NaN or inf; nothing to assess")
+    out = np.full_like(p, np.nan)
+    speed = np.full(p.shape[0], np.nan)
+    least = max(3 * (2 * params.filter_order + 1) + 1, int(np.ceil(params.min_duration_s * fs)))
+    short = 0
+    for a, b in finite_runs(valid):
+        if b - a < least:
+            short += b - a
+            continue
+        out[a:b] = low_pass(p[a:b], fs, params.cutoff_hz, order=params.filter_order)
+        speed[a:b] = np.linalg.norm(np.gradient(out[a:b], 1.0 / fs, axis=0), axis=1)
+    notes = [f"{short} sample(s) in finite stretches shorter than {least} samples were left out"] if short else []
+    if not np.isfinite(speed).any():
+        raise ValueError(f"the track is too short to assess: no finite stretch reaches {least} samples "
+                         f"({least / fs:.2f} s at {fs:.3g} Hz)")
+    return fs, out, speed, notes
+
+
+def active_stretches(speed: np.ndarray, fs: float, params: SegmentationParams = DEFAULT_PARAMS) -> list[tuple[int, int]]:
+    """(start, stop) index pairs (stop exclusive) of the active stretches of ``speed`` (K,) m/s (step 3).
+
+    NaN speed (a gap) ends a stretch and is never merged across.
+    """
+    v = np.asarray(speed, dtype=float)
+    finite = np.isfinite(v)
+    vv = np.where(finite, v, 0.0)
+    above = vv > params.enter_speed_mps
+    below = (vv < params.exit_speed_mps) | ~finite
+    # hysteresis: state switches on at "above", off at "below", held in between
+    events = np.where(above, 1, np.where(below, 0, -1))
+    idx = np.where(events >= 0, np.arange(v.size), 0)
+    np.maximum.accumulate(idx, out=idx)
+    state = np.where(events[idx] >= 0, events[idx], 0).astype(bool)
+    state[0] = above[0]
+    runs = finite_runs(state)
+    merged: list[tuple[int, int]] = []
+    gap = params.min_rest_s * fs
+    for a, b in runs:
+        if merged and a - merged[-1][1] < gap and finite[merged[-1][1]: a].all():
+            merged[-1] = (merged[-1][0], b)
+        else:
+            merged.append((a, b))
+    return [(a, b) for a, b in merged if (b - a) / fs >= params.min_duration_s]
+
+
+def _edge(v: np.ndarray, inside: int, limit: int, level: float, step: int) -> int:
+    """From ``inside`` walk by ``step`` (-1 back, +1 forward) while the next sample before ``limit``
+    stays at or above ``level``; the last index reached."""
+    k = inside
+    while k + step != limit and np.isfinite(v[k + step]) and v[k + step] >= level:
+        k += step
+    return k
+
+
+def _descend(v: np.ndarray, k: int, limit: int, floor: float, step: int) -> int:
+    """From ``k`` walk by ``step`` down the speed's flank while it keeps falling and stays above ``floor``."""
+    while k + step != limit and np.isfinite(v[k + step]) and floor < v[k + step] < v[k]:
+        k += step
+    return k
+
+
+def onsets_offsets(speed: np.ndarray, stretches: list[tuple[int, int]], fraction: float,
+                   tail_fraction: float = 0.02) -> tuple[list[Movement], int]:
+    """Movements from active ``stretches`` (step 4), and how many were cut by a track edge or gap.
+
+    The onset is where the speed, followed back from the stretch, falls below ``fraction`` of the
+    movement's peak (the first sample at that level inside the stretch when the stretch starts
+    below it); the offset likewise forward. The movement's smoothness support (``tail_start``,
+    ``tail_end``) continues down the flanks while the speed keeps falling and stays above
+    ``tail_fraction`` of the peak.
+    """
+    v = np.asarray(speed, dtype=float)
+    finite = np.isfinite(v)
+    bounds = [0] + [(b + a2) // 2 for (_, b), (a2, _) in zip(stretches[:-1], stretches[1:])] + [v.size]
+    out: list[Movement] = []
+    cut = 0
+    for k, (a, b) in enumerate(stretches):
+        lo, hi = bounds[k], bounds[k + 1]
+        peak = a + int(np.nanargmax(v[a:b]))
+        level = fraction * v[peak]
+        high = a + np.flatnonzero(v[a:b] >= level)
+        start = _edge(v, int(high[0]), lo - 1, level, -1)
+        end = _edge(v, int(high[-1]), hi, level, +1)
+        edge_lo = start == 0 or not finite[start - 1]
+        edge_hi = end == v.size - 1 or not finite[end + 1]
+        if edge_lo or edge_hi:
+            cut += 1
+            continue
+        floor = min(fraction, tail_fraction) * v[peak]
+        out.append(Movement(start=start, end=end, peak=peak,
+                            tail_start=_descend(v, start, lo - 1, floor, -1),
+                            tail_end=_descend(v, end, hi, floor, +1)))
+    return out, cut
+
+
+def segment_movements(t: np.ndarray, pos: np.ndarray, params: SegmentationParams = DEFAULT_PARAMS) -> Segmentation:
+    """Find the movements of a uniformly sampled wrist track: ``t`` (K,) s, ``pos`` (K, 3) m (NaN rows = gaps).
+
+    Raises ``ValueError`` for tracks that cannot be assessed (irregular or too slow sampling,
+    too short, all NaN); a track without movement gives no movements and a note saying why.
+    """
+    fs, filtered, speed, notes = smoothed_track(t, pos, params)
+    stretches = active_stretches(speed, fs, params)
+    movements, cut = onsets_offsets(speed, stretches, params.fraction, params.tail_fraction)
+    if cut:
+        notes.append(f"{cut} movement(s) cut by the start or end of the track or by a gap were left out")
+    if not stretches:
+        notes.append(f"no movement: the speed never stays above {params.enter_speed_mps:g} m/s for "
+                     f"{params.min_duration_s:g} s (its largest value is {np.nanmax(speed):.3g} m/s)")
+    return Segmentation(t=np.asarray(t, dtype=float).copy(), fs=fs, pos=filtered, speed=speed,
+                        movements=tuple(movements), notes=tuple(notes))
+
+
+__all__ = ["SegmentationParams", "DEFAULT_PARAMS", "DRINKING_TASK", "Movement", "Segmentation", "sample_rate",
+           "finite_runs", "smoothed_track", "active_stretches", "onsets_offsets", "segment_movements"]

@@ -1,0 +1,103 @@
+"""A whole session assessed: movements, their metrics, the metrics' spread, and the skeleton's angles.
+
+``assess_track(t, pos, sigma=None, ...)`` segments the track (``assessment.segmentation``),
+computes the core-set metrics of every movement (``assessment.movement_metrics``), their spread
+from the track's 1-sigma when given (``assessment.uncertainty``), and, with skeleton joints, the
+angles and trunk displacement of each movement (``assessment.joint_angles``). ``uniform_track``
+puts an irregularly sampled track (a Kinect stream with dropped frames) on a uniform grid first.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+import pandas as pd
+
+from limbtrack.preprocessing.time_offset import resample_on_grid
+
+from .joint_angles import ANGLE_COLUMNS, movement_angles, skeleton_angles
+from .movement_metrics import METRICS, metric_array
+from .segmentation import DEFAULT_PARAMS, Segmentation, SegmentationParams, segment_movements
+from .uncertainty import DEFAULT_DRAWS, DEFAULT_ERROR_CORRELATION_S, metric_spread
+
+MAX_BRIDGED_GAP_S = 0.1
+"""s, ``uniform_track`` interpolates across shorter gaps between samples; longer ones stay gaps."""
+
+
+@dataclass(frozen=True)
+class Assessment:
+    """segmentation : the ``Segmentation`` of the track; movements : one row per movement
+    (``movement, start_s, end_s``, ``METRICS``, ``<metric>_std`` with a sigma, the skeleton's
+    columns with joints); notes : what was left out and why (a reason for an empty table)."""
+
+    segmentation: Segmentation
+    movements: pd.DataFrame
+    notes: tuple[str, ...]
+
+
+def uniform_track(t: np.ndarray, pos: np.ndarray, sigma: np.ndarray | None = None, fs: float | None = None,
+                  max_gap_s: float = MAX_BRIDGED_GAP_S) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, str]:
+    """(t, pos, sigma, note) of a track put on a uniform grid at ``fs`` Hz (default: the median
+    sample rate) by linear interpolation; grid points farther than ``max_gap_s`` from a finite
+    sample are NaN (gaps). The note says what was done (empty when nothing needed doing)."""
+    t = np.asarray(t, dtype=float)
+    pos = np.asarray(pos, dtype=float)
+    if t.ndim != 1 or t.size < 2 or pos.shape != (t.size, 3):
+        raise ValueError(f"track: expected t (K,) and pos (K, 3) with K >= 2, got {t.shape} and {pos.shape}")
+    dt = np.diff(t)
+    if not np.all(np.isfinite(t)) or np.any(dt <= 0):
+        raise ValueError("t: times must be finite and strictly increasing; sort and de-duplicate the rows")
+    step = 1.0 / fs if fs else float(np.median(dt))
+    regular = np.max(np.abs(dt - step)) <= DEFAULT_PARAMS.sampling_tolerance * step
+    if regular and np.all(np.isfinite(pos)):
+        return t.copy(), pos.copy(), None if sigma is None else np.asarray(sigma, dtype=float).copy(), ""
+    values = pos if sigma is None else np.concatenate([pos, np.asarray(sigma, dtype=float)], axis=1)
+    grid = resample_on_grid(t - t[0], values, step, max_gap=max_gap_s)
+    out = np.where(grid.valid[:, None], grid.values, np.nan)
+    note = (f"resampled onto a uniform {1 / step:.4g} Hz grid (intervals from {dt.min():.3g} to {dt.max():.3g} s); "
+            f"{int((~grid.valid).sum())} grid point(s) farther than {max_gap_s:g} s from a sample left as gaps")
+    return grid.t + t[0], out[:, :3], None if sigma is None else out[:, 3:], note
+
+
+def assess_track(t: np.ndarray, pos: np.ndarray, sigma: np.ndarray | None = None,
+                 params: SegmentationParams = DEFAULT_PARAMS, skeleton: Mapping[str, np.ndarray] | None = None,
+                 skeleton_t: np.ndarray | None = None, side: str = "right",
+                 correlation_time_s: float = DEFAULT_ERROR_CORRELATION_S, n_draws: int = DEFAULT_DRAWS,
+                 seed: int = 0) -> Assessment:
+    """Assess a uniformly sampled wrist track ``t`` (K,) s, ``pos`` (K, 3) m (NaN rows = gaps).
+
+    sigma : (K, 3) m 1-sigma or (K, 3, 3) m² covariance per sample: adds ``<metric>_std``
+        columns (``assessment.uncertainty``, correlation time ``correlation_time_s``).
+    skeleton, skeleton_t : {joint name: (M, 3) m} at times (M,) s on the track's clock: adds the
+        angle and trunk columns (``assessment.joint_angles.ANGLE_COLUMNS``) for the arm ``side``.
+    Raises ``ValueError`` for a track that cannot be assessed (see ``segment_movements``).
+    """
+    seg = segment_movements(t, pos, params)
+    intervals, values = metric_array(seg)
+    table = pd.DataFrame(values, columns=list(METRICS))
+    table.insert(0, "end_s", intervals[:, 1])
+    table.insert(0, "start_s", intervals[:, 0])
+    table.insert(0, "movement", np.arange(1, len(table) + 1))
+    table["n_velocity_peaks"] = table["n_velocity_peaks"].astype(int)
+    notes = list(seg.notes)
+    if sigma is not None and len(table):
+        spread = metric_spread(seg.t, np.asarray(pos, dtype=float), sigma, intervals, params, correlation_time_s,
+                               n_draws, seed)
+        for k, name in enumerate(METRICS):
+            table[f"{name}_std"] = spread.std[:, k]
+        table["found_in_draws"] = spread.found
+        notes.append(f"spread: {spread.draws} draws of a Gauss-Markov error with the track's 1-sigma and a "
+                     f"{correlation_time_s:g} s correlation time")
+    if skeleton is not None:
+        if skeleton_t is None:
+            raise ValueError("skeleton_t: the skeleton's times are needed with its joints")
+        angles = skeleton_angles(skeleton, side)
+        rows = [movement_angles(skeleton_t, angles, a, b) for a, b in intervals]
+        for name in ANGLE_COLUMNS:
+            table[name] = [r[name] for r in rows]
+    return Assessment(segmentation=seg, movements=table, notes=tuple(notes))
+
+
+__all__ = ["Assessment", "assess_track", "uniform_track", "MAX_BRIDGED_GAP_S"]

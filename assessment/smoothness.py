@@ -1,0 +1,149 @@
+"""Smoothness and velocity-peak measures of one movement's speed profile.
+
+- ``sparc``: spectral arc length (SPARC), Balasubramanian, Melendez-Calderon, Roby-Brami and
+  Burdet, "On the analysis of movement smoothness", JNER 12:112 (2015), eq. 3-4: the arc length
+  of the normalised Fourier magnitude spectrum of the speed, over the band ``[0, ω_c]`` where
+  ``ω_c = min(fc, the highest frequency whose magnitude ≥ amplitude_threshold)``, with ``fc`` =
+  10 Hz, amplitude threshold 0.05 and zero padding to ``2^(ceil(log2 N) + 4)`` points.
+- ``ldlj``: log dimensionless jerk from the speed (Balasubramanian et al. 2015, sec. "Dimensionless
+  jerk"; Melendez-Calderon, Shirota and Balasubramanian, "Estimating movement smoothness from
+  inertial measurement units", Front. Bioeng. Biotechnol. 8:558771 (2021), eq. 5):
+  ``LDLJ = -ln( (t2 - t1)^3 / v_peak^2 · ∫ (d²v/dt²)² dt )``.
+- ``velocity_peaks``: the number of velocity peaks as in the stroke kinematics core set (Schwarz
+  et al., JNER 19:1 (2022), after Murphy et al. 2011): a peak counts when the speed rises by more
+  than 20 mm/s from a local minimum to the next local maximum, and counted peaks are at least
+  150 ms apart.
+
+All functions take a uniformly sampled speed (N,) in m/s and the sample rate in Hz; none modifies
+its input.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+SPARC_CUTOFF_HZ = 10.0
+"""Hz, the upper bound ``fc`` of SPARC's adaptive band (Balasubramanian et al. 2015)."""
+SPARC_AMPLITUDE_THRESHOLD = 0.05
+"""Normalised magnitude below which the spectrum's tail is left out of the arc length."""
+SPARC_PADDING = 4
+"""Zero padding: the FFT has ``2^(ceil(log2 N) + SPARC_PADDING)`` points."""
+PEAK_RISE_MPS = 0.020
+"""m/s, rise from a local minimum to the next maximum for that maximum to count as a peak."""
+PEAK_SEPARATION_S = 0.150
+"""s, least time between two counted velocity peaks."""
+
+
+def _speed(speed: np.ndarray, fs: float, least: int = 3) -> np.ndarray:
+    v = np.asarray(speed, dtype=float)
+    if v.ndim != 1 or v.size < least:
+        raise ValueError(f"speed: need a 1-D profile of at least {least} samples, got shape {v.shape}")
+    if not np.all(np.isfinite(v)):
+        raise ValueError("speed: the profile holds NaN or inf; assess only the finite stretch of a track")
+    if not (np.isfinite(fs) and fs > 0):
+        raise ValueError(f"fs: the sample rate must be a positive number of Hz, got {fs!r}")
+    return v
+
+
+def sparc(speed: np.ndarray, fs: float, cutoff_hz: float = SPARC_CUTOFF_HZ,
+          amplitude_threshold: float = SPARC_AMPLITUDE_THRESHOLD, padding: int = SPARC_PADDING) -> float:
+    """Spectral arc length (dimensionless, negative; closer to 0 is smoother).
+
+    speed : (N,) m/s, uniformly sampled at ``fs`` Hz. Returns
+    ``-Σ sqrt((Δf / (f_c))² + (Δ|V̂|)²)`` over the retained band of the magnitude spectrum
+    ``|V̂(f)| = |V(f)| / |V(0)|`` (Balasubramanian et al. 2015, eq. 3-4), where the band runs from
+    0 Hz to the last frequency below ``cutoff_hz`` whose magnitude is at least
+    ``amplitude_threshold``, and ``f_c`` is that band's width.
+
+    Sampling effects: the zero padding sets the frequency resolution (fs / 2^(ceil(log2 N)+4)),
+    so the value depends slightly on N; a Gaussian profile exp(-5 t²) on t in [-1, 1) at 100 Hz
+    gives -1.41403 (the reference value of the SPARC authors' code).
+    """
+    v = _speed(speed, fs)
+    n_fft = int(2 ** (np.ceil(np.log2(v.size)) + padding))
+    freq = np.arange(n_fft) * (fs / n_fft)
+    magnitude = np.abs(np.fft.fft(v, n_fft))
+    if magnitude.max() <= 0:
+        raise ValueError("speed: the profile is zero everywhere; SPARC needs a movement")
+    magnitude = magnitude / magnitude.max()
+    band = freq <= cutoff_hz
+    f_sel, m_sel = freq[band], magnitude[band]
+    above = np.flatnonzero(m_sel >= amplitude_threshold)
+    f_sel, m_sel = f_sel[above[0]: above[-1] + 1], m_sel[above[0]: above[-1] + 1]
+    width = f_sel[-1] - f_sel[0]
+    if width <= 0:
+        return 0.0
+    return float(-np.sum(np.sqrt((np.diff(f_sel) / width) ** 2 + np.diff(m_sel) ** 2)))
+
+
+def ldlj(speed: np.ndarray, fs: float) -> float:
+    """Log dimensionless jerk from the speed profile (dimensionless, negative; closer to 0 is smoother).
+
+    speed : (N,) m/s at ``fs`` Hz, the whole movement from onset to offset. The speed's second
+    derivative (the jerk's tangential part, m/s³) is taken by second-order differences
+    (``np.gradient`` twice, second-order one-sided at the ends) and integrated by the trapezoid
+    rule over ``t2 - t1 = (N - 1) / fs``.
+
+    Sampling effects: for a minimum-jerk profile the closed form is ``-ln(720 / 1.875²)`` =
+    -5.3220; sampled at 100 Hz over 1 s (101 samples) this gives -5.3158 (the end differences
+    dominate the 0.006 gap; first-order ends would give -5.24).
+    """
+    v = _speed(speed, fs, least=5)
+    peak = float(np.max(np.abs(v)))
+    if peak <= 0:
+        raise ValueError("speed: the profile is zero everywhere; LDLJ needs a movement")
+    dt = 1.0 / fs
+    d2v = np.gradient(np.gradient(v, dt, edge_order=2), dt, edge_order=2)
+    duration = (v.size - 1) * dt
+    integral = float(np.trapezoid(d2v**2, dx=dt)) if hasattr(np, "trapezoid") else float(np.trapz(d2v**2, dx=dt))
+    if integral <= 0:
+        raise ValueError("speed: the profile has no curvature (constant or linear); LDLJ is undefined")
+    return float(-np.log(duration**3 / peak**2 * integral))
+
+
+def velocity_peaks(speed: np.ndarray, fs: float, rise_mps: float = PEAK_RISE_MPS,
+                   separation_s: float = PEAK_SEPARATION_S) -> np.ndarray:
+    """Indices (P,) of the counted velocity peaks of one movement's speed (N,) m/s at ``fs`` Hz.
+
+    A local maximum counts when it exceeds the lowest speed since the previous counted peak (or
+    since the movement's start) by more than ``rise_mps`` and lies at least ``separation_s``
+    after the previous counted peak; a higher maximum inside that separation replaces the
+    previous peak.
+    """
+    v = _speed(speed, fs, least=1)
+    if v.size < 3:
+        return np.zeros(0, dtype=int)
+    dv = np.diff(v)
+    # plateau-safe extrema: sign changes of the non-zero slopes
+    slope = np.sign(dv)
+    nz = np.flatnonzero(slope != 0)
+    if nz.size == 0:
+        return np.zeros(0, dtype=int)
+    maxima = [int(nz[i + 1]) for i in range(nz.size - 1) if slope[nz[i]] > 0 > slope[nz[i + 1]]]
+    if slope[nz[-1]] > 0:  # rising to the last sample: the end is a maximum
+        maxima.append(v.size - 1)
+    peaks: list[int] = []
+    low = float(v[0])
+    last = 0
+    for m in maxima:
+        low = min(low, float(np.min(v[last: m + 1])))
+        if peaks and (m - peaks[-1]) / fs < separation_s:
+            if v[m] > v[peaks[-1]]:
+                peaks[-1] = m
+            last = m
+            continue
+        if v[m] - low > rise_mps:
+            peaks.append(m)
+            low = float(v[m])
+        last = m
+    return np.asarray(peaks, dtype=int)
+
+
+def n_velocity_peaks(speed: np.ndarray, fs: float, rise_mps: float = PEAK_RISE_MPS,
+                     separation_s: float = PEAK_SEPARATION_S) -> int:
+    """The number of velocity peaks (``velocity_peaks``) of one movement's speed."""
+    return int(velocity_peaks(speed, fs, rise_mps, separation_s).size)
+
+
+__all__ = ["sparc", "ldlj", "velocity_peaks", "n_velocity_peaks", "SPARC_CUTOFF_HZ", "SPARC_AMPLITUDE_THRESHOLD",
+           "SPARC_PADDING", "PEAK_RISE_MPS", "PEAK_SEPARATION_S"]

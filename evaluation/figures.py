@@ -1,17 +1,24 @@
 """Paper-style figures, one function per figure, each returning a ``matplotlib.figure.Figure``.
 
+- ``fig4_velocity`` / ``fig5_displacement``: the IMU's velocity and displacement along one axis
+  at each stage of the drift correction against the truth (paper figs. 4 and 5);
+- ``fig6_depth_repair``: depth frames side by side (before, after each repair, truth) on one
+  colour scale in millimetres with its colour bar, missing pixels black (paper fig. 6);
 - ``fig8_fused_z``: the wrist's Z (the camera's optical axis) over time: truth, Kinect, the
   IMU-only track and the fused estimates (paper fig. 8);
 - ``fig9_occlusion``: fusion under occlusion, with the occlusion and each support decision of
   the paper's fusion (Kinect left out, IMU left out) shaded (paper fig. 9);
 - ``fig11_wrist_3d``: the 3-D wrist trajectory and its YZ projection (paper fig. 11);
-- ``comparison_figure``: every estimator on every scenario, mean over seeds with ±1 std error bars.
+- ``comparison_figure``: every estimator on every scenario, mean over seeds with ±1 std error
+  bars, cells an estimator did not run marked with a cross.
 
 Inputs are a ``Case`` (``evaluation.harness_scenarios``) and ``{name: EstimatorResult}``
 (``evaluation.estimator_runs.run_all``), or the tidy table of ``evaluation.compare``. Positions
 are plotted in the camera frame (x horizontal, y up, z away from the camera), in millimetres
-where errors are shown and metres for positions. ``PUBLICATION`` holds the rc defaults
-(serif 8 pt, thin lines, no top/right spines, 300 dpi on save); every function applies them.
+where errors are shown and metres for positions. Every figure uses the one style of
+``evaluation.figure_style`` (constrained layout, legends outside the axes, one colour per
+estimator, the paper's methods labelled ``(paper)`` and drawn heavier); save them with
+``figure_style.save_figure`` (300 dpi PNG and a PDF).
 """
 
 from __future__ import annotations
@@ -22,40 +29,22 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.transforms import blended_transform_factory
 
-from .estimator_runs import HARNESS_ESTIMATORS, PAPER_METHODS, EstimatorResult
+from .estimator_runs import HARNESS_ESTIMATORS, EstimatorResult
+from .figure_style import (
+    KINECT_COLOUR, PUBLICATION, TRUTH_COLOUR, estimator_style, figure_legend, figure_title, publication_style, readable_log_axis,
+)
 from .harness_scenarios import Case
 from .metrics import paired
 
-PUBLICATION = {
-    "font.family": "serif",
-    "font.size": 8,
-    "axes.titlesize": 8,
-    "axes.labelsize": 8,
-    "legend.fontsize": 7,
-    "xtick.labelsize": 7,
-    "ytick.labelsize": 7,
-    "lines.linewidth": 1.0,
-    "axes.linewidth": 0.6,
-    "axes.spines.top": False,
-    "axes.spines.right": False,
-    "legend.frameon": False,
-    "savefig.dpi": 300,
-    "savefig.bbox": "tight",
-    "figure.dpi": 100,
-}
-"""Matplotlib rc settings for print (single column 3.5 in, double 7 in)."""
-
-COLOURS = {
-    "truth": "black", "kinect": "#999999", "confidence": "#d62728", "confidence-kinect-fallback": "#8c564b", "confidence-paper-imu": "#e377c2", "bayesian": "#ff7f0e", "kalman": "#1f77b4",
-    "gated-kalman": "#2ca02c", "imu-paper": "#9467bd", "imu-zupt": "#8c564b", "kinect-hold": "#7f7f7f",
-    "kinect-interp": "#bcbd22",
-}
 AXIS = {"x": 0, "y": 1, "z": 2}
-
-
-def _label(name: str) -> str:
-    return f"{name} (paper)" if name in PAPER_METHODS else name
+OCCLUSION_COLOUR = "#444444"
+KINECT_LEFT_OUT_COLOUR = "#d62728"
+IMU_LEFT_OUT_COLOUR = "#1f77b4"
+NOT_RUN_MARK = "x"
+HOLE_COLOUR = "black"
 
 
 def _shade_intervals(ax, intervals, colour: str, label: str | None, alpha: float = 0.18) -> None:
@@ -72,39 +61,111 @@ def _runs(t: np.ndarray, mask: np.ndarray, step: float) -> list[tuple[float, flo
     return out
 
 
-def _kinect(case: Case) -> tuple[np.ndarray, np.ndarray]:
-    inp = case.inputs
-    return inp.t_kinect, inp.kinect_pos
+def _plot_estimate(ax, name: str, x: np.ndarray, y: np.ndarray, *z: np.ndarray) -> None:
+    style = estimator_style(name)
+    ax.plot(x, y, *z, color=style.colour, ls=style.linestyle, lw=style.linewidth, label=style.label)
+
+
+def _dense_truth(case: Case) -> np.ndarray:
+    """Mask of the truth samples inside the IMU's time span."""
+    return (case.truth_t >= case.inputs.t_imu[0]) & (case.truth_t <= case.inputs.t_imu[-1])
 
 
 def _plot_axis(ax, case: Case, results: Mapping[str, EstimatorResult], axis: str, names: Sequence[str]) -> None:
+    """Kinect samples, the estimates of ``names`` and, on top of them all, the truth on ``axis``."""
     a = AXIS[axis]
-    tk, pk = _kinect(case)
-    if case.dense_truth:
-        t_lo, t_hi = case.inputs.t_imu[0], case.inputs.t_imu[-1]
-        keep = (case.truth_t >= t_lo) & (case.truth_t <= t_hi)
-        ax.plot(case.truth_t[keep], case.truth_pos[keep, a], color=COLOURS["truth"], lw=1.4, label="truth")
-    else:
-        ax.plot(case.truth_t, case.truth_pos[:, a], "o", ms=3, mfc="none", color=COLOURS["truth"], label="held-out Kinect")
-    ax.plot(tk, pk[:, a], ".", ms=2.5, color=COLOURS["kinect"], label="Kinect")
+    inp = case.inputs
+    ax.plot(inp.t_kinect, inp.kinect_pos[:, a], ".", ms=2.5, color=KINECT_COLOUR, label="Kinect", zorder=1)
     for name in names:
         if name in results:
             r = results[name].trajectory
-            ax.plot(r.t, r.pos[:, a], color=COLOURS.get(name), label=_label(name),
-                    lw=1.3 if name in PAPER_METHODS else 0.9)
+            _plot_estimate(ax, name, r.t, r.pos[:, a])
+    if case.dense_truth:  # dashed and drawn last, so an estimate lying on it does not hide it
+        keep = _dense_truth(case)
+        ax.plot(case.truth_t[keep], case.truth_pos[keep, a], color=TRUTH_COLOUR, lw=0.9, ls=(0, (4, 2)),
+                label="truth", zorder=5)
+    else:
+        ax.plot(case.truth_t, case.truth_pos[:, a], "o", ms=3, mfc="none", color=TRUTH_COLOUR,
+                label="held-out Kinect", zorder=5)
+
+
+def fig4_velocity(t: np.ndarray, curves: Mapping[str, np.ndarray], truth_t: np.ndarray, truth_vel: np.ndarray,
+                  axis_name: str = "x") -> Figure:
+    """Paper fig. 4: velocity (m/s) along one axis at each correction stage against the truth.
+
+    ``curves`` maps a stage's label to its (N,) velocity at times ``t``; ``truth_vel`` is at ``truth_t``."""
+    with publication_style():
+        fig, ax = plt.subplots(figsize=(5.0, 2.8))
+        ax.plot(truth_t, truth_vel, color=TRUTH_COLOUR, lw=2.4, alpha=0.3, label="truth")
+        for label, vel in curves.items():
+            ax.plot(t, vel, label=label)
+        ax.set(xlabel="time (s)", ylabel=f"velocity along {axis_name} (m/s)",
+               title="Velocity before and after drift correction (paper fig. 4)")
+        figure_legend(fig, loc="outside right upper")
+    return fig
+
+
+def fig5_displacement(t: np.ndarray, curves: Mapping[str, np.ndarray], truth_t: np.ndarray,
+                      truth_disp: np.ndarray, zoom_from: float, ylim_mm: tuple[float, float] = (-100.0, 450.0),
+                      zoom_ylim_mm: tuple[float, float] = (270.0, 320.0), axis_name: str = "x") -> Figure:
+    """Paper fig. 5: displacement (mm) along one axis at each correction stage against the truth,
+    the whole record and the final rest from ``zoom_from`` s zoomed. Inputs in m, as in ``fig4_velocity``."""
+    with publication_style():
+        fig, (ax, zoom) = plt.subplots(1, 2, figsize=(7.0, 2.8), width_ratios=(2, 1))
+        for a in (ax, zoom):
+            a.plot(truth_t, 1000 * truth_disp, color=TRUTH_COLOUR, lw=2.4, alpha=0.3, label="truth")
+            for label, disp in curves.items():
+                a.plot(t, 1000 * disp, label=label)
+        ax.set(xlabel="time (s)", ylabel=f"displacement along {axis_name} (mm)", ylim=ylim_mm,
+               title="Displacement before and after drift correction (paper fig. 5)")
+        zoom.set(xlabel="time (s)", title="final rest, zoomed", xlim=(zoom_from, float(t[-1])), ylim=zoom_ylim_mm)
+        figure_legend(fig, loc="outside lower center", axes=[ax])
+    return fig
+
+
+def fig6_depth_repair(frames: Mapping[str, np.ndarray], range_mm: tuple[float, float],
+                      roi: tuple[int, int, int, int] | None = None, crop: tuple[slice, slice] | None = None,
+                      title: str = "Depth before and after repair (paper fig. 6)") -> Figure:
+    """Paper fig. 6: uint16 depth frames (mm) side by side, titled by their keys, on one colour
+    scale ``range_mm`` with a colour bar in mm; missing (zero) pixels black. ``roi``
+    (x0, y0, x1, y1) is outlined on every panel; ``crop`` (rows, columns) shows a close-up."""
+    cmap = plt.get_cmap("viridis").with_extremes(bad=HOLE_COLOUR)
+    rows, cols = crop or (slice(None), slice(None))
+    with publication_style():
+        shape = next(iter(frames.values()))[rows, cols].shape
+        width = 7.0
+        panel_h = (width - 0.8) / len(frames) * shape[0] / shape[1]
+        fig, axes = plt.subplots(1, len(frames), figsize=(width, panel_h + 0.9), squeeze=False)
+        image = None
+        for ax, (name, depth) in zip(axes[0], frames.items()):
+            shown = depth[rows, cols].astype(float)
+            shown[shown == 0] = np.nan
+            image = ax.imshow(shown, cmap=cmap, vmin=range_mm[0], vmax=range_mm[1], interpolation="nearest")
+            ax.set_title(name)
+            ax.set_xticks([])
+            ax.set_yticks([])
+            if roi is not None:
+                x0, y0, x1, y1 = roi
+                dx, dy = cols.start or 0, rows.start or 0
+                ax.add_patch(plt.Rectangle((x0 - dx - 0.5, y0 - dy - 0.5), x1 - x0, y1 - y0, fill=False,
+                                           edgecolor="white", lw=0.8))
+        bar = fig.colorbar(image, ax=list(axes[0]), shrink=0.9, pad=0.01)
+        bar.set_label("depth (mm); black: missing")
+        figure_title(fig, title)
+    return fig
 
 
 def fig8_fused_z(case: Case, results: Mapping[str, EstimatorResult],
                  names: Sequence[str] = ("imu-paper", "confidence", "gated-kalman")) -> Figure:
     """Paper fig. 8: Z (m) against time (s) of the truth, the Kinect, the IMU-only track and the fusion."""
-    with plt.rc_context(PUBLICATION):
-        fig, ax = plt.subplots(figsize=(3.5, 2.4), layout="constrained")
+    with publication_style():
+        fig, ax = plt.subplots(figsize=(3.5, 3.0))
         _plot_axis(ax, case, results, "z", names)
-        _shade_intervals(ax, case.occlusions, "#444444", "occlusion")
+        _shade_intervals(ax, case.occlusions, OCCLUSION_COLOUR, "occlusion")
         ax.set_xlabel("time (s)")
         ax.set_ylabel("Z, camera axis (m)")
-        ax.set_title(f"Fused Z: {case.scenario}, seed {case.seed}")
-        ax.legend(loc="best", ncol=2)
+        ax.set_title(f"Fused Z (paper fig. 8)\n{case.scenario}, seed {case.seed}")
+        figure_legend(fig, ncol=2)
     return fig
 
 
@@ -117,88 +178,126 @@ def fig9_occlusion(case: Case, results: Mapping[str, EstimatorResult], estimator
         raise ValueError(f"estimator: {estimator!r} is not among the results ({', '.join(results)})")
     res = results[estimator]
     step = float(np.median(np.diff(case.inputs.t_kinect)))
-    with plt.rc_context(PUBLICATION):
-        fig, (top, bottom) = plt.subplots(2, 1, figsize=(3.5, 3.6), sharex=True, layout="constrained",
-                                          gridspec_kw={"height_ratios": [3, 2]})
+    with publication_style():
+        fig, (top, bottom) = plt.subplots(2, 1, figsize=(3.5, 4.4), sharex=True, height_ratios=(3, 2))
         _plot_axis(top, case, results, axis, (estimator, *others))
-        _shade_intervals(top, case.occlusions, "#444444", "occlusion")
+        _shade_intervals(top, case.occlusions, OCCLUSION_COLOUR, "occlusion")
         top.set_ylabel(f"{axis.upper()}, camera frame (m)")
-        top.set_title(f"Fusion under occlusion: {case.scenario}, seed {case.seed}")
-        top.legend(loc="best", ncol=2)
+        errors = []
         for name in (estimator, *others):
             if name in results:
                 p = paired(case, results[name])
-                bottom.plot(p.t, 1000 * np.linalg.norm(p.error, axis=1), color=COLOURS.get(name), label=_label(name))
+                err = 1000 * np.linalg.norm(p.error, axis=1)
+                errors.append(err[err > 0])
+                _plot_estimate(bottom, name, p.t, err)
         if res.decision_t.size:
             used = res.sensor_used
-            _shade_intervals(bottom, _runs(res.decision_t, ~used[:, -1], step), "#d62728", "Kinect left out", 0.25)
+            _shade_intervals(bottom, _runs(res.decision_t, ~used[:, -1], step), KINECT_LEFT_OUT_COLOUR,
+                             "Kinect left out", 0.25)
             if used.shape[1] > 1:
-                _shade_intervals(bottom, _runs(res.decision_t, ~used[:, 0], step), "#1f77b4", "IMU left out", 0.25)
+                _shade_intervals(bottom, _runs(res.decision_t, ~used[:, 0], step), IMU_LEFT_OUT_COLOUR,
+                                 "IMU left out", 0.25)
         bottom.set_yscale("log")
+        every = np.concatenate(errors) if errors else np.array([1.0, 10.0])
+        readable_log_axis(bottom.yaxis, float(np.min(every)), float(np.max(every)))
         bottom.set_xlabel("time (s)")
         bottom.set_ylabel("3-D error (mm)")
-        bottom.legend(loc="upper left", ncol=2)
+        bottom.set_title(f"decisions of {estimator}", loc="left")
+        figure_title(fig, f"Fusion under occlusion (paper fig. 9)\n{case.scenario}, seed {case.seed}")
+        figure_legend(fig, ncol=2)
     return fig
 
 
 def fig11_wrist_3d(case: Case, results: Mapping[str, EstimatorResult],
                    names: Sequence[str] = ("confidence", "gated-kalman")) -> Figure:
     """Paper fig. 11: the wrist's 3-D trajectory (camera frame, m) and its YZ projection."""
-    with plt.rc_context(PUBLICATION):
-        fig = plt.figure(figsize=(7.0, 3.0))
-        grid = fig.add_gridspec(1, 2, width_ratios=(1.15, 1.0), wspace=0.45, left=0.02, right=0.98, bottom=0.14, top=0.9)
+    with publication_style():
+        fig = plt.figure(figsize=(7.0, 3.6))
+        grid = fig.add_gridspec(1, 2, width_ratios=(1.25, 1.0))
         ax3 = fig.add_subplot(grid[0], projection="3d")
         ax2 = fig.add_subplot(grid[1])
-        if case.dense_truth:
-            keep = (case.truth_t >= case.inputs.t_imu[0]) & (case.truth_t <= case.inputs.t_imu[-1])
-            tp = case.truth_pos[keep]
-            ax3.plot(tp[:, 0], tp[:, 2], tp[:, 1], color=COLOURS["truth"], lw=1.4, label="truth")
-            ax2.plot(tp[:, 2], tp[:, 1], color=COLOURS["truth"], lw=1.4, label="truth")
-        _, pk = _kinect(case)
-        ax3.plot(pk[:, 0], pk[:, 2], pk[:, 1], ".", ms=2, color=COLOURS["kinect"], label="Kinect")
-        ax2.plot(pk[:, 2], pk[:, 1], ".", ms=2, color=COLOURS["kinect"], label="Kinect")
+        pk = case.inputs.kinect_pos
+        ax3.plot(pk[:, 0], pk[:, 2], pk[:, 1], ".", ms=2, color=KINECT_COLOUR, label="Kinect")
+        ax2.plot(pk[:, 2], pk[:, 1], ".", ms=2, color=KINECT_COLOUR, label="Kinect")
         for name in names:
             if name in results:
                 p = results[name].trajectory.pos
-                ax3.plot(p[:, 0], p[:, 2], p[:, 1], color=COLOURS.get(name), label=_label(name))
-                ax2.plot(p[:, 2], p[:, 1], color=COLOURS.get(name), label=_label(name))
+                _plot_estimate(ax3, name, p[:, 0], p[:, 2], p[:, 1])
+                _plot_estimate(ax2, name, p[:, 2], p[:, 1])
+        if case.dense_truth:
+            tp = case.truth_pos[_dense_truth(case)]
+            ax3.plot(tp[:, 0], tp[:, 2], tp[:, 1], color=TRUTH_COLOUR, lw=0.9, ls=(0, (4, 2)), label="truth")
+            ax2.plot(tp[:, 2], tp[:, 1], color=TRUTH_COLOUR, lw=0.9, ls=(0, (4, 2)), label="truth", zorder=5)
         ax3.set_xlabel("X (m)")
         ax3.set_ylabel("Z (m)")
         ax3.set_zlabel("Y, up (m)")
         ax3.set_aspect("equal", adjustable="datalim")
-        ax3.set_title(f"3-D wrist trajectory: {case.scenario}")
+        ax3.set_box_aspect(None, zoom=0.8)  # constrained layout does not see a 3-D axes' labels: leave them room
+        ax3.set_title("3-D wrist trajectory")
         ax2.set_xlabel("Z, camera axis (m)")
         ax2.set_ylabel("Y, up (m)")
         ax2.set_aspect("equal", adjustable="datalim")
         ax2.set_title("YZ projection")
-        ax2.legend(loc="best")
+        figure_title(fig, f"Wrist trajectory (paper fig. 11): {case.scenario}, seed {case.seed}")
+        figure_legend(fig, axes=[ax2])
     return fig
 
 
+def _estimator_order(present: set[str]) -> list[str]:
+    """The harness's estimators first, in its order, then any others (e.g. ``robust``, ``*-rts``)
+    after their base estimator or, without one, in name order."""
+    known = [e for e in HARNESS_ESTIMATORS if e in present]
+    for extra in sorted(present - set(known)):
+        base = extra.rsplit("-", 1)[0]
+        at = max((i for i, e in enumerate(known) if e == base or e.startswith(base + "-")), default=len(known) - 1)
+        known.insert(at + 1, extra)
+    return known
+
+
 def comparison_figure(table: pd.DataFrame, metric: str = "rmse_mm", log: bool = True) -> Figure:
-    """All estimators per scenario: mean of ``metric`` over seeds, error bars ±1 std (grouped bars)."""
+    """All estimators per scenario: mean of ``metric`` over seeds, error bars ±1 std (grouped
+    bars); a cross at the foot of a bar's place marks an estimator without a value there (not run)."""
     sel = table[table.metric == metric]
     if sel.empty:
         raise ValueError(f"metric: {metric!r} is not in the table; it has {', '.join(sorted(table.metric.unique()))}")
     stats = sel.groupby(["scenario", "estimator"], sort=False)["value"].agg(["mean", "std"]).reset_index()
     scenarios = list(dict.fromkeys(sel.scenario))
-    names = [e for e in HARNESS_ESTIMATORS if e in set(sel.estimator)]
+    names = _estimator_order(set(sel.estimator))
     width = 0.8 / max(len(names), 1)
-    with plt.rc_context(PUBLICATION):
-        fig, ax = plt.subplots(figsize=(max(3.5, 0.45 * len(scenarios) + 1.5), 2.8), layout="constrained")
+    with publication_style():
+        fig, ax = plt.subplots(figsize=(round(max(5.0, 0.3 * len(scenarios) * max(len(names), 4) / 4 + 2.6), 1), 3.2))
         x = np.arange(len(scenarios))
+        at_foot = blended_transform_factory(ax.transData, ax.transAxes)
+        missing = 0
         for k, name in enumerate(names):
+            style = estimator_style(name)
             part = stats[stats.estimator == name].set_index("scenario").reindex(scenarios)
-            ax.bar(x + (k - (len(names) - 1) / 2) * width, part["mean"], width, yerr=part["std"].fillna(0.0),
-                   color=COLOURS.get(name), label=_label(name), error_kw={"elinewidth": 0.6, "capsize": 1.2},
-                   edgecolor="black" if name in PAPER_METHODS else "none", linewidth=0.6)
-        ax.set_xticks(x, scenarios, rotation=60, ha="right")
+            offsets = x + (k - (len(names) - 1) / 2) * width
+            ax.bar(offsets, part["mean"], width, yerr=part["std"].fillna(0.0), color=style.colour, label=style.label,
+                   hatch=style.hatch, error_kw={"elinewidth": 0.6, "capsize": 1.2},
+                   edgecolor="black" if style.paper else "none", linewidth=0.6)
+            absent = ~np.isfinite(part["mean"].to_numpy(dtype=float))
+            if absent.any():
+                missing += int(absent.sum())
+                ax.plot(offsets[absent], np.full(absent.sum(), 0.02), NOT_RUN_MARK, ms=3.5, mew=0.8,
+                        color=style.colour, transform=at_foot, clip_on=False, gid="not-run")
+        ax.set_xticks(x, scenarios, rotation=45, ha="right", rotation_mode="anchor")
+        ax.set_xlim(-0.6, len(scenarios) - 0.4)
         if log:
             ax.set_yscale("log")
-        seeds = table.seed.nunique()
+            values = stats["mean"].to_numpy(dtype=float)
+            values = values[np.isfinite(values) & (values > 0)]
+            if values.size:
+                readable_log_axis(ax.yaxis, float(values.min()), float(values.max()))
+        seeds = sel.seed.nunique()
         ax.set_ylabel(metric.replace("_mm", " (mm)").replace("_", " ") + f"\nmean ± std, {seeds} seed(s)")
-        fig.legend(*ax.get_legend_handles_labels(), loc="outside upper center", ncol=min(len(names), 7))
+        ax.set_title(f"{metric} per scenario", loc="left")  # within the axes' width, clear of the legend
+        cross = Line2D([], [], ls="none", marker=NOT_RUN_MARK, color="black", ms=3.5, mew=0.8)
+        figure_legend(fig, loc="outside right upper", extra=[(cross, "not run (no value)")] if missing else ())
     return fig
 
 
-__all__ = ["PUBLICATION", "fig8_fused_z", "fig9_occlusion", "fig11_wrist_3d", "comparison_figure"]
+__all__ = [
+    "PUBLICATION", "fig4_velocity", "fig5_displacement", "fig6_depth_repair", "fig8_fused_z", "fig9_occlusion",
+    "fig11_wrist_3d", "comparison_figure",
+]

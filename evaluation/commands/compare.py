@@ -14,21 +14,23 @@ UTD-MHAD trials) on the shipped data with 5 seeds on local worker processes. The
 is checked for writing before any work; every file is written under a temporary name and then
 renamed, so an interrupted run leaves no half-written file; figures of an earlier run into the
 same folder that this run does not redraw are removed.
+
+Ctrl-C (SIGINT) or SIGTERM stops the run at once (the workers are killed): one line on stderr,
+exit code 130 (143), the files of an earlier run kept, and the cases finished so far saved as
+``results.partial.csv`` (removed again by the next complete run).
 """
 
 from __future__ import annotations
 
 import argparse
-import os
 import shlex
 import time
-import uuid
 from pathlib import Path
 
-from ..compare import DEFAULT_SEEDS, check_seeds, compare
-from ..estimator_runs import HARNESS_ESTIMATORS, check_estimators
-from ..executors import check_workers
-from ..harness_scenarios import DEFAULT_SCENARIOS, SCENARIO_GROUPS, resolve_scenarios
+from ..cli_io import check_output_folder, report_interrupt, write_atomic
+
+PARTIAL_RESULTS = "results.partial.csv"
+"""The table of the cases an interrupted run finished (the name says it is not a whole run)."""
 
 FIGURE_CASES = {  # figure file -> (scenario, function name)
     "fig8_fused_z.png": ("z-line-bmi160", "fig8_fused_z"),
@@ -43,12 +45,21 @@ FIGURE_FILES = (*COMPARISON_FIGURES.values(), *FIGURE_CASES)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add the ``compare`` parser."""
-    parser = subparsers.add_parser(
+    """Add the ``compare`` parser (its options on first use, ``cli_io.CommandParser``)."""
+    subparsers.add_parser(
         "compare",
         help="run every estimator on the scenarios over seeds; write results.csv, summary.md and figures",
-        description=__doc__.split("\n\n")[0],
+        description=__doc__.split("\n\n")[0].replace("``", ""),
+        arguments=add_arguments,
     )
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``compare``."""
+    from ..compare import DEFAULT_SEEDS
+    from ..estimator_runs import HARNESS_ESTIMATORS
+    from ..harness_scenarios import DEFAULT_SCENARIOS, SCENARIO_GROUPS
+
     parser.add_argument("--scenario", nargs="+", action="extend", metavar="NAME", default=None,
                         help=f"harness scenarios (e.g. z-line-occlusion-bmi160, broad-14, utd-a9_s1_t1), base "
                              f"scenarios (x-move: both IMU presets) or groups ({', '.join(SCENARIO_GROUPS)}, all); "
@@ -71,6 +82,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def command_line(args: argparse.Namespace) -> str:
     """The ``limbtrack compare`` command that repeats this run (options given, in a fixed order)."""
+    from ..compare import DEFAULT_SEEDS
+
     parts = ["limbtrack", "compare"]
     if args.scenario:
         parts += ["--scenario", *args.scenario]
@@ -86,29 +99,6 @@ def command_line(args: argparse.Namespace) -> str:
     return " ".join(shlex.quote(p) for p in parts)
 
 
-def check_output_folder(out: Path) -> None:
-    """Create ``out`` (and ``out/figures``) and prove it writable, before any work is done."""
-    try:
-        (out / "figures").mkdir(parents=True, exist_ok=True)
-        probe = out / f".write-test-{uuid.uuid4().hex}"
-        probe.write_bytes(b"")
-        probe.unlink()
-    except OSError as err:
-        raise PermissionError(f"--out {out}: cannot write there ({err.strerror or err}); "
-                              "pick a folder you can write to") from None
-
-
-def write_atomic(path: Path, write) -> None:
-    """Call ``write(tmp_path)`` then rename the temporary file to ``path``."""
-    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex}.tmp")
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-
-
 def _figures(table, names: tuple[str, ...], out: Path) -> list[Path]:
     import matplotlib
 
@@ -117,13 +107,14 @@ def _figures(table, names: tuple[str, ...], out: Path) -> list[Path]:
 
     from .. import figures
     from ..estimator_runs import run_all
+    from ..figure_style import save_figure
     from ..harness_scenarios import build_case
 
     written = []
 
     def save(fig, name: str) -> None:
         path = out / "figures" / name
-        write_atomic(path, lambda tmp: fig.savefig(tmp, format="png"))
+        save_figure(fig, path, write=write_atomic)  # a 300 dpi PNG and a vector PDF beside it
         plt.close(fig)
         written.append(path)
 
@@ -138,8 +129,27 @@ def _figures(table, names: tuple[str, ...], out: Path) -> list[Path]:
     return written
 
 
+def save_partial(out: Path, stop: KeyboardInterrupt, total: int) -> str:
+    """Write the finished cases an interrupted ``compare`` carries (``stop.partial``) to
+    ``out/results.partial.csv``; returns the sentence the interrupt line ends with."""
+    partial = getattr(stop, "partial", None)
+    if partial is None or partial.empty:
+        said = "no case had finished, nothing saved"
+    else:
+        cases = len(partial[["scenario", "seed"]].drop_duplicates())
+        path = write_atomic(out / PARTIAL_RESULTS, lambda tmp: partial.to_csv(tmp, index=False, float_format="%.6g"))
+        said = f"the {cases} of {total} case(s) finished are in {path} (a partial run)"
+    if (out / "results.csv").exists():
+        said += "; the earlier results.csv is left as it was"
+    return said
+
+
 def run(args: argparse.Namespace) -> int:
-    """Validate everything, check the output folder, run, write; returns 0."""
+    """Validate everything, check the output folder, run, write; returns 0 (130/143 when interrupted)."""
+    from ..compare import check_seeds, compare
+    from ..estimator_runs import check_estimators
+    from ..executors import check_workers
+    from ..harness_scenarios import resolve_scenarios
     from ..summary import depth_zero_reduction, write_summary
 
     names = resolve_scenarios(args.scenario)
@@ -147,15 +157,19 @@ def run(args: argparse.Namespace) -> int:
     seeds = check_seeds(args.seeds)
     if args.scheduler is None:
         check_workers(args.workers)
-    out: Path = args.out
-    check_output_folder(out)
+    out: Path = check_output_folder(args.out, subfolders=("figures",))
     command = command_line(args)
     start = time.perf_counter()
-    table = compare(names, estimators, seeds, workers=args.workers, scheduler=args.scheduler, progress=not args.quiet)
+    try:
+        table = compare(names, estimators, seeds, workers=args.workers, scheduler=args.scheduler,
+                        progress=not args.quiet)
+    except KeyboardInterrupt as stop:
+        return report_interrupt("compare", stop, save_partial(out, stop, len(names) * len(seeds)))
     wall = time.perf_counter() - start
     if table.empty:
         raise ValueError("no estimator could run on the scenarios given: " + "; ".join(table.attrs.get("problems", [])[:5]))
     write_atomic(out / "results.csv", lambda tmp: table.to_csv(tmp, index=False, float_format="%.6g"))
+    (out / PARTIAL_RESULTS).unlink(missing_ok=True)  # an earlier interrupted run's cases must not pass for this run's
     figs = [] if args.no_figures else _figures(table, names, out)
     for name in FIGURE_FILES:  # a figure this run did not draw must not pass for one of its own
         stale = out / "figures" / name

@@ -38,12 +38,14 @@ from typing import Any
 import numpy as np
 from filterpy.common import Saver
 
-from limbtrack.estimators import BayesianFusion, ConfidenceFusion, GatedKalman, KalmanBaseline
-from limbtrack.preprocessing.rate_alignment import StreamingAligner
+from limbtrack.preprocessing.zero_velocity import estimate_rest_reference
 from limbtrack.preprocessing.zupt import zupt_integrate
+from limbtrack.sensors.calibration_file import Calibration
 from limbtrack.sensors.model import NOT_TRACKED, JointStream, Trajectory
+from limbtrack.tracking import ESTIMATORS, FusedSample, LiveTracker
 
-ESTIMATOR_NAMES = ("bayesian", "confidence", "kalman", "gated-kalman")
+ESTIMATOR_NAMES = ESTIMATORS.names
+"""The fusion estimators (``tracking.ESTIMATORS``), the paper's and the Kalman family."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -56,6 +58,12 @@ class FusionInputs:
     kinect_state : (M,) 0/1/2. kinect_latency : s, capture-to-arrival delay (0 if unknown).
     imu_ok : (N,) bool, False where an IMU fault detector distrusts the sample (None: all trusted);
         passed to estimators whose class sets ``accepts_imu_faults``.
+    imu_acc, imu_gyr : (N, 3) m/s², rad/s, the raw body-frame readings at ``t_imu`` (None: not
+        kept); with them the replay detects rests causally (``replay``).
+    earth_to_camera : (3, 3) ``R_cam←earth``; with the raw readings the replay runs the pipeline's
+        own causal orientation and rotates with it (``lin_acc``, ``rest`` and ``imu_pos`` are then
+        the offline adapter's, for the offline methods only).
+    gyro_bias : (3,) rad/s, the rest detector's gyro bias (a calibration constant). fs : Hz, nominal IMU rate.
     """
 
     t_imu: np.ndarray
@@ -67,6 +75,11 @@ class FusionInputs:
     kinect_state: np.ndarray
     kinect_latency: float = 0.0
     imu_ok: np.ndarray | None = None
+    imu_acc: np.ndarray | None = None
+    imu_gyr: np.ndarray | None = None
+    earth_to_camera: np.ndarray | None = None
+    gyro_bias: np.ndarray | None = None
+    fs: float | None = None
 
 
 @dataclass
@@ -82,6 +95,7 @@ class FusionRun:
     saver : the ``filterpy.common.Saver`` of the run, when asked for.
     decision_t : (D,) s, the stream time of each record in ``estimator.decisions_`` (the IMU or
         Kinect sample that led to it), for plotting decisions against time.
+    tracker : the ``tracking.LiveTracker`` of the replay (its ``stats``: counts, latencies).
     """
 
     trajectory: Trajectory
@@ -92,6 +106,7 @@ class FusionRun:
     kinect_output: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     saver: Saver | None = None
     decision_t: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    tracker: Any = None
 
     @property
     def latency(self) -> np.ndarray:
@@ -105,7 +120,8 @@ def _valid_fixes(state: np.ndarray, pos: np.ndarray) -> np.ndarray:
 
 def camera_frame_inputs(earth: Any, joints: JointStream, joint: str = "WristRight",
                         rotation: np.ndarray | None = None, kinect_latency: float = 0.0,
-                        imu_pos: np.ndarray | None = None) -> FusionInputs:
+                        imu_pos: np.ndarray | None = None, recording: Any = None,
+                        causal_orientation: bool = False, gyro_bias: np.ndarray | None = None) -> FusionInputs:
     """Fusion inputs from an earth-frame IMU and a joint stream.
 
     Parameters
@@ -115,9 +131,16 @@ def camera_frame_inputs(earth: Any, joints: JointStream, joint: str = "WristRigh
     joint : the joint the IMU is worn at.
     rotation : (3, 3) rotation from the IMU's earth frame to the camera frame (identity if None).
     kinect_latency : s, capture-to-arrival delay of the joint stream.
-    imu_pos : (N, 3) m, earth-frame IMU-only track; by default ZUPT integration
-        (``preprocessing.zupt.zupt_integrate``) of ``lin_acc``, or plain double integration
-        when the IMU never rests.
+    imu_pos : (N, 3) m, earth-frame IMU-only track; by default the offline ZUPT integration
+        (``preprocessing.zupt.zupt_integrate``, which looks ahead to the next rest) of ``lin_acc``,
+        or plain double integration when the IMU never rests. The replay (``replay``) uses its
+        own causal ZUPT track unless told to take this one (offline variants).
+    recording : the raw ``ImuRecording`` behind ``earth`` (same samples): kept as ``imu_acc``,
+        ``imu_gyr`` and ``fs`` so the replay detects rests causally.
+    causal_orientation : with ``recording``, the replay runs the pipeline's own causal AHRS on
+        the raw readings and ``rotation`` (``earth_to_camera``); otherwise it takes ``lin_acc``.
+    gyro_bias : (3,) rad/s, the rest detector's gyro bias; default, with ``recording``, that of its
+        quietest windows (``estimate_rest_reference``: a calibration constant measured offline).
 
     Raises ``ValueError`` when the joint is never tracked, when the streams do not overlap in
     time, or on malformed arrays.
@@ -159,28 +182,117 @@ def camera_frame_inputs(earth: Any, joints: JointStream, joint: str = "WristRigh
     first = int(np.flatnonzero(fixes)[0])
     k0 = min(int(np.searchsorted(t_imu, t_kin[first] - kinect_latency)), t_imu.size - 1)
     imu_pos = imu_pos - imu_pos[k0] + kin_pos[first]
+    raw: dict[str, Any] = {}
+    if recording is not None:
+        acc, gyr = np.array(recording.acc, dtype=float), np.array(recording.gyr, dtype=float)
+        if acc.shape != lin_acc.shape or gyr.shape != lin_acc.shape:
+            raise ValueError(f"recording: expected the {t_imu.size} samples of the earth-frame IMU, got {acc.shape[0]}")
+        if gyro_bias is None:
+            gyro_bias = estimate_rest_reference(acc, gyr, float(recording.fs))[1]
+        raw = dict(imu_acc=acc, imu_gyr=gyr, fs=float(recording.fs), earth_to_camera=R if causal_orientation else None)
+    elif causal_orientation:
+        raise ValueError("causal_orientation: needs the raw recording (recording=...)")
     return FusionInputs(t_imu=t_imu, lin_acc=lin_acc @ R.T, rest=rest, imu_pos=imu_pos, t_kinect=t_kin,
-                        kinect_pos=kin_pos, kinect_state=state, kinect_latency=float(kinect_latency))
+                        kinect_pos=kin_pos, kinect_state=state, kinect_latency=float(kinect_latency),
+                        gyro_bias=None if gyro_bias is None else np.array(gyro_bias, dtype=float), **raw)
+
+
+def imu_rate(inputs: FusionInputs) -> float:
+    """Hz, the IMU's nominal rate: ``inputs.fs``, else 1 / the median sample interval."""
+    if inputs.fs is not None:
+        return float(inputs.fs)
+    return float(1.0 / np.median(np.diff(inputs.t_imu)))
 
 
 def make_estimator(name: str, inputs: FusionInputs, **params: Any) -> Any:
-    """The estimator ``name`` initialised at the first Kinect fix, with ``params`` for its constructor."""
+    """The estimator ``name`` (``tracking.ESTIMATORS``) initialised at the first Kinect fix, with
+    ``dt = 1 / imu_rate(inputs)`` and ``params`` for its constructor: the object ``LiveTracker``
+    would build at that fix."""
+    kind = ESTIMATORS.kind(name)
     fixes = _valid_fixes(inputs.kinect_state, inputs.kinect_pos)
     x0 = inputs.kinect_pos[np.flatnonzero(fixes)[0]]
-    dt = float(np.median(np.diff(inputs.t_imu)))
-    if name == "kalman":
-        return KalmanBaseline(**{"dt": dt, "x0": x0, **params})
-    if name == "gated-kalman":
-        return GatedKalman(**{"dt": dt, "x0": x0, **params})
-    if name == "bayesian":
-        return BayesianFusion(**{"n_sensors": 2, "x0": x0, **params})
-    if name == "confidence":
-        return ConfidenceFusion(**{"n_sensors": 2, "x0": x0, **params})
-    raise ValueError(f"estimator: expected one of {', '.join(ESTIMATOR_NAMES)}, got {name!r}")
+    return kind.make(1.0 / imu_rate(inputs), np.array(x0, dtype=float), **params)
+
+
+def replay_calibration(inputs: FusionInputs) -> Calibration:
+    """The calibration a replay of ``inputs`` runs with: ``inputs.earth_to_camera`` for the causal
+    orientation path (raw readings), identity otherwise (``lin_acc`` already in the camera frame);
+    the streams already share the Kinect's clock (offset 0); the detector's gyro bias ``inputs.gyro_bias``."""
+    rotation = inputs.earth_to_camera if (inputs.earth_to_camera is not None and inputs.imu_acc is not None) else None
+    return Calibration.given(rotation=rotation, gyro_bias=inputs.gyro_bias, fs=imu_rate(inputs))
+
+
+def replay(estimator: str | Any, inputs: FusionInputs, saver: Saver | None = None, imu_track: str = "causal",
+           **params: Any) -> FusionRun:
+    """Replay ``inputs`` through the live pipeline (``tracking.LiveTracker``): the one replay driver.
+
+    Samples are pushed merged in time order (IMU first at equal times), then ``flush()``. What
+    enters the pipeline's IMU stage depends on what ``inputs`` carries:
+
+    - ``imu_acc``/``imu_gyr`` (raw body-frame readings) with ``earth_to_camera``: ``push_imu``,
+      the pipeline's own causal AHRS, rests and ZUPT track (real recordings, ``limbtrack fuse``);
+    - raw readings without ``earth_to_camera``: ``push_imu_linear`` with the camera-frame
+      ``lin_acc`` as given (orientation known: simulated oracle-orientation cases), the raw
+      readings driving the causal rest detector;
+    - neither: ``push_imu_linear`` with the given ``rest`` flags (hand-built inputs).
+
+    estimator : a ``tracking.ESTIMATORS`` name (built at the first fix by ``make_estimator``) or
+        an estimator object already built. saver : a ``filterpy.common.Saver`` saved after every
+        output. imu_track : ``"causal"`` (the pipeline's ZUPT track) or ``"given"``
+        (``inputs.imu_pos``, e.g. the paper's offline drift-corrected track: offline).
+    """
+    if imu_track not in ("causal", "given"):
+        raise ValueError(f"imu_track: expected 'causal' or 'given', got {imu_track!r}")
+    est = make_estimator(estimator, inputs, **params) if isinstance(estimator, str) else estimator
+    tracker = LiveTracker(replay_calibration(inputs), estimator=est, kinect_latency=inputs.kinect_latency,
+                          record_kinect=True, on_output=None if saver is None else (lambda _s: saver.save()))
+    raw = inputs.imu_acc is not None
+    causal_orientation = raw and inputs.earth_to_camera is not None
+    given = imu_track == "given"
+    out: list[FusedSample] = []
+    times, kinds, idx = _events(inputs, -np.inf)
+    for t, kind, i in zip(times, kinds, idx):
+        if kind == 1:
+            out += tracker.push_kinect(t, inputs.kinect_pos[i], inputs.kinect_state[i])
+        elif causal_orientation:
+            out += tracker.push_imu(t, inputs.imu_acc[i], inputs.imu_gyr[i])
+        elif raw:
+            out += tracker.push_imu_linear(t, inputs.lin_acc[i], inputs.imu_acc[i], inputs.imu_gyr[i],
+                                           track=inputs.imu_pos[i] if given else None)
+        else:
+            out += tracker.push_imu_linear(t, inputs.lin_acc[i], rest=bool(inputs.rest[i]),
+                                           track=inputs.imu_pos[i] if given else None)
+    out += tracker.flush()
+    if not out:
+        raise ValueError("replay: the pipeline released no fused sample (no IMU sample after the first Kinect fix)")
+    traj = fused_trajectory(out, name=type(est).__name__)
+    rec = tracker.kinect_records
+    return FusionRun(traj, est, np.array([r.t for r in rec]), np.array([r.wait for r in rec]),
+                     np.array([r.compute for r in rec]), np.array([r.position for r in rec]).reshape(-1, 3),
+                     decision_t=np.array(tracker.decision_times), tracker=tracker)
+
+
+def fused_trajectory(samples: list[FusedSample], name: str = "") -> Trajectory:
+    """The ``Trajectory`` (t, pos, cov, sigma, source) of a list of ``FusedSample``s."""
+    return Trajectory(t=np.array([s.t for s in samples]), pos=np.array([s.position for s in samples]),
+                      cov=np.array([s.cov for s in samples]), sigma=np.array([s.sigma for s in samples]),
+                      source=np.array([s.source for s in samples], dtype=object), name=name)
+
+
+def run_fusion(name: str, inputs: FusionInputs, saver: bool = False, **params: Any) -> FusionRun:
+    """Run estimator ``name`` (one of ``ESTIMATOR_NAMES``) over ``inputs`` through the live pipeline
+    (``replay``); ``saver=True`` records the estimator with ``filterpy.common.Saver`` after every
+    output (``FusionRun.saver``); ``params`` go to the estimator's constructor."""
+    ESTIMATORS.kind(name)
+    est = make_estimator(name, inputs, **params)
+    rec = Saver(est) if saver else None
+    run = replay(est, inputs, saver=rec)
+    run.saver = rec
+    return run
 
 
 def _events(inputs: FusionInputs, t_start: float):
-    """(time, kind, index) merged in time order; kind 0 IMU, 1 Kinect (IMU first at equal times)."""
+    """(time, kind, index) merged in time order from ``t_start``; kind 0 IMU, 1 Kinect (IMU first at equal times)."""
     ki = np.flatnonzero(inputs.t_kinect >= t_start)
     ii = np.flatnonzero(inputs.t_imu >= t_start)
     t = np.concatenate([inputs.t_imu[ii], inputs.t_kinect[ki]])
@@ -190,154 +302,9 @@ def _events(inputs: FusionInputs, t_start: float):
     return t[order], kind[order], idx[order]
 
 
-def run_fusion(name: str, inputs: FusionInputs, saver: bool = False, **params: Any) -> FusionRun:
-    """Run estimator ``name`` (one of ``ESTIMATOR_NAMES``) over ``inputs``; see the module docstring.
-
-    ``saver=True`` records the estimator with ``filterpy.common.Saver`` after every IMU sample
-    (``FusionRun.saver``); ``params`` go to the estimator's constructor.
-    """
-    if name not in ESTIMATOR_NAMES:
-        raise ValueError(f"estimator: expected one of {', '.join(ESTIMATOR_NAMES)}, got {name!r}")
-    est = make_estimator(name, inputs, **params)
-    rec = Saver(est) if saver else None
-    run = _run_kalman(est, inputs, rec) if name in ("kalman", "gated-kalman") else _run_aligned(est, inputs, rec)
-    run.saver = rec
-    return run
-
-
 def _first_fix_time(inputs: FusionInputs) -> tuple[int, float]:
     j = int(np.flatnonzero(_valid_fixes(inputs.kinect_state, inputs.kinect_pos))[0])
     return j, float(inputs.t_kinect[j])
-
-
-class _KalmanStream:
-    """Event handling of a Kalman estimator, with rollback for delayed Kinect samples."""
-
-    def __init__(self, kf: KalmanBaseline, inputs: FusionInputs, t0: float) -> None:
-        self.kf, self.inputs = kf, inputs
-        self.gated = isinstance(kf, GatedKalman)
-        self.t = t0  # time of the filter's state
-        self.u_last = np.zeros(3)
-        keep = int(np.ceil(inputs.kinect_latency / max(kf.dt, 1e-6))) + 4
-        self.history: deque[tuple[float, np.ndarray, np.ndarray, np.ndarray, bool]] = deque(maxlen=keep)
-
-    def _advance(self, t: float, u: np.ndarray) -> None:
-        dt = t - self.t
-        if dt > 0:
-            self.kf.predict(u=u, dt=dt)
-            self.t = t
-
-    def imu(self, k: int) -> None:
-        a = self.inputs.lin_acc[k]
-        u = 0.5 * (self.u_last + a) if k > 0 else a
-        self._advance(self.inputs.t_imu[k], u)
-        rest = bool(self.inputs.rest[k])
-        if rest and self.gated:
-            self.kf.update_zero_velocity()
-        self.u_last = a
-        self.history.append((self.t, u, self.kf.x.copy(), self.kf.P.copy(), rest))
-
-    def kinect(self, j: int) -> None:
-        z, st = self.inputs.kinect_pos[j], int(self.inputs.kinect_state[j])
-        valid = st != NOT_TRACKED and np.all(np.isfinite(z))
-        t_capture = self.inputs.t_kinect[j] - self.inputs.kinect_latency
-        replay: list[tuple[float, np.ndarray, bool]] = []
-        if self.inputs.kinect_latency > 0 and self.history and t_capture < self.t:
-            # roll back to the last stored state at or before the capture time, keep the rest to replay
-            entries = list(self.history)
-            base = max((i for i, e in enumerate(entries) if e[0] <= t_capture), default=None)
-            if base is not None:
-                tb, _, xb, Pb, _ = entries[base]
-                self.kf.x, self.kf.P, self.t = xb.copy(), Pb.copy(), tb
-                replay = [(e[0], e[1], e[4]) for e in entries[base + 1:]]
-                self._advance(t_capture, replay[0][1] if replay else self.u_last)
-        else:
-            self._advance(max(t_capture, self.t), self.u_last)
-        if valid:
-            if self.gated:
-                self.kf.update(z, state=st)
-            else:
-                self.kf.update(z)
-        if replay:
-            kept = list(self.history)[: len(self.history) - len(replay)]
-            self.history.clear()
-            self.history.extend(kept)
-            for t_step, u, rest in replay:
-                self._advance(t_step, u)
-                if rest and self.gated:
-                    self.kf.update_zero_velocity(record=False)
-                self.history.append((self.t, u, self.kf.x.copy(), self.kf.P.copy(), rest))
-
-
-def _run_kalman(kf: KalmanBaseline, inputs: FusionInputs, saver: Saver | None) -> FusionRun:
-    j0, t0 = _first_fix_time(inputs)
-    stream = _KalmanStream(kf, inputs, t0 - inputs.kinect_latency)
-    out_t, out_x, out_P = [], [], []
-    k_t, k_wait, k_comp, k_out = [], [], [], []
-    log = getattr(kf, "decisions_", None)
-    dec_t: list[float] = []
-    times, kinds, idx = _events(inputs, t0)
-    for t, kind, i in zip(times, kinds, idx):
-        if kind == 0:
-            stream.imu(i)
-            if saver is not None:
-                saver.save()
-            out_t.append(t)
-            out_x.append(kf.position)
-            out_P.append(kf.position_cov)
-        else:
-            start = time.perf_counter()
-            stream.kinect(i)
-            pos = kf.position
-            k_comp.append(time.perf_counter() - start)
-            k_t.append(t)
-            k_wait.append(0.0)
-            k_out.append(pos)
-        if log is not None:
-            dec_t.extend([t] * (log.count - len(dec_t)))
-    traj = Trajectory(t=np.array(out_t), pos=np.array(out_x), cov=np.array(out_P), name=type(kf).__name__)
-    return FusionRun(traj, kf, np.array(k_t), np.array(k_wait), np.array(k_comp), np.array(k_out).reshape(-1, 3),
-                     decision_t=np.array(dec_t))
-
-
-def _run_aligned(est: BayesianFusion, inputs: FusionInputs, saver: Saver | None) -> FusionRun:
-    """Paper-style fusion: eq. 17 alignment, then one predict + update per Kinect sample."""
-    j0, t0 = _first_fix_time(inputs)
-    aligner = StreamingAligner()
-    t_last = t0
-    out_t, out_x, out_P = [], [], []
-    k_t, k_wait, k_comp, k_out = [], [], [], []
-    log = getattr(est, "decisions_", None)
-    dec_t: list[float] = []
-    times, kinds, idx = _events(inputs, t0)
-    for t, kind, i in zip(times, kinds, idx):
-        start = time.perf_counter()
-        if kind == 0:
-            released = aligner.push_fast(t, inputs.imu_pos[i])
-        else:
-            released = aligner.push_slow(t, i)
-        for s in released:
-            j = s.payload
-            kin = inputs.kinect_pos[j] if inputs.kinect_state[j] != NOT_TRACKED else np.full(3, np.nan)
-            if s.t > t_last:
-                est.predict(dt=s.t - t_last)
-                t_last = s.t
-            est.update(np.concatenate([s.fast, kin]))
-            k_comp.append(time.perf_counter() - start)
-            k_t.append(s.t)
-            k_wait.append(s.wait)
-            k_out.append(est.x[:, 0].copy())
-            if log is not None:
-                dec_t.extend([s.t] * (log.count - len(dec_t)))
-        if kind == 0:
-            if saver is not None:
-                saver.save()
-            out_t.append(t)
-            out_x.append(est.x[:, 0].copy())
-            out_P.append(est.P.copy())
-    traj = Trajectory(t=np.array(out_t), pos=np.array(out_x), cov=np.array(out_P), name=type(est).__name__)
-    return FusionRun(traj, est, np.array(k_t), np.array(k_wait), np.array(k_comp), np.array(k_out).reshape(-1, 3),
-                     decision_t=np.array(dec_t))
 
 
 def kinect_only(inputs: FusionInputs, method: str = "hold", t: np.ndarray | None = None) -> Trajectory:
@@ -469,7 +436,7 @@ def simulated_case(name: str, seed: int, orientation: str = "oracle",
         lin_acc = lin_acc @ align.T
     stream = _EarthStream(t=np.array(imu.t), lin_acc=lin_acc, rest=np.array(earth.rest))
     inputs = camera_frame_inputs(stream, joints, "WristRight", rotation=np.array(pose.rotation),
-                                 kinect_latency=float(kinect_truth.latency))
+                                 kinect_latency=float(kinect_truth.latency), recording=imu)
     truth_pos = np.array(pose.to_camera(np.array(scenario.motion.pos)))
     return SimulatedCase(inputs, occ, orientation, np.array(scenario.motion.t), truth_pos)
 
@@ -481,5 +448,6 @@ class _EarthStream:
     rest: np.ndarray
 
 
-__all__ = ["ESTIMATOR_NAMES", "FusionInputs", "FusionRun", "SimulatedCase", "camera_frame_inputs", "make_estimator",
-           "run_fusion", "run_offline", "kinect_only", "imu_only", "simulated_case"]
+__all__ = ["ESTIMATOR_NAMES", "FusionInputs", "FusionRun", "SimulatedCase", "camera_frame_inputs", "fused_trajectory",
+           "imu_rate", "make_estimator", "replay", "replay_calibration", "run_fusion", "run_offline", "kinect_only",
+           "imu_only", "simulated_case"]

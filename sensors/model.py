@@ -27,6 +27,7 @@ from .validation import (
     check_acceleration_units,
     check_position_units,
     check_rate_units,
+    check_time_units,
     frozen_copy,
 )
 
@@ -68,11 +69,12 @@ class ImuRecording:
 
     def __post_init__(self) -> None:
         t = as_time(self.t)
+        check_time_units(t)
         n = t.size
         acc = as_array(self.acc, "acc", (3,), n)
         gyr = as_array(self.gyr, "gyr", (3,), n)
         check_acceleration_units(acc)
-        check_rate_units(gyr)
+        check_rate_units(gyr, acc=acc, t=t)
         _set(self, "t", t)
         _set(self, "acc", acc)
         _set(self, "gyr", gyr)
@@ -162,6 +164,7 @@ class JointStream:
 
     def __post_init__(self) -> None:
         t = as_time(self.t)
+        check_time_units(t)
         m = t.size
         joints = tuple(str(j) for j in self.joints)
         if len(set(joints)) != len(joints):
@@ -271,6 +274,9 @@ class Trajectory:
     cov : (K, 3, 3) m², optional position covariance.
     quat : (K, 4) optional orientation quaternion [w, x, y, z] (body to reference frame).
     name : label (estimator or source name).
+    sigma : (K, 3) m, optional 1-sigma per axis (>= 0), as ``limbtrack fuse`` writes it (sx, sy, sz).
+    source : (K,) optional str per sample, which sensors the estimate rests on: one of
+        ``TRAJECTORY_SOURCES`` ("both", "imu", "kinect", "none").
     """
 
     t: np.ndarray
@@ -278,6 +284,8 @@ class Trajectory:
     cov: np.ndarray | None = None
     quat: np.ndarray | None = None
     name: str = ""
+    sigma: np.ndarray | None = None
+    source: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         t = as_time(self.t)
@@ -295,6 +303,21 @@ class Trajectory:
             if np.any(np.abs(norm - 1.0) > 1e-3):
                 raise ValueError("quat: quaternions must have unit norm ([w, x, y, z]); normalise them first")
             _set(self, "quat", quat)
+        if self.sigma is not None:
+            sigma = as_array(self.sigma, "sigma", (3,), k)
+            if np.any(sigma < 0):
+                raise ValueError("sigma: 1-sigma values must be >= 0 m (standard deviations, not variances or signed errors)")
+            _set(self, "sigma", sigma)
+        if self.source is not None:
+            source = np.array(self.source, dtype=object)
+            if source.shape != (k,):
+                raise ValueError(f"source: expected {k} labels, one per sample, got shape {source.shape}")
+            bad = sorted({str(v) for v in source if v not in TRAJECTORY_SOURCES})
+            if bad:
+                raise ValueError(f"source: unknown label(s) {', '.join(bad)}; use {', '.join(TRAJECTORY_SOURCES)}")
+            source = source.astype(str)
+            source.flags.writeable = False
+            _set(self, "source", source)
 
     def __len__(self) -> int:
         return int(self.t.size)
@@ -307,6 +330,10 @@ class Trajectory:
                 data[f"c{'xyz'[a]}{'xyz'[b]}"] = self.cov[:, a, b]
         if self.quat is not None:
             data.update({f"q{c}": self.quat[:, i] for i, c in enumerate("wxyz")})
+        if self.sigma is not None:
+            data.update({f"s{c}": self.sigma[:, i] for i, c in enumerate("xyz")})
+        if self.source is not None:
+            data["source"] = self.source
         return pd.DataFrame(data)
 
     @classmethod
@@ -320,7 +347,10 @@ class Trajectory:
             for (a, b), col in zip(_COV_PAIRS, cov_cols):
                 cov[:, a, b] = cov[:, b, a] = frame[col].to_numpy(dtype=float)
         quat = frame[["qw", "qx", "qy", "qz"]].to_numpy() if {"qw", "qx", "qy", "qz"} <= set(frame.columns) else None
-        return cls(t=frame["t"].to_numpy(), pos=frame[["x", "y", "z"]].to_numpy(), cov=cov, quat=quat, name=name)
+        sigma = frame[["sx", "sy", "sz"]].to_numpy(dtype=float) if {"sx", "sy", "sz"} <= set(frame.columns) else None
+        source = frame["source"].to_numpy(dtype=object) if "source" in frame.columns else None
+        return cls(t=frame["t"].to_numpy(), pos=frame[["x", "y", "z"]].to_numpy(), cov=cov, quat=quat, name=name,
+                   sigma=sigma, source=source)
 
     def at(self, t: np.ndarray) -> np.ndarray:
         """Positions linearly interpolated at times ``t`` (Q,), s -> (Q, 3) m; NaN outside the span."""
@@ -328,6 +358,8 @@ class Trajectory:
         return np.stack([np.interp(t, self.t, self.pos[:, i], left=np.nan, right=np.nan) for i in range(3)], axis=1)
 
 
+TRAJECTORY_SOURCES = ("both", "imu", "kinect", "none")
+"""``Trajectory.source`` labels: both sensors, the IMU alone, the Kinect alone, neither (prediction only)."""
 _COV_PAIRS = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
 
 

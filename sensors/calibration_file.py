@@ -1,0 +1,188 @@
+"""A session's IMU-to-Kinect calibration as a record and a versioned JSON file.
+
+``Calibration`` holds what the live pipeline and ``limbtrack fuse`` need from a calibration: the
+time offset (s, ``t_kinect = t_imu + offset``), ``R_cam←earth`` (the IMU's earth frame, z up,
+to the camera frame), the accelerometer bias fitted with the rotation, the gyro bias at rest
+(the rest detector's, rad/s), their uncertainties, the IMU's nominal rate, and the quality flags
+of the fit. ``Calibration.from_fit`` builds it from ``sensors.calibration.calibrate_imu_to_kinect``'s
+result; ``Calibration.given`` from a known rotation and offset (no fit). One calibration is
+meant to be reused for a session's later recordings (``limbtrack calibrate`` once, then
+``fuse --calibration`` / ``live --calibration``).
+
+File format (``CALIBRATION_FORMAT``, ``version`` ``CALIBRATION_VERSION``): a JSON object with
+``format``, ``version``, ``offset_s``, ``rotation`` (3 rows of 3), ``acc_bias_mps2`` and
+``acc_bias_std_mps2`` (3 numbers or null), ``gyro_bias_radps`` (3 numbers), ``fs_hz`` (number or
+null), ``rotation_std_deg`` (3 numbers or null), ``rotation_bound_deg`` (number or null, 95 %),
+``offset_peak_r`` (number or null), ``joint``, ``domain``, ``method`` ("estimated" or "given"),
+``problems`` (list of strings; empty = reliable). ``load`` names the field at fault and the fix.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+CALIBRATION_FORMAT = "limbtrack-calibration"
+CALIBRATION_VERSION = 1
+
+
+def _vector(value: Any, name: str, optional: bool = True) -> np.ndarray | None:
+    if value is None:
+        if optional:
+            return None
+        raise ValueError(f"{name}: required, got null")
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected 3 numbers, got {value!r}") from None
+    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name}: expected 3 finite numbers, got {value!r}")
+    return arr
+
+
+def check_rotation(value: Any, name: str = "rotation") -> np.ndarray:
+    """(3, 3) proper rotation from ``value``; ``ValueError`` naming ``name`` otherwise."""
+    try:
+        rot = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected 3 rows of 3 numbers, got {value!r}") from None
+    if rot.shape != (3, 3) or not np.all(np.isfinite(rot)):
+        raise ValueError(f"{name}: expected 3 rows of 3 finite numbers, got shape {rot.shape}")
+    if not np.allclose(rot @ rot.T, np.eye(3), atol=1e-6) or np.linalg.det(rot) < 0:
+        raise ValueError(f"{name}: not a rotation matrix (rows must be orthonormal, det +1); re-run limbtrack calibrate")
+    return rot
+
+
+@dataclass(frozen=True, eq=False)
+class Calibration:
+    """A session's calibration (module docstring). Units: s, m/s², rad/s, deg, Hz."""
+
+    offset: float = 0.0
+    rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
+    gyro_bias: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    acc_bias: np.ndarray | None = None
+    acc_bias_std: np.ndarray | None = None
+    fs: float | None = None
+    rotation_std_deg: np.ndarray | None = None
+    rotation_bound_deg: float | None = None
+    offset_peak_r: float | None = None
+    joint: str = "WristRight"
+    domain: str = ""
+    method: str = "given"
+    problems: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if not math.isfinite(float(self.offset)):
+            raise ValueError(f"offset_s: must be a finite number of seconds, got {self.offset}")
+        object.__setattr__(self, "offset", float(self.offset))
+        object.__setattr__(self, "rotation", check_rotation(self.rotation))
+        object.__setattr__(self, "gyro_bias", _vector(self.gyro_bias, "gyro_bias_radps", optional=False))
+        object.__setattr__(self, "acc_bias", _vector(self.acc_bias, "acc_bias_mps2"))
+        object.__setattr__(self, "acc_bias_std", _vector(self.acc_bias_std, "acc_bias_std_mps2"))
+        object.__setattr__(self, "rotation_std_deg", _vector(self.rotation_std_deg, "rotation_std_deg"))
+        if self.fs is not None and not (math.isfinite(float(self.fs)) and float(self.fs) > 0):
+            raise ValueError(f"fs_hz: must be a positive number of Hz or null, got {self.fs}")
+        if self.method not in ("estimated", "given"):
+            raise ValueError(f"method: must be 'estimated' or 'given', got {self.method!r}")
+        object.__setattr__(self, "problems", tuple(str(p) for p in self.problems))
+
+    @property
+    def reliable(self) -> bool:
+        """True when the fit raised no quality flag (a given calibration always is)."""
+        return not self.problems
+
+    @classmethod
+    def given(cls, rotation: np.ndarray | None = None, offset: float = 0.0, gyro_bias: np.ndarray | None = None,
+              fs: float | None = None, joint: str = "WristRight") -> "Calibration":
+        """A calibration stated by the user (no fit, no uncertainty)."""
+        return cls(offset=offset, rotation=np.eye(3) if rotation is None else rotation,
+                   gyro_bias=np.zeros(3) if gyro_bias is None else gyro_bias, fs=fs, joint=joint, method="given")
+
+    @classmethod
+    def from_fit(cls, fit: Any, gyro_bias: np.ndarray, fs: float, confidence: float = 0.95) -> "Calibration":
+        """From an ``ImuKinectCalibration`` (``calibrate_imu_to_kinect``) and the rest gyro bias (3,) rad/s."""
+        frame = fit.frame
+        return cls(
+            offset=fit.offset, rotation=fit.rotation, gyro_bias=gyro_bias, acc_bias=fit.acc_bias,
+            acc_bias_std=fit.acc_bias_std, fs=fs,
+            rotation_std_deg=None if frame is None else np.degrees(np.asarray(frame.angle_std, dtype=float)),
+            rotation_bound_deg=None if frame is None else float(frame.angle_bound_deg(confidence)),
+            offset_peak_r=float(fit.time.peak), joint=fit.joint, domain=fit.domain, method="estimated",
+            problems=tuple(fit.problems),
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON object of the file format (module docstring)."""
+        def listed(v):
+            return None if v is None else [float(x) for x in np.ravel(v)]
+
+        def number(v):
+            return None if v is None or not math.isfinite(float(v)) else float(v)
+
+        return {
+            "format": CALIBRATION_FORMAT, "version": CALIBRATION_VERSION, "offset_s": self.offset,
+            "rotation": [[float(x) for x in row] for row in self.rotation], "gyro_bias_radps": listed(self.gyro_bias),
+            "acc_bias_mps2": listed(self.acc_bias), "acc_bias_std_mps2": listed(self.acc_bias_std),
+            "fs_hz": number(self.fs), "rotation_std_deg": listed(self.rotation_std_deg),
+            "rotation_bound_deg": number(self.rotation_bound_deg), "offset_peak_r": number(self.offset_peak_r),
+            "joint": self.joint, "domain": self.domain, "method": self.method, "problems": list(self.problems),
+        }
+
+    def save(self, path: str | Path) -> Path:
+        """Write the JSON file (to a temporary name, then renamed: never half-written); returns the path."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + ".part")
+        tmp.write_text(json.dumps(self.to_dict(), indent=2) + "\n")
+        tmp.replace(path)
+        return path
+
+    @classmethod
+    def from_dict(cls, data: Any, where: str = "calibration") -> "Calibration":
+        """Validate a JSON object of the file format; ``ValueError`` names the field at fault."""
+        if not isinstance(data, dict):
+            raise ValueError(f"{where}: expected a JSON object, got {type(data).__name__}")
+        if data.get("format") != CALIBRATION_FORMAT:
+            raise ValueError(f"{where}: field 'format' must be {CALIBRATION_FORMAT!r}, got {data.get('format')!r}; "
+                             "write the file with limbtrack calibrate")
+        if data.get("version") != CALIBRATION_VERSION:
+            raise ValueError(f"{where}: field 'version' is {data.get('version')!r}, this limbtrack reads version "
+                             f"{CALIBRATION_VERSION}; re-run limbtrack calibrate")
+        for key in ("offset_s", "rotation", "gyro_bias_radps"):
+            if key not in data:
+                raise ValueError(f"{where}: field {key!r} is missing; re-run limbtrack calibrate")
+        if isinstance(data["offset_s"], bool) or not isinstance(data["offset_s"], (int, float)):
+            raise ValueError(f"{where}: field 'offset_s' must be a number of seconds, got {data['offset_s']!r}")
+        problems = data.get("problems", [])
+        if not isinstance(problems, list):
+            raise ValueError(f"{where}: field 'problems' must be a list of strings, got {problems!r}")
+        try:
+            return cls(
+                offset=data["offset_s"], rotation=data["rotation"], gyro_bias=data["gyro_bias_radps"],
+                acc_bias=data.get("acc_bias_mps2"), acc_bias_std=data.get("acc_bias_std_mps2"), fs=data.get("fs_hz"),
+                rotation_std_deg=data.get("rotation_std_deg"), rotation_bound_deg=data.get("rotation_bound_deg"),
+                offset_peak_r=data.get("offset_peak_r"), joint=str(data.get("joint", "WristRight")),
+                domain=str(data.get("domain", "")), method=str(data.get("method", "estimated")), problems=problems,
+            )
+        except ValueError as err:
+            raise ValueError(f"{where}: field {err}") from None
+
+    @classmethod
+    def load(cls, path: str | Path) -> "Calibration":
+        """Read a calibration file; ``FileNotFoundError`` / ``ValueError`` name the file and the field."""
+        path = Path(path)
+        if not path.is_file():
+            raise FileNotFoundError(f"{path}: no such calibration file; write one with limbtrack calibrate --out {path}")
+        try:
+            data = json.loads(path.read_text())
+        except (UnicodeDecodeError, json.JSONDecodeError) as err:
+            raise ValueError(f"{path}: not a JSON calibration file ({err}); write one with limbtrack calibrate") from None
+        return cls.from_dict(data, where=str(path))
+
+
+__all__ = ["CALIBRATION_FORMAT", "CALIBRATION_VERSION", "Calibration", "check_rotation"]

@@ -1,0 +1,219 @@
+"""The live pipeline's IMU stage: one raw sample in, one camera-frame IMU step out, causally.
+
+Each raw body-frame sample (t s, specific force (3,) m/s², angular rate (3,) rad/s) goes through,
+in order:
+
+1. the streaming zero-velocity detector (``preprocessing.zero_velocity.ZeroVelocityDetector``,
+   SHOE with the carried reference, hysteresis and run-length rules). It decides a sample
+   ``delay`` samples after it arrived (0.53 s with the defaults at any rate), so the stage
+   releases each sample ``delay`` samples late; that delay is part of every output's latency
+   (``CausalImuStage.delay_s``). Its gyro bias is the calibration's (a session constant,
+   ``Calibration.gyro_bias``), never one estimated from the samples to come;
+2. orientation, the imufusion AHRS (ENU, z up) one sample at a time: the initial tilt is that of
+   the mean specific force over the first ``init_window`` s (those samples are already in the
+   stage's buffer, within the detector's delay), the accelerometer corrects the tilt at rests
+   (gain ``gain``), motion up to ``gyro_only_max`` s is integrated from the gyroscope alone and
+   longer motion, or motion before the first rest, keeps a weak pull (``motion_gain``) with
+   imufusion's acceleration rejection; the gyro bias is the running mean rate over the current
+   rest (the calibration's before the first); g is the running mean of |acc| over rests (the
+   initial window's before). Unlike the offline adapter (``sensors.orientation.earth_frame_imu``)
+   nothing is interpolated between rests, carried back, or chosen by a segment's length;
+3. gravity removed, rotated into the camera frame with the calibration's ``R_cam←earth``;
+4. the IMU-only position track: ``preprocessing.zupt.ZuptIntegrator``, causal ZUPT (dead
+   reckoning from the last rest with that rest's bias; at a rest's first sample the segment's
+   endpoint takes the linear velocity-drift correction, then is held: no backward correction,
+   no bias interpolated toward a future rest).
+
+``push_linear`` is the second entry point (``push_decided`` a third, rest flags supplied), for recordings whose orientation is known (simulated
+"oracle-orientation" cases): the earth-frame linear acceleration comes with the raw sample, step 2
+is skipped, and the raw sample still drives the rest detector.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import imufusion
+import numpy as np
+
+from limbtrack.preprocessing.rotations import rotate
+from limbtrack.preprocessing.zero_velocity import ZeroVelocityDetector
+from limbtrack.preprocessing.zupt import ZuptIntegrator
+from limbtrack.sensors.orientation import UP, ahrs_settings, tilt_quaternion
+
+
+@dataclass(frozen=True, eq=False)
+class ImuStep:
+    """One decided IMU sample, Kinect clock, camera frame.
+
+    t : s. lin_acc : (3,) m/s² linear acceleration (gravity removed). rest : zero-velocity flag.
+    track : (3,) m, the causal ZUPT position relative to the stage's first sample.
+    ok : False where the IMU fault detector distrusted the raw sample.
+    """
+
+    t: float
+    lin_acc: np.ndarray
+    rest: bool
+    track: np.ndarray
+    ok: bool = True
+
+
+@dataclass(frozen=True)
+class AhrsParams:
+    """Settings of the stage's AHRS (units in brackets; ``sensors.orientation.earth_frame_imu``'s meaning).
+
+    gain [-] at rests; motion_gain [-] in long motion and before the first rest; gyro_only_max [s];
+    acceleration_rejection [deg]; rejection_timeout [s]; gyroscope_range [deg/s]; init_window [s].
+    """
+
+    gain: float = 0.5
+    motion_gain: float = 0.2
+    gyro_only_max: float = 5.0
+    acceleration_rejection: float = 10.0
+    rejection_timeout: float = 5.0
+    gyroscope_range: float = 2000.0
+    init_window: float = 0.1
+
+
+class CausalImuStage:
+    """Raw IMU samples in, ``ImuStep``s out ``delay`` samples later (module docstring).
+
+    Parameters
+    ----------
+    fs : Hz, nominal sample rate (detector windows, AHRS period).
+    rotation : (3, 3) ``R_cam←earth``. offset : s added to IMU timestamps (Kinect clock).
+    gyro_bias : (3,) rad/s, the detector's and the AHRS's gyro bias before the first rest.
+    ahrs : ``AhrsParams``. **detector_params : fields of ``ZeroVelocityParams``.
+    """
+
+    def __init__(self, fs: float, rotation: np.ndarray | None = None, offset: float = 0.0,
+                 gyro_bias: np.ndarray | None = None, ahrs: AhrsParams = AhrsParams(),
+                 **detector_params: float) -> None:
+        self.fs = float(fs)
+        self.rotation = np.eye(3) if rotation is None else np.array(rotation, dtype=float)
+        self.offset = float(offset)
+        bias = np.zeros(3) if gyro_bias is None else np.array(gyro_bias, dtype=float)
+        self.detector = ZeroVelocityDetector(fs, gyro_bias=bias, **detector_params)
+        self.delay = self.detector.delay
+        self.ahrs_params = ahrs
+        self._settings = {
+            "rest": ahrs_settings(fs, ahrs.gain, ahrs.acceleration_rejection, ahrs.rejection_timeout, ahrs.gyroscope_range),
+            "pull": ahrs_settings(fs, ahrs.motion_gain, ahrs.acceleration_rejection, ahrs.rejection_timeout,
+                                  ahrs.gyroscope_range),
+        }
+        self._init_n = max(2, int(round(ahrs.init_window * fs)))
+        self._pending: deque[tuple] = deque()  # (t, acc, gyr, lin_acc | None, ok, track | None)
+        self._ahrs: imufusion.Ahrs | None = None
+        self._mode = ""
+        self._bias = bias
+        self._rest_gyr, self._rest_norm, self._rest_count = np.zeros(3), 0.0, 0
+        self._gravity = 0.0
+        self._seen_rest = False
+        self._motion_start: float | None = None
+        self._t_prev: float | None = None
+        self._integrator = ZuptIntegrator()
+        self._mode_in: str | None = None
+
+    @property
+    def delay_s(self) -> float:
+        """s, the detector's delay: how late each sample leaves the stage."""
+        return self.delay / self.fs
+
+    def push(self, t: float, acc: np.ndarray, gyr: np.ndarray, ok: bool = True) -> list[ImuStep]:
+        """One raw sample (t s on the IMU clock, (3,) m/s², (3,) rad/s), finite, in time order;
+        returns the steps decided by it (zero or one)."""
+        return self._push(t, acc, gyr, None, ok)
+
+    def push_linear(self, t: float, acc: np.ndarray, gyr: np.ndarray, lin_acc: np.ndarray, ok: bool = True,
+                    track: np.ndarray | None = None) -> list[ImuStep]:
+        """Like ``push`` with the earth-frame linear acceleration ``lin_acc`` (3,) m/s² known (no AHRS).
+
+        ``track`` (3,) m, camera frame: an IMU-only position supplied from outside (e.g. an offline
+        drift-corrected track) that replaces the causal ZUPT track in the step."""
+        return self._push(t, acc, gyr, np.array(lin_acc, dtype=float), ok, track)
+
+    def push_decided(self, t: float, lin_acc: np.ndarray, rest: bool, ok: bool = True,
+                     track: np.ndarray | None = None) -> list[ImuStep]:
+        """Third entry point, for replays whose rest flags come with the samples (e.g. hand-built
+        fusion inputs): no detector, no delay; causal only if the caller's flags are."""
+        self._check_mode("decided")
+        return [self._process(float(t), None, None, np.array(lin_acc, dtype=float), bool(ok), track, bool(rest))]
+
+    def _check_mode(self, mode: str) -> None:
+        if self._mode_in is None:
+            self._mode_in = mode
+        elif self._mode_in != mode:
+            raise ValueError(f"CausalImuStage: {mode!r} samples cannot follow {self._mode_in!r} ones in one stream; "
+                             "use one entry point")
+
+    def flush(self) -> list[ImuStep]:
+        """The samples still pending, decided with the detector's end-of-recording rules."""
+        decisions = self.detector.flush()
+        out = []
+        while self._pending:
+            out.append(self._process(*self._pending.popleft(), decisions.pop(0)))
+        return out
+
+    def _push(self, t, acc, gyr, lin_acc, ok, track=None) -> list[ImuStep]:
+        self._check_mode("raw" if lin_acc is None else "linear")
+        acc = np.array(acc, dtype=float)
+        gyr = np.array(gyr, dtype=float)
+        self._pending.append((float(t), acc, gyr, lin_acc, bool(ok), track))
+        decision = self.detector.update(acc, gyr)
+        if decision is None:
+            return []
+        return [self._process(*self._pending.popleft(), decision)]
+
+    def _process(self, t: float, acc: np.ndarray, gyr: np.ndarray, lin_acc: np.ndarray | None, ok: bool,
+                 given_track: np.ndarray | None, rest: bool) -> ImuStep:
+        if lin_acc is None:
+            lin_acc = self._orientation_step(t, acc, gyr, rest)
+        R = self.rotation
+        track = R @ self._integrator.step(t, lin_acc, rest) if given_track is None else np.array(given_track, dtype=float)
+        self._t_prev = t
+        return ImuStep(t=t + self.offset, lin_acc=R @ lin_acc, rest=bool(rest), track=track, ok=ok)
+
+    def _orientation_step(self, t: float, acc: np.ndarray, gyr: np.ndarray, rest: bool) -> np.ndarray:
+        """AHRS update for one decided sample; returns the earth-frame linear acceleration (3,) m/s²."""
+        if self._ahrs is None:
+            window = [acc] + [p[1] for p in list(self._pending)[: self._init_n - 1]]
+            mean = np.mean(window, axis=0)
+            self._ahrs = imufusion.Ahrs()
+            self._ahrs.set_settings(self._settings["pull"])
+            self._ahrs.set_quaternion(tilt_quaternion(mean))
+            self._ahrs.skip_startup()
+            self._mode = "pull"
+            self._gravity = float(np.linalg.norm(mean))
+        if rest:
+            if self._motion_start is not None or not self._seen_rest:
+                self._rest_gyr, self._rest_norm, self._rest_count = np.zeros(3), 0.0, 0
+            self._seen_rest = True
+            self._motion_start = None
+            self._rest_gyr = self._rest_gyr + gyr
+            self._rest_norm += float(np.linalg.norm(acc))
+            self._rest_count += 1
+            self._bias = self._rest_gyr / self._rest_count
+            self._gravity = self._rest_norm / self._rest_count
+            mode = "rest"
+        elif not self._seen_rest:
+            mode = "pull"
+        else:
+            if self._motion_start is None:
+                self._motion_start = t
+            mode = "pull" if t - self._motion_start > self.ahrs_params.gyro_only_max else "gyro"
+        if mode != self._mode and mode != "gyro":
+            self._ahrs.set_settings(self._settings[mode])
+        self._mode = mode
+        dt = 1.0 / self.fs if self._t_prev is None else t - self._t_prev
+        if abs(dt * self.fs - 1.0) > 0.01:
+            self._ahrs.set_sample_period(float(dt))
+        else:
+            self._ahrs.set_sample_period(1.0 / self.fs)
+        feedback = acc / self._gravity if mode != "gyro" else np.zeros(3)
+        self._ahrs.update_no_magnetometer(np.degrees(gyr - self._bias), feedback)
+        quat = np.asarray(self._ahrs.get_quaternion(), dtype=float)
+        return rotate(quat / np.linalg.norm(quat), acc) - self._gravity * UP
+
+
+__all__ = ["AhrsParams", "CausalImuStage", "ImuStep"]

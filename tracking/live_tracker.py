@@ -1,0 +1,475 @@
+"""``LiveTracker``: raw IMU samples and Kinect skeleton or depth frames pushed in, fused wrist out.
+
+Stages, each causal:
+
+1. a ``StreamGuard`` per stream (NaN/inf, duplicate and backward timestamps rejected and counted,
+   reordering within ``reorder_window``, clock jumps reported): nothing bad is raised out of
+   ``push_*``;
+2. the IMU stage (``CausalImuStage``: streaming rest detection, imufusion AHRS, gravity removal,
+   the calibration's rotation and offset, the causal ZUPT track), which releases each sample
+   ``delay_s`` (0.53 s with the defaults) after it arrived. ``push_imu_linear`` is the second IMU
+   entry point (earth-frame linear acceleration known, e.g. simulated oracle-orientation cases);
+3. the estimator and its driver (``tracking.estimator_drivers``), created at the first tracked
+   Kinect frame (``x0`` there). IMU steps and Kinect frames reach it merged in time order, as
+   the offline event loop had them (a Kinect frame waits until the IMU stage has released a
+   sample after it; IMU first at equal times).
+
+Each ``push_*`` returns the ``FusedSample``s released by it: one per IMU step once the
+estimator runs (t s on the Kinect clock, position (3,) m camera frame, cov (3, 3) m², source),
+plus one per Kinect frame while the IMU is silent. ``flush()`` ends the streams.
+
+Sources (``FusedSample.source``): the estimator's own ``source_`` where it has one; otherwise
+"both" when a tracked Kinect position reached the estimator within ``kinect_fresh`` s before the
+output and the IMU sample was trusted, "imu" when only the IMU did, "kinect" for outputs made from
+Kinect frames while the IMU is silent (no IMU sample for ``imu_timeout`` s beyond the stage's
+delay), "none" when neither (an untrusted IMU sample and no recent Kinect position).
+
+A sensor stopping: without Kinect frames the IMU keeps predicting and the covariance grows;
+without IMU samples for ``imu_timeout`` s (beyond the IMU stage's delay) the pending IMU samples
+are flushed, the Kinect frames are fused with zero acceleration (Kalman family) or with the IMU
+reading missing (paper's fusion), and a new IMU stage starts when the IMU comes back.
+
+Latency of a Kinect frame (``TrackerStats``): the stream time it waited for the IMU stage to
+release the sample after it (the rest detector's delay, ``delay_s``, plus eq. 17's bracket for
+the paper's fusion) and the wall-clock time of its own processing. Memory is bounded: the IMU
+stage holds ``delay`` samples, the Kinect queue at most ``max_pending_kinect`` frames (the
+oldest dropped and counted beyond), the latency record the last ``LATENCY_WINDOW`` frames.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+import numpy as np
+
+from limbtrack.sensors.calibration_file import Calibration
+from limbtrack.sensors.model import NOT_TRACKED
+
+from .estimator_drivers import ESTIMATORS, AlignedDriver, KinectOutput
+from .imu_stage import AhrsParams, CausalImuStage, ImuStep
+from .stream_guard import StreamCounts, StreamGuard
+
+SOURCES = ("both", "imu", "kinect", "none")
+LATENCY_WINDOW = 4096
+"""Kinect frames whose latency the status keeps (p50/p99 over them)."""
+
+
+@dataclass(frozen=True, eq=False)
+class FusedSample:
+    """One fused output: t (s, Kinect clock), position (3,) m camera frame, cov (3, 3) m², source."""
+
+    t: float
+    position: np.ndarray
+    cov: np.ndarray
+    source: str
+
+    @property
+    def sigma(self) -> np.ndarray:
+        """(3,) m, 1-sigma per axis."""
+        return np.sqrt(np.clip(np.diag(self.cov), 0.0, None))
+
+
+@dataclass
+class KinectRecord:
+    """A processed Kinect frame: t s (arrival), wait s (stream), compute s (wall), position (3,) m."""
+
+    t: float
+    wait: float
+    compute: float
+    position: np.ndarray
+
+
+@dataclass
+class TrackerStats:
+    """Counts and latencies of a tracker (bounded)."""
+
+    imu: StreamCounts
+    kinect: StreamCounts
+    depth_rejected: int = 0
+    kinect_overflow: int = 0
+    outputs: int = 0
+    imu_silences: int = 0
+    wait: deque = field(default_factory=lambda: deque(maxlen=LATENCY_WINDOW))
+    compute: deque = field(default_factory=lambda: deque(maxlen=LATENCY_WINDOW))
+
+    @property
+    def dropped(self) -> int:
+        """Samples not used: rejected by the guards, bad depth frames, Kinect queue overflow."""
+        return self.imu.rejected + self.kinect.rejected + self.depth_rejected + self.kinect_overflow
+
+    def latency_percentiles(self, q: Sequence[float] = (50, 99)) -> np.ndarray:
+        """Kinect frame latency (stream wait + compute) percentiles, s (NaN before any frame)."""
+        if not self.wait:
+            return np.full(len(q), np.nan)
+        return np.percentile(np.asarray(self.wait) + np.asarray(self.compute), q)
+
+
+class LiveTracker:
+    """The causal streaming pipeline (module docstring).
+
+    Parameters
+    ----------
+    calibration : ``sensors.calibration_file.Calibration`` (offset, rotation, gyro bias, fs).
+    estimator : a registered name (``tracking.estimator_drivers.ESTIMATORS``, built at the first
+        fix with ``estimator_params``) or an estimator object already built.
+    joint : the Kinect joint wearing the IMU. joints : names of the rows of ``push_kinect``'s
+        (J, 3) positions and ``push_depth``'s pixels (a (3,) position needs none).
+    fs : Hz, the IMU's nominal rate (default the calibration's).
+    kinect_latency : s, capture-to-arrival delay of the Kinect (Kalman family compensates it).
+    reorder_window, clock_jump : s, of the stream guards. imu_timeout : s of IMU silence (beyond
+        the stage's delay) after which Kinect frames are fused without it. kinect_fresh : s (source rule).
+    max_pending_kinect : Kinect frames queued at most. record_kinect : keep every ``KinectRecord``
+        (``kinect_records``; unbounded, for replays). ahrs, detector_params : the IMU stage's settings.
+    intrinsics, depth_method, bone_lengths : ``push_depth``'s camera, ``repair_depth`` method and
+        bone lengths for the lift's plausibility test. fault_detector : an object with
+        ``push(t, acc, gyr) -> bool`` (True = trusted) called on every raw IMU sample; by default
+        ``preprocessing.imu_faults.ImuFaultDetector(fs)`` for estimators whose class sets
+        ``accepts_imu_faults`` (once that module exists), none otherwise.
+    on_output : called with each ``FusedSample`` as it is made (the estimator then holds its state;
+        e.g. a ``filterpy.common.Saver``'s ``save``).
+    """
+
+    def __init__(self, calibration: Calibration, estimator: str | Any = "gated-kalman", joint: str = "WristRight",
+                 joints: Sequence[str] | None = None, fs: float | None = None, estimator_params: dict | None = None,
+                 kinect_latency: float = 0.0, reorder_window: float = 0.0, clock_jump: float = 1.0,
+                 imu_timeout: float = 0.25, kinect_fresh: float = 0.2, max_pending_kinect: int = 256,
+                 record_kinect: bool = False, ahrs: AhrsParams = AhrsParams(), detector_params: dict | None = None,
+                 intrinsics: Any = None, depth_method: str = "improved", bone_lengths: dict | None = None,
+                 fault_detector: Any = None, on_output: Any = None) -> None:
+        if not isinstance(calibration, Calibration):
+            raise ValueError(f"calibration: expected a sensors.calibration_file.Calibration, got {type(calibration).__name__}")
+        fs = calibration.fs if fs is None else fs
+        if fs is None or not (np.isfinite(fs) and fs > 0):
+            raise ValueError("fs: the IMU's sample rate is needed (Hz); pass fs= or use a calibration that records fs_hz")
+        if isinstance(estimator, str):
+            self.kind = ESTIMATORS.kind(estimator)
+            self.estimator_name = estimator
+        else:
+            self.kind = ESTIMATORS.kind_of(estimator)
+            self.estimator_name = type(estimator).__name__
+        if not kinect_latency >= 0:
+            raise ValueError(f"kinect_latency: must be >= 0 s, got {kinect_latency}")
+        self.calibration = calibration
+        self.fs = float(fs)
+        self.joint = joint
+        self.joints = None if joints is None else tuple(joints)
+        if self.joints is not None and joint not in self.joints:
+            raise ValueError(f"joint {joint!r} not in joints ({', '.join(self.joints)})")
+        self.kinect_latency = float(kinect_latency)
+        self.imu_timeout = float(imu_timeout)
+        self.kinect_fresh = float(kinect_fresh)
+        self.record_kinect = record_kinect
+        self.kinect_records: list[KinectRecord] = []
+        self.decision_times: list[float] = []
+        self._estimator_params = dict(estimator_params or {})
+        self._prebuilt = None if isinstance(estimator, str) else estimator
+        self._ahrs = ahrs
+        self._detector_params = dict(detector_params or {})
+        self._imu_guard = StreamGuard(reorder_window, clock_jump)
+        self._kinect_guard = StreamGuard(reorder_window, clock_jump)
+        self.stats = TrackerStats(imu=self._imu_guard.counts, kinect=self._kinect_guard.counts)
+        self.stage = self._new_stage()
+        self.fault_detector = fault_detector if fault_detector is not None else self._default_fault_detector()
+        self._on_output = on_output
+        self.estimator: Any = None
+        self.driver: Any = None
+        self._pending: deque[tuple[float, np.ndarray, int, float]] = deque()
+        self._max_pending = int(max_pending_kinect)
+        self._last_step: ImuStep | None = None
+        self._raw_newest = -np.inf  # newest raw IMU time, Kinect clock
+        self._last_kinect_used = -np.inf
+        self._imu_silent = False
+        self._reanchor = False
+        self._intrinsics = intrinsics
+        self._depth_method = depth_method
+        self._bone_lengths = bone_lengths
+        self._lift_previous: np.ndarray | None = None
+        self._lift_time: float | None = None
+
+    # --- inputs -----------------------------------------------------------------------------
+
+    @property
+    def delay_s(self) -> float:
+        """s, how late the IMU stage releases a sample (the rest detector's delay)."""
+        return self.stage.delay_s
+
+    def push_imu(self, t: float, acc: Any, gyr: Any) -> list[FusedSample]:
+        """One raw IMU sample: t s (IMU clock), acc (3,) m/s² specific force, gyr (3,) rad/s, body frame."""
+        sample = self._imu_sample(acc, gyr)
+        if sample is None:
+            return self._reject_imu(t)
+        return self._imu_released(self._imu_guard.push(t, (sample[0], sample[1], None, None, None)))
+
+    def push_imu_linear(self, t: float, lin_acc: Any, acc: Any = None, gyr: Any = None, rest: bool | None = None,
+                        track: Any = None) -> list[FusedSample]:
+        """Second IMU entry point: the earth-frame linear acceleration ``lin_acc`` (3,) m/s² is known
+        (orientation known, e.g. simulated oracle-orientation cases; no AHRS). The raw ``acc``/``gyr``
+        (body frame) drive the rest detector; without them the caller's ``rest`` flag is used as is
+        (no detector, no delay: causal only if the caller's flags are). ``track`` (3,) m, camera
+        frame: an IMU-only position from outside replacing the causal ZUPT track (offline variants;
+        anchoring is then the caller's)."""
+        try:
+            lin = np.array(lin_acc, dtype=float)
+        except (TypeError, ValueError):
+            lin = np.full(3, np.nan)
+        if acc is None and gyr is None:
+            if rest is None:
+                raise ValueError("push_imu_linear: give the raw acc and gyr (for the rest detector) or the rest flag")
+            sample: tuple | None = (None, None)
+        else:
+            sample = self._imu_sample(acc, gyr)
+        if sample is None or lin.shape != (3,) or not np.all(np.isfinite(lin)):
+            return self._reject_imu(t)
+        given = None if track is None else np.array(track, dtype=float)
+        return self._imu_released(self._imu_guard.push(t, (sample[0], sample[1], lin, given, rest)))
+
+    def push_kinect(self, t: float, positions: Any, states: Any) -> list[FusedSample]:
+        """One skeleton frame: t s (Kinect clock, arrival), positions (J, 3) m for ``joints`` or (3,)
+        for the tracked joint (NaN where not tracked), states (J,) or scalar 0/1/2."""
+        z, state = self._joint_of(positions, states)
+        if z is None:
+            self.stats.kinect.nonfinite += 1
+            return []
+        out: list[FusedSample] = []
+        for tk, (zk, sk) in self._kinect_guard.push(t, (z, state)):
+            if len(self._pending) == self._max_pending:
+                self._pending.popleft()
+                self.stats.kinect_overflow += 1
+            self._pending.append((tk, zk, sk, time.perf_counter()))
+        out += self._check_imu_silence()
+        out += self._drain_kinect(self._last_step.t if self._last_step is not None else -np.inf, strict=True)
+        return out
+
+    def push_depth(self, t: float, depth: Any, joint_pixels: Any) -> list[FusedSample]:
+        """One depth frame: t s, depth (H, W) uint16 mm (0 = hole), joint_pixels (J, 2) px [u, v] for
+        ``joints``; repaired (``preprocessing.repair_depth``), lifted (``sensors.joint_lifting.lift_frame``,
+        measured pixels outranking repaired ones), then fused as a skeleton frame. A frame that
+        cannot be read (shape, dtype, pixels) is counted in ``stats.depth_rejected``."""
+        from limbtrack.preprocessing import repair_depth
+        from limbtrack.sensors.camera import KINECT_V2_DEPTH
+        from limbtrack.sensors.joint_lifting import lift_frame
+
+        if self.joints is None:
+            raise ValueError("push_depth: give LiveTracker(joints=...) the names of the joint_pixels rows")
+        intrinsics = KINECT_V2_DEPTH if self._intrinsics is None else self._intrinsics
+        try:
+            raw = np.asarray(depth)
+            repaired = repair_depth(raw, method=self._depth_method)
+            elapsed = None if self._lift_time is None else float(t) - self._lift_time
+            lifted = lift_frame(np.asarray(joint_pixels, dtype=float), repaired, intrinsics, self.joints,
+                                bone_lengths=self._bone_lengths, previous=self._lift_previous, elapsed=elapsed,
+                                measured=raw > 0)
+        except (ValueError, TypeError):
+            self.stats.depth_rejected += 1
+            return []
+        tracked = lifted.state != NOT_TRACKED
+        if self._lift_previous is None:
+            self._lift_previous = np.full((len(self.joints), 3), np.nan)
+        self._lift_previous = np.where(tracked[:, None], lifted.positions, self._lift_previous)
+        self._lift_time = float(t)
+        return self.push_kinect(t, lifted.positions, lifted.state)
+
+    def flush(self) -> list[FusedSample]:
+        """End of the streams: held and pending samples processed; the tracker is then spent."""
+        out = self._imu_released(self._imu_guard.flush())
+        for tk, (zk, sk) in self._kinect_guard.flush():
+            self._pending.append((tk, zk, sk, time.perf_counter()))
+        out += self._on_steps(self.stage.flush())
+        out += self._drain_kinect(np.inf, strict=False)
+        return out
+
+    # --- internals --------------------------------------------------------------------------
+
+    def _default_fault_detector(self) -> Any:
+        est_cls = type(self._prebuilt) if self._prebuilt is not None else ESTIMATORS.cls(self.estimator_name)
+        if not getattr(est_cls, "accepts_imu_faults", False):
+            return None
+        try:
+            from limbtrack.preprocessing.imu_faults import ImuFaultDetector
+        except ImportError:
+            return None
+        return ImuFaultDetector(self.fs)
+
+    def _new_stage(self) -> CausalImuStage:
+        cal = self.calibration
+        return CausalImuStage(self.fs, rotation=cal.rotation, offset=cal.offset, gyro_bias=cal.gyro_bias,
+                              ahrs=self._ahrs, **self._detector_params)
+
+    @staticmethod
+    def _imu_sample(acc: Any, gyr: Any) -> tuple[np.ndarray, np.ndarray] | None:
+        try:
+            a = np.array(acc, dtype=float)
+            w = np.array(gyr, dtype=float)
+        except (TypeError, ValueError):
+            return None
+        if a.shape != (3,) or w.shape != (3,) or not (np.all(np.isfinite(a)) and np.all(np.isfinite(w))):
+            return None
+        return a, w
+
+    def _reject_imu(self, t: Any) -> list[FusedSample]:
+        return self._imu_released(self._imu_guard.push(t, None, finite=False))
+
+    def _joint_of(self, positions: Any, states: Any) -> tuple[np.ndarray | None, int]:
+        try:
+            p = np.array(positions, dtype=float)
+            s = np.array(states)
+        except (TypeError, ValueError):
+            return None, NOT_TRACKED
+        if p.shape == (3,):
+            z, state = p, s
+        elif p.ndim == 2 and p.shape[1] == 3 and self.joints is not None and p.shape[0] == len(self.joints):
+            j = self.joints.index(self.joint)
+            z, state = p[j], (s[j] if s.ndim == 1 and s.size == p.shape[0] else None)
+        else:
+            return None, NOT_TRACKED
+        try:
+            state = int(state)
+        except (TypeError, ValueError):
+            return None, NOT_TRACKED
+        if state not in (0, 1, 2):
+            return None, NOT_TRACKED
+        if not np.all(np.isfinite(z)):
+            z, state = np.full(3, np.nan), NOT_TRACKED
+        return z, state
+
+    def _trusted(self, t: float, acc: np.ndarray | None, gyr: np.ndarray | None) -> bool:
+        """The IMU fault detector's verdict on one raw sample (True without a detector or raw sample)."""
+        if self.fault_detector is None or acc is None:
+            return True
+        return bool(self.fault_detector.push(t, acc, gyr))
+
+    def _imu_released(self, released: list) -> list[FusedSample]:
+        out: list[FusedSample] = []
+        for t, (acc, gyr, lin, track, rest) in released:
+            if self._imu_silent:
+                if t + self.calibration.offset <= self._driver_time():
+                    self.stats.imu.late += 1
+                    continue
+                self._imu_silent = False
+                self.stage = self._new_stage()
+                self._reanchor = True
+            self._raw_newest = t + self.calibration.offset
+            ok = self._trusted(t, acc, gyr)
+            if lin is None:
+                steps = self.stage.push(t, acc, gyr, ok)
+            elif acc is None:
+                steps = self.stage.push_decided(t, lin, bool(rest), ok, track)
+            else:
+                steps = self.stage.push_linear(t, acc, gyr, lin, ok, track)
+            out += self._on_steps(steps)
+        return out
+
+    def _driver_time(self) -> float:
+        return -np.inf if self.driver is None else float(self.driver.t)
+
+    def _on_steps(self, steps: list[ImuStep]) -> list[FusedSample]:
+        out: list[FusedSample] = []
+        for step in steps:
+            out += self._drain_kinect(step.t, strict=True)
+            self._last_step = step
+            if self.driver is None:
+                continue
+            if self._reanchor and isinstance(self.driver, AlignedDriver):  # a new IMU stage's track starts at 0
+                self.driver.anchor_track(step.track, self.driver.position)
+            self._reanchor = False
+            start = time.perf_counter()
+            released = self.driver.imu(step)
+            self._note_decisions(step.t)
+            if released:
+                self._record(released, time.perf_counter() - start, self._raw_newest)
+            out.append(self._output(step.t, self._source(step.t, step.ok)))
+        return out
+
+    def _drain_kinect(self, before: float, strict: bool) -> list[FusedSample]:
+        """Process the queued Kinect frames with t < ``before`` (<= when not ``strict``)."""
+        out: list[FusedSample] = []
+        while self._pending and (self._pending[0][0] < before or (not strict and self._pending[0][0] <= before)):
+            tk, z, state, pushed = self._pending.popleft()
+            out += self._kinect_frame(tk, z, state, without_imu=False)
+        return out
+
+    def _kinect_frame(self, tk: float, z: np.ndarray, state: int, without_imu: bool) -> list[FusedSample]:
+        start = time.perf_counter()
+        valid = state != NOT_TRACKED and bool(np.all(np.isfinite(z)))
+        if self.driver is None:
+            if not valid:
+                return []
+            self._start(tk, z)
+        if without_imu:
+            released = self.driver.kinect_without_imu(tk, z, state)
+        else:
+            released = self.driver.kinect(tk, z, state)
+        self._note_decisions(tk)
+        if valid:
+            self._last_kinect_used = tk
+        now = max(self._raw_newest, tk)
+        self._record(released, time.perf_counter() - start, now)
+        if without_imu:
+            return [self._output(tk, "kinect")]
+        return []
+
+    def _start(self, tk: float, z: np.ndarray) -> None:
+        if self._prebuilt is not None:
+            est = self._prebuilt
+        else:
+            est = self.kind.make(1.0 / self.fs, np.array(z, dtype=float), **self._estimator_params)
+        self.estimator = est
+        self.driver = self.kind.driver(est, tk - self.kinect_latency, self.kinect_latency)
+        if isinstance(self.driver, AlignedDriver):
+            self.driver.anchor_track(None if self._last_step is None else self._last_step.track, z)
+
+    def _check_imu_silence(self) -> list[FusedSample]:
+        """Kinect frames beyond the IMU's silence limit: flush the stage, fuse them without the IMU."""
+        if not self._pending or not np.isfinite(self._raw_newest):
+            return []  # no IMU sample yet: the frames wait (bounded queue)
+        out: list[FusedSample] = []
+        if not self._imu_silent:
+            if self._pending[-1][0] <= self._raw_newest + self.imu_timeout:
+                return out
+            self._imu_silent = True
+            self.stats.imu_silences += 1
+            out += self._on_steps(self.stage.flush())
+            out += self._drain_kinect(self._last_step.t if self._last_step is not None else -np.inf, strict=False)
+        while self._pending:
+            tk, z, state, _ = self._pending.popleft()
+            if self.driver is not None and tk - self.kinect_latency < self.driver.t:
+                self.stats.kinect.late += 1
+                continue
+            out += self._kinect_frame(tk, z, state, without_imu=True)
+        return out
+
+    def _note_decisions(self, t: float) -> None:
+        log = getattr(self.estimator, "decisions_", None)
+        if log is not None and self.record_kinect:
+            self.decision_times.extend([t] * (log.count - len(self.decision_times)))
+
+    def _record(self, released: list[KinectOutput], compute: float, now: float) -> None:
+        for k in released:
+            wait = max(now - k.t, 0.0)  # includes eq. 17's bracket wait (k.wait) and the stage's delay
+            self.stats.wait.append(wait)
+            self.stats.compute.append(compute)
+            if self.record_kinect:
+                self.kinect_records.append(KinectRecord(k.t, wait, compute, k.position))
+
+    def _source(self, t: float, imu_ok: bool) -> str:
+        own = getattr(self.estimator, "source_", None)
+        if own in SOURCES:
+            return own
+        kinect = t - self._last_kinect_used <= self.kinect_fresh
+        if imu_ok:
+            return "both" if kinect else "imu"
+        return "kinect" if kinect else "none"
+
+    def _output(self, t: float, source: str) -> FusedSample:
+        self.stats.outputs += 1
+        sample = FusedSample(t=float(t), position=np.asarray(self.driver.position, dtype=float),
+                             cov=np.asarray(self.driver.position_cov, dtype=float), source=source)
+        if self._on_output is not None:
+            self._on_output(sample)
+        return sample
+
+
+__all__ = ["FusedSample", "KinectRecord", "LATENCY_WINDOW", "LiveTracker", "SOURCES", "TrackerStats"]

@@ -13,6 +13,10 @@ Definitions (vectors between joint centres; all angles in degrees):
   ``atan2(a·forward, -a·up)`` (0 hanging, 90 reaching forward at shoulder height, 180 overhead).
 - **Shoulder abduction**: the same in the frontal plane (``up``, outward), outward = ``right``
   for the right arm, ``-right`` for the left: ``atan2(a·outward, -a·up)``.
+- **Shoulder elevation**: the angle between the upper arm and the trunk's down axis,
+  ``arccos(-a·up / |a|)``, whatever the plane (always defined; flexion is undefined near 90° of
+  pure abduction and abduction near 90° of pure flexion, where their plane's projection of the
+  arm vanishes and atan2 of two near-zeros jumps).
 - **Trunk displacement**: the largest distance of SpineShoulder (ShoulderCenter) from where it
   was at the movement's onset, m (compensatory trunk movement in reaching, Schwarz et al. 2022).
 - **Range of motion** of an angle over a movement: its maximum minus its minimum.
@@ -62,9 +66,15 @@ def shoulder_angles_deg(shoulder: np.ndarray, elbow: np.ndarray, up: np.ndarray,
     a = np.asarray(elbow) - shoulder
     down = -np.sum(a * up, axis=-1)
     outward = right if side == "right" else -right
-    flexion = np.degrees(np.arctan2(np.sum(a * forward, axis=-1), down))
-    abduction = np.degrees(np.arctan2(np.sum(a * outward, axis=-1), down))
+    flexion = np.degrees(np.arctan2(np.sum(a * forward, axis=-1) + 0.0, down + 0.0))  # + 0.0: no -0 (atan2 -> 180)
+    abduction = np.degrees(np.arctan2(np.sum(a * outward, axis=-1) + 0.0, down + 0.0))
     return flexion, abduction
+
+
+def shoulder_elevation_deg(shoulder: np.ndarray, elbow: np.ndarray, up: np.ndarray) -> np.ndarray:
+    """(M,) deg, the upper arm's angle from the trunk's down axis ``up`` (M, 3) (0 hanging, 180 overhead)."""
+    a = _unit(np.asarray(elbow) - shoulder)
+    return np.degrees(np.arccos(np.clip(-np.sum(a * up, axis=-1), -1.0, 1.0)))
 
 
 def _pick(joints: Mapping[str, np.ndarray], names: tuple[str, ...], what: str) -> np.ndarray:
@@ -76,12 +86,14 @@ def _pick(joints: Mapping[str, np.ndarray], names: tuple[str, ...], what: str) -
 
 
 ANGLE_COLUMNS = ("elbow_flexion_rom_deg", "shoulder_flexion_rom_deg", "shoulder_abduction_rom_deg",
-                 "shoulder_flexion_max_deg", "shoulder_abduction_max_deg", "trunk_displacement_mm")
+                 "shoulder_elevation_rom_deg", "shoulder_flexion_max_deg", "shoulder_abduction_max_deg",
+                 "trunk_displacement_mm")
 """Skeleton columns added per movement."""
 
 
 def skeleton_angles(joints: Mapping[str, np.ndarray], side: str = "right") -> dict[str, np.ndarray]:
-    """Angle series (M,) deg: ``elbow_flexion``, ``shoulder_flexion``, ``shoulder_abduction``, and
+    """Angle series (M,) deg: ``elbow_flexion``, ``shoulder_flexion``, ``shoulder_abduction``,
+    ``shoulder_elevation``, and
     ``trunk`` (M, 3) m, from ``joints`` {Kinect joint name: (M, 3) m} (NaN where not tracked)."""
     cap = side.capitalize()
     need = [f"Shoulder{cap}", f"Elbow{cap}", f"Wrist{cap}", "ShoulderRight", "ShoulderLeft"]
@@ -94,7 +106,7 @@ def skeleton_angles(joints: Mapping[str, np.ndarray], side: str = "right") -> di
     sh, el, wr = (np.asarray(joints[n], dtype=float) for n in need[:3])
     flexion, abduction = shoulder_angles_deg(sh, el, up, right, forward, side)
     return {"elbow_flexion": elbow_flexion_deg(sh, el, wr), "shoulder_flexion": flexion,
-            "shoulder_abduction": abduction, "trunk": top}
+            "shoulder_abduction": abduction, "shoulder_elevation": shoulder_elevation_deg(sh, el, up), "trunk": top}
 
 
 def movement_angles(t: np.ndarray, angles: Mapping[str, np.ndarray], start_s: float, end_s: float) -> dict[str, float]:
@@ -116,10 +128,12 @@ def movement_angles(t: np.ndarray, angles: Mapping[str, np.ndarray], start_s: fl
     return {"elbow_flexion_rom_deg": rom(angles["elbow_flexion"]),
             "shoulder_flexion_rom_deg": rom(angles["shoulder_flexion"]),
             "shoulder_abduction_rom_deg": rom(angles["shoulder_abduction"]),
+            "shoulder_elevation_rom_deg": rom(angles["shoulder_elevation"]),
             "shoulder_flexion_max_deg": top(angles["shoulder_flexion"]),
             "shoulder_abduction_max_deg": top(angles["shoulder_abduction"]),
             "trunk_displacement_mm": disp}
 
 
 __all__ = ["TRUNK_TOP", "TRUNK_BASE", "ANGLE_COLUMNS", "elbow_flexion_deg", "trunk_axes", "shoulder_angles_deg",
+           "shoulder_elevation_deg",
            "skeleton_angles", "movement_angles"]

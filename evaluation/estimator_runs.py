@@ -195,10 +195,8 @@ def run_estimator(name: str, case: Case, **params: Any) -> EstimatorResult:
     est = make_estimator(name_run, inputs, **params)
     recorder = _NisRecorder(est)
     start = time.perf_counter()
-    if name_run in ("kalman", "gated-kalman"):
-        run = fusion_runner._run_kalman(est, inputs, None)
-    else:
-        run = fusion_runner._run_aligned(est, inputs, None)
+    # the live pipeline (fusion_runner.replay); the paper's offline variant keeps its given IMU track
+    run = fusion_runner.replay(est, inputs, imu_track="given" if name == "confidence-paper-imu" else "causal")
     wall = time.perf_counter() - start
     decided, rejected, decision_t, sensor_used = _decision_labels(case, est, t0)
     traj = Trajectory(t=run.trajectory.t, pos=run.trajectory.pos, cov=_position_cov(run.trajectory.cov), name=name)

@@ -255,7 +255,7 @@ def replay(estimator: str | Any, inputs: FusionInputs, saver: Saver | None = Non
         if kind == 1:
             out += tracker.push_kinect(t, inputs.kinect_pos[i], inputs.kinect_state[i])
         elif causal_orientation:
-            out += tracker.push_imu(t, inputs.imu_acc[i], inputs.imu_gyr[i])
+            out += tracker.push_imu(t, inputs.imu_acc[i], inputs.imu_gyr[i], track=inputs.imu_pos[i] if given else None)
         elif raw:
             out += tracker.push_imu_linear(t, inputs.lin_acc[i], inputs.imu_acc[i], inputs.imu_gyr[i],
                                            track=inputs.imu_pos[i] if given else None)

@@ -184,8 +184,11 @@ def calibration_rotation(earth: EarthFrameImu, joints: JointStream, max_offset: 
 
 
 def _imu_tracks(earth: EarthFrameImu, fs: float, joints: JointStream, rotation: np.ndarray,
-                latency: float) -> tuple[FusionInputs, dict[str, np.ndarray | None]]:
-    """The fusion inputs (ZUPT IMU track) and both IMU-only tracks anchored in the camera frame."""
+                latency: float, recording: ImuRecording | None = None,
+                causal_orientation: bool = False) -> tuple[FusionInputs, dict[str, np.ndarray | None]]:
+    """The fusion inputs (offline ZUPT IMU track) and both offline IMU-only tracks anchored in the
+    camera frame; ``recording`` (the raw IMU) lets the replay detect rests causally, and with
+    ``causal_orientation`` run the live pipeline's own AHRS (fusion_runner.camera_frame_inputs)."""
     tracks: dict[str, np.ndarray | None] = {}
     inputs = None
     for method in ("zupt", "paper"):
@@ -198,7 +201,7 @@ def _imu_tracks(earth: EarthFrameImu, fs: float, joints: JointStream, rotation: 
                 tracks[method] = None
                 continue
         anchored = camera_frame_inputs(earth, joints, joint=JOINT, rotation=rotation, kinect_latency=latency,
-                                       imu_pos=pos)
+                                       imu_pos=pos, recording=recording, causal_orientation=causal_orientation)
         tracks[method] = np.array(anchored.imu_pos)
         if method == "zupt":
             inputs = anchored
@@ -224,7 +227,7 @@ def synthetic_case(scenario: str, preset: str, seed: int, imu_fs: float = SYNTHE
     earth = earth_frame_imu(imu)
     pose = default_camera_pose()
     rotation = np.asarray(pose.rotation) @ orientation_rotation(np.asarray(imu_truth.quat), np.asarray(earth.quat))
-    inputs, tracks = _imu_tracks(earth, imu.fs, joints, rotation, kin_truth.latency)
+    inputs, tracks = _imu_tracks(earth, imu.fs, joints, rotation, kin_truth.latency, recording=imu)
     return Case(
         scenario=f"{scenario}-{preset}", seed=seed, group="synthetic", inputs=inputs, imu_tracks=tracks,
         truth_t=np.asarray(sc.motion.t), truth_pos=pose.to_camera(sc.motion.pos), dense_truth=True,
@@ -322,7 +325,8 @@ def broad_case(number: int, seed: int, window_s: float = 30.0, occlusion_s: floa
     else:
         q_opt = _block_mean(np.where(qvalid[:, None], quat, np.nan), k)
         rotation, how = orientation_rotation(q_opt, np.asarray(earth.quat)), "oracle-orientation"
-    inputs, tracks = _imu_tracks(earth, imu.fs, joints, rotation, kin_truth.latency)
+    inputs, tracks = _imu_tracks(earth, imu.fs, joints, rotation, kin_truth.latency, recording=imu,
+                                 causal_orientation=True)
     truth = np.where(valid[:, None], pos, np.nan)
     return Case(
         scenario=f"broad-{number}", seed=seed, group="semi-real", inputs=inputs, imu_tracks=tracks,
@@ -378,7 +382,7 @@ def utd_case(stem: str, seed: int, n_holdouts: int = 2) -> Case:
         rotation, how = calibrated
     else:
         rotation, how = kinect_acceleration_rotation(earth, kept), "kinect-acceleration"
-    inputs, tracks = _imu_tracks(earth, imu.fs, kept, rotation, 0.0)
+    inputs, tracks = _imu_tracks(earth, imu.fs, kept, rotation, 0.0, recording=imu, causal_orientation=True)
     artefact = np.where(held, LOST, CLEAN).astype(np.uint8)
     return Case(
         scenario=f"utd-{stem}", seed=seed, group="real", inputs=inputs, imu_tracks=tracks,

@@ -120,10 +120,11 @@ class CausalImuStage:
         """s, the detector's delay: how late each sample leaves the stage."""
         return self.delay / self.fs
 
-    def push(self, t: float, acc: np.ndarray, gyr: np.ndarray, ok: bool = True) -> list[ImuStep]:
+    def push(self, t: float, acc: np.ndarray, gyr: np.ndarray, ok: bool = True,
+             track: np.ndarray | None = None) -> list[ImuStep]:
         """One raw sample (t s on the IMU clock, (3,) m/s², (3,) rad/s), finite, in time order;
-        returns the steps decided by it (zero or one)."""
-        return self._push(t, acc, gyr, None, ok)
+        returns the steps decided by it (zero or one). ``track``: see ``push_linear``."""
+        return self._push(t, acc, gyr, None, ok, track)
 
     def push_linear(self, t: float, acc: np.ndarray, gyr: np.ndarray, lin_acc: np.ndarray, ok: bool = True,
                     track: np.ndarray | None = None) -> list[ImuStep]:

@@ -196,12 +196,15 @@ class LiveTracker:
         """s, how late the IMU stage releases a sample (the rest detector's delay)."""
         return self.stage.delay_s
 
-    def push_imu(self, t: float, acc: Any, gyr: Any) -> list[FusedSample]:
-        """One raw IMU sample: t s (IMU clock), acc (3,) m/s² specific force, gyr (3,) rad/s, body frame."""
+    def push_imu(self, t: float, acc: Any, gyr: Any, track: Any = None) -> list[FusedSample]:
+        """One raw IMU sample: t s (IMU clock), acc (3,) m/s² specific force, gyr (3,) rad/s, body frame.
+
+        ``track`` (3,) m, camera frame: see ``push_imu_linear`` (offline variants only)."""
         sample = self._imu_sample(acc, gyr)
         if sample is None:
             return self._reject_imu(t)
-        return self._imu_released(self._imu_guard.push(t, (sample[0], sample[1], None, None, None)))
+        given = None if track is None else np.array(track, dtype=float)
+        return self._imu_released(self._imu_guard.push(t, (sample[0], sample[1], None, given, None)))
 
     def push_imu_linear(self, t: float, lin_acc: Any, acc: Any = None, gyr: Any = None, rest: bool | None = None,
                         track: Any = None) -> list[FusedSample]:
@@ -354,7 +357,7 @@ class LiveTracker:
             self._raw_newest = t + self.calibration.offset
             ok = self._trusted(t, acc, gyr)
             if lin is None:
-                steps = self.stage.push(t, acc, gyr, ok)
+                steps = self.stage.push(t, acc, gyr, ok, track)
             elif acc is None:
                 steps = self.stage.push_decided(t, lin, bool(rest), ok, track)
             else:

@@ -84,9 +84,19 @@ class Progress:
         self.total, self.done, self.width, self.label = total, 0, width, label
         self.stream = sys.stderr if stream is None else stream
         self.start = time.perf_counter()
+        self.closed = False
+
+    def close(self) -> None:
+        """End the bar's line now (the run stopped early); later steps draw nothing."""
+        if not self.closed and 0 < self.done < self.total:
+            self.stream.write("\n")
+            self.stream.flush()
+        self.closed = True
 
     def step(self, what: str = "") -> None:
         """One more task finished."""
+        if self.closed:
+            return
         self.done += 1
         filled = int(round(self.width * self.done / max(self.total, 1)))
         elapsed = time.perf_counter() - self.start
@@ -114,6 +124,10 @@ def compare(scenarios: Sequence[str] | str | None = None, estimators: Sequence[s
 
     The table's ``attrs["problems"]`` lists every case or estimator that could not run, with why
     (e.g. the paper's IMU method on a recording that does not start at rest).
+
+    Interrupted (``KeyboardInterrupt``: Ctrl-C, or SIGTERM through the command line), the
+    workers are stopped at once and the exception, re-raised, carries ``partial``: the same table
+    for the cases finished so far.
     """
     names = resolve_scenarios(scenarios)
     ests = check_estimators(estimators)
@@ -124,18 +138,35 @@ def compare(scenarios: Sequence[str] | str | None = None, estimators: Sequence[s
         bar = Progress(len(tasks), None if progress is True else progress)
     rows: list[tuple] = []
     problems: list[str] = []
-    with make_executor(workers, scheduler) as executor:
-        futures = {}
-        for s, seed in tasks:
-            future = executor.submit(run_case, s, seed, ests)
-            futures[future] = (s, seed)
-            if bar is not None:  # called when the task ends (at once for the serial executor)
-                future.add_done_callback(lambda f, what=f"{s} seed {seed}": bar.step(what))
-        for future in as_completed(futures):
-            r, p = future.result()
-            rows += r
-            problems += p
-    table = pd.DataFrame(rows, columns=list(COLUMNS))
+    try:
+        with make_executor(workers, scheduler) as executor:
+            pending = []
+            for s, seed in tasks:
+                future = executor.submit(run_case, s, seed, ests)
+                if bar is not None:  # called when the task ends (at once for the serial executor)
+                    future.add_done_callback(lambda f, what=f"{s} seed {seed}": bar.step(what))
+                if future.done():  # the serial executor ran it: keep its rows should the run stop later
+                    r, p = future.result()
+                    rows += r
+                    problems += p
+                else:
+                    pending.append(future)
+            for future in as_completed(pending):
+                r, p = future.result()
+                rows += r
+                problems += p
+    except KeyboardInterrupt as stop:
+        if bar is not None:
+            bar.close()
+        stop.partial = tidy_table(rows, problems, names)
+        raise
+    return tidy_table(rows, problems, names)
+
+
+def tidy_table(rows: Sequence[tuple], problems: Sequence[str], names: Sequence[str]) -> pd.DataFrame:
+    """The result table (``COLUMNS``) of ``rows``, sorted by scenario (in ``names`` order), seed,
+    estimator (``HARNESS_ESTIMATORS`` order) and metric; ``attrs["problems"]`` the sorted ``problems``."""
+    table = pd.DataFrame(list(rows), columns=list(COLUMNS))
     order = {n: i for i, n in enumerate(names)}
     est_order = {n: i for i, n in enumerate(HARNESS_ESTIMATORS)}
     table = table.sort_values(["scenario", "seed", "estimator", "metric"],
@@ -146,4 +177,4 @@ def compare(scenarios: Sequence[str] | str | None = None, estimators: Sequence[s
     return table
 
 
-__all__ = ["COLUMNS", "DEFAULT_SEEDS", "compare", "check_seeds", "run_case", "Progress"]
+__all__ = ["COLUMNS", "DEFAULT_SEEDS", "compare", "check_seeds", "run_case", "tidy_table", "Progress"]

@@ -8,11 +8,19 @@ the harness has one code path and only the executor differs:
 - ``scheduler="tcp://host:port"`` (or any address ``distributed.Client`` accepts): the
   ``concurrent.futures`` executor of a ``distributed.Client`` connected to that scheduler
   (the optional extra ``limbtrack[dask]``).
+
+Stopping early: when the block using the executor ends with an exception (a ``KeyboardInterrupt``
+from Ctrl-C, or SIGTERM turned into one by the command line), queued tasks are cancelled and the
+local workers are killed at once instead of being waited for, so no worker outlives the run.
+Local workers ignore SIGINT: a Ctrl-C in a terminal reaches the whole process group, and only
+the main process decides what to keep.
 """
 
 from __future__ import annotations
 
+import multiprocessing
 import os
+import signal
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from contextlib import contextmanager
 from typing import Any, Callable, Iterator
@@ -25,7 +33,7 @@ class SerialExecutor(Executor):
         future: Future = Future()
         try:
             future.set_result(fn(*args, **kwargs))
-        except BaseException as err:  # delivered through the future, as a pool would
+        except Exception as err:  # delivered through the future, as a pool would; an interrupt stops the caller
             future.set_exception(err)
         return future
 
@@ -37,6 +45,56 @@ def check_workers(workers: int | None) -> int:
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers: expected a whole number >= 1, got {workers!r}")
     return workers
+
+
+WORKER_JOIN_TIMEOUT = 1.0
+"""s, how long a killed local worker is waited for before the run goes on without it."""
+
+
+def ignore_interrupts() -> None:
+    """Worker initializer: SIGINT ignored (the main process handles Ctrl-C), SIGTERM back to default."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+class RecordingContext:
+    """A multiprocessing context that remembers every ``Process`` it makes, so the pool's workers
+    can be killed by the pool's owner (``ProcessPoolExecutor`` has no public way to do it before
+    Python 3.14). Everything else is the wrapped context's."""
+
+    def __init__(self, base: multiprocessing.context.BaseContext | None = None) -> None:
+        self.base = base or multiprocessing.get_context()
+        self.processes: list[multiprocessing.process.BaseProcess] = []
+
+    def Process(self, *args: Any, **kwargs: Any) -> multiprocessing.process.BaseProcess:  # noqa: N802 (the context's name)
+        process = self.base.Process(*args, **kwargs)
+        self.processes.append(process)
+        return process
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.base, name)
+
+    def kill_all(self, timeout: float = WORKER_JOIN_TIMEOUT) -> None:
+        """Kill every live process made here and wait up to ``timeout`` s for each to end."""
+        for process in self.processes:
+            if process.is_alive():
+                process.kill()
+        for process in self.processes:
+            process.join(timeout)
+
+
+@contextmanager
+def local_pool(n: int) -> Iterator[ProcessPoolExecutor]:
+    """``n`` local worker processes; on an exception in the block, cancel and kill instead of waiting."""
+    context = RecordingContext()
+    pool = ProcessPoolExecutor(max_workers=n, mp_context=context, initializer=ignore_interrupts)
+    try:
+        yield pool
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        context.kill_all()
+        raise
+    pool.shutdown(wait=True)
 
 
 @contextmanager
@@ -58,8 +116,13 @@ def make_executor(workers: int | None = None, scheduler: str | None = None,
             raise ValueError(f"scheduler: cannot connect to the Dask scheduler at {scheduler!r} ({err}); "
                              "check the address (e.g. tcp://127.0.0.1:8786) and that the scheduler runs") from None
         try:
-            with client.get_executor() as executor:
+            executor = client.get_executor()
+            try:
                 yield executor
+            except BaseException:
+                executor.shutdown(wait=False)  # cancels the tasks not yet finished
+                raise
+            executor.shutdown(wait=True)
         finally:
             client.close()
         return
@@ -67,8 +130,8 @@ def make_executor(workers: int | None = None, scheduler: str | None = None,
     if n == 1:
         yield SerialExecutor()
         return
-    with ProcessPoolExecutor(max_workers=n) as pool:
+    with local_pool(n) as pool:
         yield pool
 
 
-__all__ = ["SerialExecutor", "check_workers", "make_executor"]
+__all__ = ["SerialExecutor", "RecordingContext", "check_workers", "ignore_interrupts", "local_pool", "make_executor"]

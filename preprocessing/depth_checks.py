@@ -10,6 +10,12 @@ from typing import Sequence, Union
 
 import numpy as np
 
+MASKED_BACKGROUND_FRACTION = 0.5
+"""Share of a frame that zero pixels connected to its border must cover for the frame to count as
+background-removed (the person cut out, everything else set to 0, as in UTD-MHAD: 90-93 % of
+its frames). A raw Kinect frame has 10-30 % holes (13 % on the shipped RGB-D frames), most of them
+small and inside the scene."""
+
 RoiLike = Union[tuple[int, int, int, int], np.ndarray, None]
 """A region of interest: ``(x0, y0, x1, y1)`` pixel bounds (columns x0..x1-1, rows y0..y1-1, the
 half-open ranges of Python slicing), a boolean mask of the frame's shape, or None (no region)."""
@@ -55,6 +61,25 @@ def check_depth_frame(depth: np.ndarray, name: str = "depth") -> np.ndarray:
             "frame was read with its units (cv2.IMREAD_UNCHANGED) and is not a blank capture"
         )
     return depth
+
+
+def removed_background(depth: np.ndarray, fraction: float = MASKED_BACKGROUND_FRACTION) -> np.ndarray | None:
+    """The removed background of a masked depth frame, or None for a raw frame.
+
+    ``depth`` (H, W) uint16, 0 = missing. The background is the zero pixels 4-connected to the
+    frame's border; when they cover at least ``fraction`` of the frame it was cut out on purpose
+    (not a sensor hole) and is returned as an (H, W) bool mask, to be left at 0 by a repair.
+    """
+    import cv2
+
+    zero = (np.asarray(depth) == 0).astype(np.uint8)
+    if zero.mean() < fraction:
+        return None
+    _, labels = cv2.connectedComponents(zero, connectivity=4)
+    border = np.unique(np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]]))
+    border = border[border > 0]
+    background = np.isin(labels, border)
+    return background if background.mean() >= fraction else None
 
 
 def roi_mask(roi: object, shape: tuple[int, int]) -> np.ndarray:

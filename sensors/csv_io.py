@@ -9,8 +9,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
+from .file_kinds import binary_kind, is_mat_file
 from .model import ImuRecording, JointStream, Trajectory
 
 Recording = ImuRecording | JointStream | Trajectory
@@ -19,33 +21,96 @@ Recording = ImuRecording | JointStream | Trajectory
 def read_csv(path: str | Path) -> Recording:
     """Read a CSV file and return an ``ImuRecording``, ``JointStream`` or ``Trajectory``.
 
-    Raises ``FileNotFoundError`` for a missing file and ``ValueError`` naming the problem for an
-    empty or truncated file, missing columns or invalid values.
+    Raises ``FileNotFoundError`` for a missing file and ``ValueError`` naming the problem and the
+    fix for: a file that is not text (a MATLAB .mat file or an image, told by its content), an
+    empty file, a file separated by semicolons or tabs, a truncated file (with its last line),
+    a row with missing fields (with its line), a joint frame without a row for every joint
+    (with its line), missing columns or invalid values. The file is only read.
     """
     path = Path(path)
     if not path.is_file():
-        raise FileNotFoundError(f"{path}: no such file")
+        raise FileNotFoundError(f"{path}: no such file" + (" (it is a folder)" if path.is_dir() else ""))
     if path.stat().st_size == 0:
         raise ValueError(f"{path}: the file is empty; expected a header row and samples")
+    kind = binary_kind(path)
+    if kind is not None:
+        hint = (" Read BROAD and UTD-MHAD .mat recordings with their loaders (limbtrack.load_broad, "
+                "limbtrack.load_utd_mhad; on the command line --format broad or --format utd-mhad)"
+                if is_mat_file(kind) else "")
+        raise ValueError(f"{path}: is {kind}, not a CSV table (a text file with a header row).{hint}")
+    check_separator(path)
     try:
         frame = pd.read_csv(path)
     except pd.errors.ParserError as err:
         raise ValueError(f"{path}: not a well-formed CSV table (truncated or ragged rows?): {err}") from None
-    if frame.isna().all(axis=1).any() or (len(frame) and frame.iloc[-1].isna().any() and "state" not in frame.columns):
-        raise ValueError(
-            f"{path}: a row has missing fields (the file may be truncated); "
-            "every row needs a value in every column"
-        )
+    except pd.errors.EmptyDataError:
+        raise ValueError(f"{path}: holds no table (only blank lines); expected a header row and samples") from None
+    except UnicodeDecodeError as err:
+        raise ValueError(f"{path}: is not UTF-8 text (byte {err.start} cannot be decoded); save it as UTF-8 CSV") from None
+    check_complete_rows(frame, path)
     name = path.stem
     columns = set(frame.columns)
     try:
         if "ax" in columns:
             return ImuRecording.from_frame(frame, name=name)
         if "joint" in columns or "state" in columns:
+            check_complete_frames(frame, path)
             return JointStream.from_frame(frame, name=name)
         return Trajectory.from_frame(frame, name=name)
     except ValueError as err:
         raise ValueError(f"{path}: {err}") from None
+
+
+def check_separator(path: Path) -> None:
+    """Refuse a table separated by semicolons or tabs (the conventions use commas), naming it."""
+    with open(path, encoding="utf-8", errors="replace") as f:
+        header = f.readline()
+    for sep, name, example in ((";", "semicolon", "sep=';', decimal=','"), ("\t", "tab", "sep='\\t'")):
+        if sep in header and "," not in header:
+            raise ValueError(
+                f"{path}: is {name}-separated (header {header.strip()[:60]!r}); the project's CSV uses commas "
+                f"and a decimal point: convert it with pandas.read_csv(path, {example}).to_csv(new_path, index=False)"
+            )
+
+
+def check_complete_rows(frame: pd.DataFrame, path: Path) -> None:
+    """Refuse rows with missing fields, naming the line (1 is the header); the last row being the
+    only one means the file is truncated. ``state`` may be blank only where the joint is untracked
+    (x, y, z blank too)."""
+    required = [c for c in frame.columns if c not in ("x", "y", "z", "var")] if "state" in frame.columns else list(frame.columns)
+    missing = frame[required].isna().any(axis=1).to_numpy()
+    if not missing.any():
+        return
+    row = int(np.flatnonzero(missing)[0])
+    line = row + 2
+    if row == len(frame) - 1:
+        raise ValueError(f"{path}: the last line ({line}) is cut short: the file looks truncated. Copy it again, "
+                         f"or drop that line")
+    empty = [c for c in required if pd.isna(frame[c].iloc[row])]
+    raise ValueError(f"{path}: line {line} has no value for {', '.join(map(str, empty))}; every row needs a value "
+                     "in every column")
+
+
+def check_complete_frames(frame: pd.DataFrame, path: Path) -> None:
+    """Refuse a joint table (long format) where a frame lacks some joint's row, naming its line;
+    a short last frame means a truncated file."""
+    if "joint" not in frame.columns or frame.empty:
+        return
+    joints = list(dict.fromkeys(frame["joint"].astype(str)))
+    counts = frame.groupby("t", sort=False)["joint"].nunique()
+    short = counts[counts < len(joints)]
+    if short.empty:
+        return
+    t_short = short.index[0]
+    rows = np.flatnonzero(frame["t"].to_numpy() == t_short)
+    have = set(frame["joint"].iloc[rows].astype(str))
+    lacking = [j for j in joints if j not in have]
+    line = int(rows[-1]) + 2
+    if t_short == frame["t"].iloc[-1]:
+        raise ValueError(f"{path}: the last frame (t = {float(t_short):.6g} s, ending at line {line}) lacks the rows "
+                         f"of {', '.join(lacking)}: the file looks truncated. Copy it again, or drop that frame")
+    raise ValueError(f"{path}: the frame at t = {float(t_short):.6g} s (line {line}) has no row for "
+                     f"{', '.join(lacking)}; every frame needs a row for every joint (state 0 marks an untracked one)")
 
 
 def write_csv(obj: Recording, path: str | Path) -> Path:

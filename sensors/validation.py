@@ -17,6 +17,32 @@ MAX_PLAUSIBLE_RATE = 40.0
 MAX_PLAUSIBLE_POSITION = 20.0
 """m. Kinect sees 0.5-4.5 m; a median coordinate beyond this is millimetres."""
 
+MAX_PLAUSIBLE_INTERVAL = 0.5
+"""s. A median sample interval beyond this (below 2 Hz) is no IMU or Kinect stream in seconds:
+IMUs sample at 10 Hz and more, the Kinect at 30 Hz; such times are milliseconds or microseconds."""
+
+DEG_PER_S_SCALE_LIMIT = 0.13
+"""Tilt-consistency scale below which an angular rate is deg/s: the geometric mean of 1 (rad/s)
+and pi/180 = 0.0175 (deg/s read as rad/s). On the shipped recordings in rad/s whose fit is
+determined (``TILT_MIN_CORRELATION``) the scale is 0.51-2.2 in magnitude, the same data in deg/s
+0.009-0.039: a factor of 4 or more from the limit either way."""
+
+TILT_MIN_CORRELATION = 0.4
+"""|r| from which the tilt-consistency fit is taken as determined. Fast motions (most UTD-MHAD
+trials) give |r| of 0-0.4 because their linear acceleration hides the gravity direction; then only
+the peak test (``MAX_PLAUSIBLE_RATE``) applies."""
+
+TILT_WINDOW = 0.1
+"""s, moving-average window over which the accelerometer direction and the rate are smoothed."""
+
+TILT_NEAR_GRAVITY = 1.5
+"""m/s², samples whose smoothed specific force is within this of g are used (tilt dominates)."""
+
+MAX_ARM_REACH = 2.0
+"""m. Farthest plausible displacement of a wrist from where a recording starts: an arm reaches
+about 0.8 m from the shoulder, and a standing patient may lean or step; a track beyond this has
+drifted (or its units are wrong)."""
+
 
 def frozen_copy(values: np.ndarray, dtype: type = float) -> np.ndarray:
     """Return a read-only copy of ``values`` as ``dtype``; the caller's array stays writable."""
@@ -37,19 +63,19 @@ def as_time(t: np.ndarray, field: str = "t") -> np.ndarray:
         raise ValueError(f"{field}: empty input; a recording needs at least one sample")
     if not np.all(np.isfinite(t)):
         bad = int(np.flatnonzero(~np.isfinite(t))[0])
-        raise ValueError(f"{field}: timestamp {bad} is {t[bad]}; drop or interpolate non-finite times first")
+        raise ValueError(f"{field}: timestamp {bad} is {float(t[bad])}; drop or interpolate non-finite times first")
     dt = np.diff(t)
     if np.any(dt == 0):
         bad = int(np.flatnonzero(dt == 0)[0])
         raise ValueError(
-            f"{field}: duplicated timestamp {t[bad]!r} at samples {bad} and {bad + 1}; "
+            f"{field}: duplicated timestamp {float(t[bad]):.9g} at samples {bad} and {bad + 1}; "
             "drop the duplicate rows (e.g. pandas drop_duplicates on the time column)"
         )
     if np.any(dt < 0):
         bad = int(np.flatnonzero(dt < 0)[0])
         raise ValueError(
-            f"{field}: timestamps are not sorted (sample {bad + 1} at {t[bad + 1]!r} s comes before "
-            f"sample {bad} at {t[bad]!r} s); sort the samples by time first"
+            f"{field}: timestamps are not sorted (sample {bad + 1} at {float(t[bad + 1]):.9g} s comes before "
+            f"sample {bad} at {float(t[bad]):.9g} s); sort the samples by time first"
         )
     return t
 
@@ -94,13 +120,86 @@ def check_acceleration_units(acc: np.ndarray, field: str = "acc") -> None:
         )
 
 
-def check_rate_units(gyr: np.ndarray, field: str = "gyr") -> None:
-    """Reject an angular rate that looks like deg/s rather than rad/s (beyond any gyro's range)."""
+def check_time_units(t: np.ndarray, field: str = "t") -> None:
+    """Reject timestamps ``t`` (N,) whose median interval exceeds ``MAX_PLAUSIBLE_INTERVAL``.
+
+    Such a stream would be sampled below 2 Hz, which no IMU or Kinect is; the message gives the
+    rates the times imply read as milliseconds and as microseconds, and the fix.
+    """
+    if t.size < 2:
+        return
+    dt = float(np.median(np.diff(t)))
+    if dt > MAX_PLAUSIBLE_INTERVAL:
+        raise ValueError(
+            f"{field}: the median sample interval is {dt:.6g}, i.e. {1.0 / dt:.3g} Hz if these were seconds, "
+            f"which no IMU or Kinect samples at; read as milliseconds it is {1e3 / dt:.4g} Hz, as microseconds "
+            f"{1e6 / dt:.4g} Hz. Convert the times to seconds (divide by 1000 for ms, by 1e6 for µs)"
+        )
+
+
+def moving_average(x: np.ndarray, width: int) -> np.ndarray:
+    """Centred moving average over ``width`` samples of ``x`` (N, ...) along axis 0 (edges: shorter windows)."""
+    n = x.shape[0]
+    c = np.concatenate([np.zeros((1, *x.shape[1:])), np.cumsum(x, axis=0)])
+    lo = np.clip(np.arange(n) - width // 2, 0, n)
+    hi = np.clip(np.arange(n) + width - width // 2, 0, n)
+    return (c[hi] - c[lo]) / (hi - lo).reshape(-1, *([1] * (x.ndim - 1)))
+
+
+def tilt_rate_scale(acc: np.ndarray, gyr: np.ndarray, t: np.ndarray, window: float = TILT_WINDOW,
+                    gravity: float = STANDARD_GRAVITY) -> tuple[float, float, int]:
+    """How the gyroscope's rate compares with the turn of the accelerometer's gravity direction.
+
+    The body-frame direction of gravity u turns as du/dt = u x ω (ω the body rate in rad/s).
+    With acc (N, 3) m/s², gyr (N, 3) and t (N,) s, both smoothed over ``window`` s, and only the
+    samples whose specific force is within ``TILT_NEAR_GRAVITY`` of g (where u is gravity's
+    direction), the least-squares scale k of du/dt ≈ k·(u x gyr) is about 1 for rates in rad/s
+    and pi/180 for rates in deg/s. Returns (k, r, n): the scale, the correlation of the fit (the
+    share of the direction change the rate explains) and the number of samples used; (nan, 0, n)
+    when fewer than 10 samples qualify or the rate never tilts the sensor.
+    """
+    fs = 1.0 / float(np.median(np.diff(t)))
+    width = max(1, int(round(window * fs)))
+    acc_s = moving_average(acc, width)
+    gyr_s = moving_average(gyr, width)
+    norm = np.linalg.norm(acc_s, axis=1)
+    usable = np.abs(norm - gravity) < TILT_NEAR_GRAVITY
+    usable[:width] = usable[-width:] = False
+    n = int(usable.sum())
+    if n < 10:
+        return float("nan"), 0.0, n
+    u = acc_s / np.where(norm > 0, norm, 1.0)[:, None]
+    du = np.gradient(u, t, axis=0)[usable].ravel()
+    pred = np.cross(u, gyr_s)[usable].ravel()
+    sxx, syy, sxy = float(pred @ pred), float(du @ du), float(pred @ du)
+    if sxx == 0.0 or syy == 0.0:
+        return float("nan"), 0.0, n
+    return sxy / sxx, float(sxy / np.sqrt(sxx * syy)), n
+
+
+def check_rate_units(gyr: np.ndarray, field: str = "gyr", acc: np.ndarray | None = None,
+                     t: np.ndarray | None = None) -> None:
+    """Reject an angular rate ``gyr`` (N, 3) that looks like deg/s rather than rad/s.
+
+    Two tests: a peak beyond any gyroscope's range (``MAX_PLAUSIBLE_RATE``), and, given the
+    accelerometer ``acc`` (N, 3) m/s² and the times ``t`` (N,) s, the rate's consistency with the
+    turn of gravity's direction in the sensor (``tilt_rate_scale``), which catches deg/s at any
+    speed whenever the recording tilts the sensor enough to tell (``TILT_MIN_CORRELATION``).
+    """
     peak = float(np.max(np.abs(gyr))) if gyr.size else 0.0
     if peak > MAX_PLAUSIBLE_RATE:
         raise ValueError(
             f"{field}: peak {peak:.1f} exceeds {MAX_PLAUSIBLE_RATE} rad/s, beyond any MEMS gyroscope's "
             "range; the data look like deg/s: multiply by pi/180 (numpy.deg2rad)"
+        )
+    if acc is None or t is None or len(t) < 20:
+        return
+    k, r, _ = tilt_rate_scale(acc, gyr, t)
+    if abs(r) >= TILT_MIN_CORRELATION and abs(k) < DEG_PER_S_SCALE_LIMIT:
+        raise ValueError(
+            f"{field}: the rates are {1.0 / abs(k):.0f} times the turn of gravity's direction seen by the "
+            f"accelerometer (fit r = {abs(r):.2f}; rad/s would give 1, deg/s 57): the data look like deg/s, "
+            "multiply by pi/180 (numpy.deg2rad)"
         )
 
 
@@ -112,6 +211,13 @@ def check_position_units(pos: np.ndarray, field: str) -> None:
             f"{field}: median |coordinate| is {float(np.median(np.abs(finite))):.1f}, more than "
             f"{MAX_PLAUSIBLE_POSITION} m from the camera; the data look like millimetres: divide by 1000"
         )
+
+
+def farthest_displacement(pos: np.ndarray) -> tuple[int, float]:
+    """(index, distance m) of the sample of ``pos`` (K, 3) m farthest from the first one."""
+    d = np.linalg.norm(np.asarray(pos, dtype=float) - np.asarray(pos, dtype=float)[0], axis=1)
+    i = int(np.nanargmax(d))
+    return i, float(d[i])
 
 
 def check_numeric_fields(spec: object, label: str, skip: tuple[str, ...] = (), non_negative: bool = False) -> None:

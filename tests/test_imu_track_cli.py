@@ -115,10 +115,15 @@ def test_cli_utd_mhad_finds_the_skeleton_by_stem(tmp_path, capsys):
     stem = shipped_utd_mhad_trials()[0]  # a 3 s gesture that moves from its first sample to its last
     src = str(utd_mhad_paths(stem).inertial)
     out = tmp_path / "utd.csv"
-    # no rest at all: zupt refuses with a clear error instead of inventing one
+    # no rest at all: zupt refuses with a clear error instead of inventing one, in the CLI's terms
     assert main(["imu-track", src, "--format", "utd-mhad", "--out", str(out)]) == 2
-    assert "no rest" in capsys.readouterr().err
-    assert main(["imu-track", src, "--format", "utd-mhad", "--method", "naive", "--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert "--method zupt needs a rest" in err and "--rest-threshold" in err and "--method naive" in err
+    assert "method='naive'" not in err and "min_rest" not in err  # no Python spellings the CLI lacks
+    # naive runs but drifts beyond an arm's reach in 3 s: refused unless the user raises --max-reach
+    assert main(["imu-track", src, "--format", "utd-mhad", "--method", "naive", "--out", str(out)]) == 2
+    assert "beyond an arm's reach" in capsys.readouterr().err and not out.exists()
+    assert main(["imu-track", src, "--method", "naive", "--max-reach", "100", "--out", str(out)]) == 0  # auto format
     assert list(pd.read_csv(out).columns) == ["t", "x", "y", "z"]
 
 

@@ -1,14 +1,16 @@
 """``limbtrack imu-track``: an IMU recording in, its earth-frame trajectory (t, x, y, z in m) out.
 
-Formats of ``IN``:
-
-- ``csv``: the project's IMU CSV (t, ax, ay, az in m/s², gx, gy, gz in rad/s);
-- ``broad``: a BROAD trial ``.mat`` (its IMU part; the optical truth is not used);
-- ``utd-mhad``: a UTD-MHAD ``*_inertial.mat``; the matching ``*_skeleton.mat`` is looked up by
-  stem beside it or in the sibling ``Skeleton`` folder (the loader reads both files of a trial).
+Formats of ``IN`` (``--format``, default ``auto``: told by the file's content,
+``sensors.imu_files``): ``csv`` (the project's IMU CSV), ``broad`` (a BROAD trial .mat),
+``utd-mhad`` (a UTD-MHAD ``*_inertial.mat``, its skeleton file beside it or in ../Skeleton),
+``skip`` (the skip session's ``accgyro_*.mat``, its ``metadata_*.mat`` beside it).
 
 The trajectory is in the earth frame (z up, heading of the first rest), origin at the first
-sample (``sensors.imu_tracking.imu_trajectory``).
+sample (``sensors.imu_tracking.imu_trajectory``). Methods: ``zupt`` (default) needs at least
+one rest, ``paper`` (eq. 3-15) a rest at the start and at the end; without rests only ``naive``
+runs, and drifts. The rest detector's settings are options (``--rest-threshold``,
+``--min-rest``). A track that ends up farther from its start than an arm can reach
+(``--max-reach``, default 2 m) is refused with the likely reason, since it has drifted.
 """
 
 from __future__ import annotations
@@ -16,64 +18,123 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from limbtrack.sensors import ImuRecording, load_broad, load_utd_mhad, read_csv, write_csv
-from limbtrack.sensors.imu_tracking import METHODS, imu_trajectory
-from limbtrack.sensors.model import Trajectory
-
-FORMATS = ("csv", "broad", "utd-mhad")
+from ..cli_io import check_output_file
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add the ``imu-track`` parser."""
-    parser = subparsers.add_parser(
+    """Add the ``imu-track`` parser (its options on first use, ``cli_io.CommandParser``)."""
+    subparsers.add_parser(
         "imu-track",
         help="integrate an IMU recording into a trajectory (CSV t,x,y,z in m)",
-        description=__doc__.split("\n\n")[0],
+        description=__doc__.split("\n\n")[0].replace("``", ""),
+        arguments=add_arguments,
     )
-    parser.add_argument("input", type=Path, metavar="IN", help="IMU recording file")
-    parser.add_argument("--format", required=True, choices=FORMATS, help="format of IN")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``imu-track``."""
+    from limbtrack.preprocessing.zero_velocity import ZeroVelocityParams
+    from limbtrack.sensors.imu_files import IMU_FORMATS
+    from limbtrack.sensors.imu_tracking import METHODS
+    from limbtrack.sensors.validation import MAX_ARM_REACH
+
+    rest = ZeroVelocityParams()
+    parser.add_argument("input", type=Path, metavar="IN", help="IMU recording file (read only)")
+    parser.add_argument("--format", default="auto", choices=IMU_FORMATS,
+                        help="format of IN (default auto: told by its content)")
     parser.add_argument("--method", default="zupt", choices=METHODS,
-                        help="paper (eq. 3-15), zupt (zero-velocity updates) or naive (default zupt)")
+                        help="zupt (zero-velocity updates, needs a rest; default), paper (eq. 3-15, needs a rest "
+                             "at both ends) or naive (plain double integral, drifts)")
     parser.add_argument("--out", required=True, type=Path, metavar="OUT.csv", help="output trajectory CSV")
+    parser.add_argument("--rest-threshold", type=float, default=rest.threshold, metavar="G",
+                        help=f"rest detector: a rest begins where its test statistic is below G (default "
+                             f"{rest.threshold:g}; larger finds more rests)")
+    parser.add_argument("--min-rest", type=float, default=rest.min_rest, metavar="S",
+                        help=f"rest detector: shortest rest in seconds (default {rest.min_rest:g})")
+    parser.add_argument("--max-reach", type=float, default=MAX_ARM_REACH, metavar="M",
+                        help=f"refuse a track farther than M metres from its start (default {MAX_ARM_REACH:g}: "
+                             "beyond an arm's reach the integration has drifted)")
     parser.add_argument("--allow-saturated", action="store_true",
                         help="integrate saturated samples instead of stopping with an error")
     parser.set_defaults(func=run)
 
 
-def utd_mhad_skeleton_path(inertial: Path) -> Path:
-    """The ``*_skeleton.mat`` of the same trial as ``inertial`` (beside it or in ../Skeleton)."""
-    if not inertial.name.endswith("_inertial.mat"):
-        raise ValueError(f"{inertial}: a UTD-MHAD inertial file is named aA_sS_tT_inertial.mat")
-    name = inertial.name.removesuffix("_inertial.mat") + "_skeleton.mat"
-    for candidate in (inertial.with_name(name), inertial.parent.parent / "Skeleton" / name):
-        if candidate.is_file():
-            return candidate
-    raise FileNotFoundError(
-        f"{inertial}: its skeleton file {name} is neither beside it nor in {inertial.parent.parent / 'Skeleton'}; "
-        "the UTD-MHAD loader reads both files of a trial"
-    )
+def rest_mask(recording, threshold: float, min_rest: float):
+    """(N,) bool: the rests ``imu_trajectory`` finds with these detector settings (its earth-frame pass)."""
+    from limbtrack.sensors.orientation import earth_frame_imu
+
+    return earth_frame_imu(recording, threshold=threshold, min_rest=min_rest).rest
 
 
-def read_recording(path: Path, fmt: str) -> ImuRecording:
-    """The IMU recording in ``path`` of format ``fmt`` (one of ``FORMATS``)."""
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: no such file")
-    if fmt == "csv":
-        recording = read_csv(path)
-        if not isinstance(recording, ImuRecording):
-            raise ValueError(f"{path}: not an IMU table (needs columns t, ax, ay, az, gx, gy, gz)")
-        return recording
-    if fmt == "broad":
-        return load_broad(path)[0]
-    if fmt == "utd-mhad":
-        return load_utd_mhad(path, utd_mhad_skeleton_path(path))[0]
-    raise ValueError(f"--format: must be one of {FORMATS}, got {fmt!r}")
+def rest_problem(rest, duration: float, method: str, threshold: float, min_rest: float) -> str | None:
+    """Why ``method`` cannot run on a recording of ``duration`` s with rests ``rest`` (N,) bool,
+    in command-line terms, or None when the rests are not the problem."""
+    settings = f"--rest-threshold {threshold:g}, --min-rest {min_rest:g}"
+    loosen = ("loosen the detector (e.g. --rest-threshold 20 or --min-rest 0.2) if the recording does hold a still "
+              "moment; or fuse the IMU with Kinect joints (limbtrack fuse), which anchors the position; --method "
+              "naive, a plain double integral without any anchor, runs but drifts metres within seconds (raise "
+              "--max-reach to keep such a track)")
+    if method == "zupt" and not rest.any():
+        return (f"--method zupt needs a rest (a still moment) to anchor the velocity, and the detector ({settings}) "
+                f"finds none in these {duration:.1f} s; {loosen}")
+    if method == "paper" and not (rest[0] and rest[-1]):
+        where = " and ".join(w for w, r in (("start", rest[0]), ("end", rest[-1])) if not r)
+        alt = "use --method zupt, which needs only one rest, or " if rest.any() else ""
+        return (f"--method paper needs the recording to start and end at rest (the paper's correction assumes v = 0 "
+                f"at both ends, eq. 9-12), and the detector ({settings}) finds no rest at its {where}; trim it to a "
+                f"still start and end, {alt}" + loosen)
+    return None
+
+
+def drift_reason(method: str, duration: float, n_rests: int) -> str:
+    """The likely reason an integrated track of ``method`` ran away, and what to do."""
+    if method == "naive":
+        return ("--method naive corrects nothing, so an accelerometer bias of only 0.01 m/s² alone moves the track "
+                f"0.5 x 0.01 x T² = {0.005 * duration ** 2:.3g} m in these {duration:.0f} s; use --method zupt "
+                "on a recording with rests")
+    if method == "paper":
+        return ("--method paper anchors the velocity only at the recording's two ends (one correction over all "
+                f"{duration:.0f} s), so the drift between them stays"
+                + (f"; this recording has {n_rests} rests, which --method zupt uses" if n_rests > 1 else ""))
+    return ("--method zupt anchors the velocity at every rest, so the drift comes from long motions between "
+            "rests or from wrong units or a large sensor bias; check the recording's rests (--rest-threshold, "
+            "--min-rest) and its units")
 
 
 def run(args: argparse.Namespace) -> int:
-    recording = read_recording(args.input, args.format)
-    track = imu_trajectory(recording, args.method, allow_saturated=args.allow_saturated)
-    write_csv(Trajectory(t=track.t, pos=track.pos, name=track.name), args.out)
-    print(f"{args.out}: {len(track)} samples, method {args.method}, "
-          f"final displacement {1000 * float(((track.pos[-1] ** 2).sum()) ** 0.5):.1f} mm")
+    """Read, integrate, check the reach, write; returns 0."""
+    import numpy as np
+
+    from limbtrack.sensors import write_csv
+    from limbtrack.sensors.imu_files import read_imu_file
+    from limbtrack.sensors.imu_tracking import imu_trajectory
+    from limbtrack.sensors.model import Trajectory
+    from limbtrack.sensors.validation import farthest_displacement
+
+    if not args.max_reach > 0:
+        raise ValueError(f"--max-reach: expected a positive distance in metres, got {args.max_reach:g}")
+    out = check_output_file(args.out, inputs=[args.input], suffix=".csv")
+    recording = read_imu_file(args.input, args.format)
+    settings = (args.rest_threshold, args.min_rest)
+    try:
+        track = imu_trajectory(recording, args.method, allow_saturated=args.allow_saturated,
+                               threshold=args.rest_threshold, min_rest=args.min_rest)
+    except ValueError as err:  # said in the command line's terms when the rests are the reason
+        problem = rest_problem(rest_mask(recording, *settings), recording.duration, args.method, *settings)
+        if problem is None:
+            raise
+        raise ValueError(f"{args.input}: {problem}") from err
+    i, reach = farthest_displacement(track.pos)
+    if not np.isfinite(reach) or reach > args.max_reach:
+        rest = rest_mask(recording, *settings)
+        n_rests = int(np.count_nonzero(np.diff(rest.astype(np.int8)) == 1) + rest[0])
+        raise ValueError(
+            f"{args.input}: the {args.method} track reaches {reach:.3g} m from its start (at t = {track.t[i]:.1f} s), "
+            f"beyond an arm's reach (--max-reach {args.max_reach:g} m), so it has drifted and nothing was written: "
+            f"{drift_reason(args.method, recording.duration, n_rests)}. Pass a larger --max-reach to write it anyway"
+        )
+    write_csv(Trajectory(t=track.t, pos=track.pos, name=track.name), out)
+    print(f"{out}: {len(track)} samples, method {args.method}, "
+          f"final displacement {1000 * float(np.linalg.norm(track.pos[-1] - track.pos[0])):.1f} mm, "
+          f"farthest {1000 * reach:.1f} mm")
     return 0

@@ -18,23 +18,29 @@ import argparse
 import json
 from pathlib import Path
 
-from limbtrack.sensors import IMU_PRESETS, KINECT_PRESETS, simulate_imu, simulate_kinect, write_csv
-
-from ..overview_plot import plot_overview
-from ..scenarios import SCENARIO_NAMES, make_scenario
+from ..cli_io import check_output_folder, write_atomic
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add the ``simulate`` parser."""
-    parser = subparsers.add_parser(
+    """Add the ``simulate`` parser (its options on first use, ``cli_io.CommandParser``)."""
+    subparsers.add_parser(
         "simulate",
         help="write a scenario's truth and simulated IMU and Kinect streams (CSV) and an overview plot",
         description="Write a scenario's true trajectory and its simulated IMU and Kinect streams as CSV, "
                     "an overview plot (PNG) and the scenario's intervals (JSON) into DIR.",
+        arguments=add_arguments,
     )
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``simulate``."""
+    from limbtrack.sensors import IMU_PRESETS
+
+    from ..scenarios import SCENARIO_NAMES
+
     parser.add_argument("--scenario", required=True, metavar="NAME",
                         help=f"one of: {', '.join(SCENARIO_NAMES)}")
-    parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created)")
+    parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder (created)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the scenario and both sensors (default 0)")
     parser.add_argument("--imu-preset", default="bmi160", metavar="P",
                         help=f"IMU part: {', '.join(sorted(IMU_PRESETS))} (default bmi160)")
@@ -44,7 +50,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Simulate and write the four files; returns 0."""
+    """Simulate and write the five files; returns 0."""
+    from limbtrack.sensors import IMU_PRESETS, KINECT_PRESETS, simulate_imu, simulate_kinect, write_csv
+
+    from ..overview_plot import plot_overview
+    from ..scenarios import SCENARIO_NAMES, make_scenario
+
     if args.scenario not in SCENARIO_NAMES:
         raise ValueError(f"unknown scenario {args.scenario!r}; choose one of: {', '.join(SCENARIO_NAMES)}")
     if args.kinect_preset not in KINECT_PRESETS:
@@ -53,11 +64,12 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"unknown IMU preset {args.imu_preset!r}; choose one of: {', '.join(sorted(IMU_PRESETS))}")
     if args.seed < 0:
         raise ValueError(f"--seed: expected a non-negative integer, got {args.seed}")
+    if not args.imu_rate > 0:
+        raise ValueError(f"--imu-rate: expected a positive rate in Hz, got {args.imu_rate:g}")
+    out: Path = check_output_folder(args.out)
     scenario = make_scenario(args.scenario, seed=args.seed)
     imu, _ = simulate_imu(scenario.motion, args.imu_preset, fs=args.imu_rate, seed=args.seed)
     kinect, kinect_truth = simulate_kinect(scenario.motion, args.kinect_preset, scenario.occlusions, seed=args.seed)
-    out: Path = args.out
-    out.mkdir(parents=True, exist_ok=True)
     write_csv(scenario.motion.truth(), out / "truth.csv")
     write_csv(imu, out / "imu.csv")
     write_csv(kinect, out / "kinect.csv")
@@ -68,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
         "imu_preset": args.imu_preset, "imu_rate": args.imu_rate, "kinect_preset": args.kinect_preset,
         "kinect_latency": kinect_truth.latency,
     }
-    (out / "scenario.json").write_text(json.dumps(meta, indent=2) + "\n")
+    write_atomic(out / "scenario.json", lambda tmp: tmp.write_text(json.dumps(meta, indent=2) + "\n"))
     print(f"{scenario.description}\nwrote {out / 'truth.csv'}, {out / 'imu.csv'}, {out / 'kinect.csv'}, "
           f"{out / 'overview.png'}, {out / 'scenario.json'}")
     return 0

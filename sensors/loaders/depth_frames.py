@@ -18,6 +18,7 @@ import cv2
 import numpy as np
 
 from ._files import existing_file, mat_variable, numeric_array, read_mat
+from ..file_kinds import binary_kind, is_mat_file
 
 DEPTH_ENCODINGS = ("mm", "tum", "sun")
 """Encodings ``read_depth_png`` understands."""
@@ -60,9 +61,21 @@ def read_png16(path: str | Path) -> np.ndarray:
     file or an image that is not 16-bit single-channel.
     """
     path = existing_file(path, "16-bit single-channel depth PNG")
+    kind = binary_kind(path)
+    if is_mat_file(kind):
+        raise ValueError(
+            f"{path}: is {kind}, not a PNG; a UTD-MHAD depth clip (*_depth.mat) holds a whole sequence of "
+            "frames: take frame k with limbtrack.sensors.load_utd_mhad_depth(path)[k] and save it as a 16-bit "
+            "PNG with cv2.imwrite('frame.png', frame)"
+        )
+    if kind is None:
+        raise ValueError(f"{path}: is a text file, not a PNG image; pass a 16-bit single-channel depth PNG")
+    if kind.startswith("a JPEG"):
+        raise ValueError(f"{path}: is {kind}: 8-bit and lossy, it holds no depth; pass the 16-bit depth PNG")
     image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
     if image is None:
-        raise ValueError(f"{path}: cannot be decoded as an image (truncated or not a PNG); copy it again from its source")
+        what = "a PNG whose data are cut short (truncated)" if kind.startswith("a PNG") else kind
+        raise ValueError(f"{path}: cannot be decoded as an image: it is {what}; copy it again from its source")
     if image.dtype != np.uint16 or image.ndim != 2:
         channels = 1 if image.ndim == 2 else image.shape[2]
         raise ValueError(

@@ -197,6 +197,43 @@ def camera_frame_inputs(earth: Any, joints: JointStream, joint: str = "WristRigh
                         gyro_bias=None if gyro_bias is None else np.array(gyro_bias, dtype=float), **raw)
 
 
+def recording_inputs(imu: Any, joints: JointStream, calibration: Calibration, joint: str = "WristRight",
+                     kinect_latency: float = 0.0) -> FusionInputs:
+    """Fusion inputs for the live pipeline's causal path from raw recordings and a calibration.
+
+    imu : ``ImuRecording`` (body frame, its own clock); joints : ``JointStream`` (camera frame,
+    Kinect clock). The IMU times are put on the Kinect clock with ``calibration.offset``; the raw
+    readings, ``calibration.rotation`` (``earth_to_camera``), ``gyro_bias`` and the IMU's rate are
+    what ``replay`` feeds ``LiveTracker.push_imu``. ``lin_acc``, ``rest`` and ``imu_pos`` (the
+    offline adapter's fields) are not computed here: they are zero, and only offline methods read
+    them (use ``camera_frame_inputs`` for those).
+    """
+    t_imu = np.array(imu.t, dtype=float) + calibration.offset
+    n = t_imu.size
+    if n < 2:
+        raise ValueError(f"IMU: need at least 2 samples, got {n}; the IMU never reported")
+    j = joints.index(joint)
+    kin_pos = np.array(joints.positions[:, j, :], dtype=float)
+    state = np.array(joints.state[:, j], dtype=np.int8)
+    fixes = _valid_fixes(state, kin_pos)
+    if not fixes.any():
+        raise ValueError(f"joints: the Kinect never tracks {joint!r} (every frame is state 0); nothing anchors the position")
+    kin_pos[~fixes] = np.nan
+    t_kin = np.array(joints.t, dtype=float)
+    if t_kin[fixes][-1] < t_imu[0] or t_kin[fixes][0] > t_imu[-1]:
+        raise ValueError(
+            f"streams do not overlap in time: IMU {t_imu[0]:.3f}-{t_imu[-1]:.3f} s (offset {calibration.offset:+.3f} s "
+            f"applied), Kinect fixes {t_kin[fixes][0]:.3f}-{t_kin[fixes][-1]:.3f} s; the calibration's offset does not "
+            "fit these recordings"
+        )
+    zeros = np.zeros((n, 3))
+    return FusionInputs(t_imu=t_imu, lin_acc=zeros, rest=np.zeros(n, dtype=bool), imu_pos=zeros, t_kinect=t_kin,
+                        kinect_pos=kin_pos, kinect_state=state, kinect_latency=float(kinect_latency),
+                        imu_acc=np.array(imu.acc, dtype=float), imu_gyr=np.array(imu.gyr, dtype=float),
+                        earth_to_camera=np.array(calibration.rotation), gyro_bias=np.array(calibration.gyro_bias),
+                        fs=float(imu.fs))
+
+
 def imu_rate(inputs: FusionInputs) -> float:
     """Hz, the IMU's nominal rate: ``inputs.fs``, else 1 / the median sample interval."""
     if inputs.fs is not None:
@@ -223,7 +260,7 @@ def replay_calibration(inputs: FusionInputs) -> Calibration:
 
 
 def replay(estimator: str | Any, inputs: FusionInputs, saver: Saver | None = None, imu_track: str = "causal",
-           **params: Any) -> FusionRun:
+           before_push: Any = None, sink: Any = None, tracker_params: dict | None = None, **params: Any) -> FusionRun:
     """Replay ``inputs`` through the live pipeline (``tracking.LiveTracker``): the one replay driver.
 
     Samples are pushed merged in time order (IMU first at equal times), then ``flush()``. What
@@ -240,29 +277,40 @@ def replay(estimator: str | Any, inputs: FusionInputs, saver: Saver | None = Non
         an estimator object already built. saver : a ``filterpy.common.Saver`` saved after every
         output. imu_track : ``"causal"`` (the pipeline's ZUPT track) or ``"given"``
         (``inputs.imu_pos``, e.g. the paper's offline drift-corrected track: offline).
+    before_push : called with each sample's time (s) before it is pushed (``limbtrack live`` paces
+        the replay with it). sink : called with the ``FusedSample``s each push released.
+    tracker_params : more ``LiveTracker`` settings (reorder window, timeouts...).
     """
     if imu_track not in ("causal", "given"):
         raise ValueError(f"imu_track: expected 'causal' or 'given', got {imu_track!r}")
     est = make_estimator(estimator, inputs, **params) if isinstance(estimator, str) else estimator
     tracker = LiveTracker(replay_calibration(inputs), estimator=est, kinect_latency=inputs.kinect_latency,
-                          record_kinect=True, on_output=None if saver is None else (lambda _s: saver.save()))
+                          record_kinect=True, on_output=None if saver is None else (lambda _s: saver.save()),
+                          **(tracker_params or {}))
     raw = inputs.imu_acc is not None
     causal_orientation = raw and inputs.earth_to_camera is not None
     given = imu_track == "given"
     out: list[FusedSample] = []
     times, kinds, idx = _events(inputs, -np.inf)
     for t, kind, i in zip(times, kinds, idx):
+        if before_push is not None:
+            before_push(float(t))
+        track = inputs.imu_pos[i] if given and kind == 0 else None
         if kind == 1:
-            out += tracker.push_kinect(t, inputs.kinect_pos[i], inputs.kinect_state[i])
+            released = tracker.push_kinect(t, inputs.kinect_pos[i], inputs.kinect_state[i])
         elif causal_orientation:
-            out += tracker.push_imu(t, inputs.imu_acc[i], inputs.imu_gyr[i], track=inputs.imu_pos[i] if given else None)
+            released = tracker.push_imu(t, inputs.imu_acc[i], inputs.imu_gyr[i], track=track)
         elif raw:
-            out += tracker.push_imu_linear(t, inputs.lin_acc[i], inputs.imu_acc[i], inputs.imu_gyr[i],
-                                           track=inputs.imu_pos[i] if given else None)
+            released = tracker.push_imu_linear(t, inputs.lin_acc[i], inputs.imu_acc[i], inputs.imu_gyr[i], track=track)
         else:
-            out += tracker.push_imu_linear(t, inputs.lin_acc[i], rest=bool(inputs.rest[i]),
-                                           track=inputs.imu_pos[i] if given else None)
-    out += tracker.flush()
+            released = tracker.push_imu_linear(t, inputs.lin_acc[i], rest=bool(inputs.rest[i]), track=track)
+        if sink is not None and released:
+            sink(released)
+        out += released
+    released = tracker.flush()
+    if sink is not None and released:
+        sink(released)
+    out += released
     if not out:
         raise ValueError("replay: the pipeline released no fused sample (no IMU sample after the first Kinect fix)")
     traj = fused_trajectory(out, name=type(est).__name__)
@@ -449,5 +497,5 @@ class _EarthStream:
 
 
 __all__ = ["ESTIMATOR_NAMES", "FusionInputs", "FusionRun", "SimulatedCase", "camera_frame_inputs", "fused_trajectory",
-           "imu_rate", "make_estimator", "replay", "replay_calibration", "run_fusion", "run_offline", "kinect_only",
+           "imu_rate", "make_estimator", "recording_inputs", "replay", "replay_calibration", "run_fusion", "run_offline", "kinect_only",
            "imu_only", "simulated_case"]

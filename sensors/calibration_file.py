@@ -185,4 +185,31 @@ class Calibration:
         return cls.from_dict(data, where=str(path))
 
 
-__all__ = ["CALIBRATION_FORMAT", "CALIBRATION_VERSION", "Calibration", "check_rotation"]
+
+
+
+def estimate_calibration(imu: Any, joints: Any, joint: str = "WristRight", max_rotation_error_deg: float | None = None,
+                         **params: Any) -> Calibration:
+    """Fit a session's calibration on an ``ImuRecording`` and a ``JointStream`` (the offline step).
+
+    The offset and rotation come from ``sensors.calibration.calibrate_imu_to_kinect`` on the
+    earth frame with its accelerometer-bias response (the bias fitted with the rotation); the
+    rotation error bound is checked against ``max_rotation_error_deg`` (default
+    ``FUSION_MAX_ROTATION_ERROR_DEG``, 5 deg: the calibration feeds the fusion). The gyro bias
+    is that of the recording's quietest windows (``estimate_rest_reference``), the rest
+    detector's reference. Quality problems are kept in ``problems`` (not raised).
+    """
+    from limbtrack.preprocessing.zero_velocity import estimate_rest_reference
+
+    from .calibration import FUSION_MAX_ROTATION_ERROR_DEG, calibrate_imu_to_kinect
+    from .orientation import earth_frame_imu
+
+    bound = FUSION_MAX_ROTATION_ERROR_DEG if max_rotation_error_deg is None else max_rotation_error_deg
+    earth = earth_frame_imu(imu, bias_response=True)
+    fit = calibrate_imu_to_kinect(earth, joints, joint=joint, max_rotation_error_deg=bound, **params)
+    if not np.all(np.isfinite(fit.rotation)):
+        raise ValueError("calibration: the rotation could not be estimated (" + "; ".join(fit.problems)
+                         + "); record several seconds of varied wrist motion in view of the Kinect")
+    gyro_bias = estimate_rest_reference(np.asarray(imu.acc, dtype=float), np.asarray(imu.gyr, dtype=float), float(imu.fs))[1]
+    return Calibration.from_fit(fit, gyro_bias=gyro_bias, fs=float(imu.fs))
+__all__ = ["CALIBRATION_FORMAT", "CALIBRATION_VERSION", "Calibration", "check_rotation", "estimate_calibration"]

@@ -1,4 +1,4 @@
-"""``limbtrack fuse``: CSV in, fused t,x,y,z out, against the simulated truth; bad input."""
+"""``limbtrack fuse``: CSV in, fused t,x,y,z,sx,sy,sz,source out, against the simulated truth; bad input."""
 
 import numpy as np
 import pandas as pd
@@ -37,10 +37,11 @@ def test_fuse_writes_t_x_y_z_near_the_truth(recorded, estimator, capsys):
     out = d / f"{estimator}.csv"
     before = (d / "imu.csv").read_bytes(), (d / "kinect.csv").read_bytes()
     rc = main(["fuse", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--estimator", estimator,
-               "--rotation", rotation, "--kinect-latency", "0.06", "--out", str(out)])
+               "--calibrate", "none", "--rotation", rotation, "--kinect-latency", "0.06", "--out", str(out)])
     assert rc == 0 and "written" in capsys.readouterr().out
     frame = pd.read_csv(out)
-    assert list(frame.columns) == ["t", "x", "y", "z"]
+    assert list(frame.columns) == ["t", "x", "y", "z", "sx", "sy", "sz", "source"]
+    assert set(frame["source"]) <= {"both", "imu", "kinect", "none"} and (frame[["sx", "sy", "sz"]] > 0).all().all()
     fused = read_csv(out)
     err = np.linalg.norm(fused.pos - truth.at(fused.t), axis=1)
     # within 0.2 m RMS for every estimator: the plain Kalman filter follows the Kinect's confident
@@ -52,8 +53,8 @@ def test_fuse_writes_t_x_y_z_near_the_truth(recorded, estimator, capsys):
 def test_gated_kalman_through_the_cli_is_accurate(recorded):
     d, truth, rotation = recorded
     out = d / "g.csv"
-    main(["fuse", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--rotation", rotation,
-          "--kinect-latency", "0.06", "--out", str(out)])
+    main(["fuse", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--calibrate", "none",
+          "--rotation", rotation, "--kinect-latency", "0.06", "--out", str(out)])
     fused = read_csv(out)
     err = np.linalg.norm(fused.pos - truth.at(fused.t), axis=1)
     # the adapter's orientation and rests, a 6 mm Kinect: 2 cm RMS bounds it with margin
@@ -99,7 +100,7 @@ def test_calibrate_auto_refuses_data_that_cannot_determine_it(recorded, capsys):
     rc = main(["fuse", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--calibrate", "auto",
                "--out", str(d / "x.csv")])
     err = capsys.readouterr().err
-    assert rc == 2 and "unreliable" in err and "give the offset and rotation yourself" in err
+    assert rc == 2 and "unreliable" in err and "--calibrate none --rotation" in err
     assert not (d / "x.csv").exists()
 
 
@@ -115,8 +116,8 @@ def test_calibrate_auto_refuses_a_given_rotation_or_latency(recorded, capsys):
 @pytest.mark.parametrize("rotation, msg", [("1,0,0,0,1,0,0,0", "nine"), ("2,0,0,0,1,0,0,0,1", "not a rotation")])
 def test_bad_rotation(recorded, rotation, msg, capsys):
     d, _, _ = recorded
-    rc = main(["fuse", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--rotation", rotation,
-               "--out", str(d / "x.csv")])
+    rc = main(["fuse", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--calibrate", "none",
+               "--rotation", rotation, "--out", str(d / "x.csv")])
     assert rc == 2 and msg in capsys.readouterr().err
 
 
@@ -132,4 +133,67 @@ def test_unknown_joint(recorded, capsys):
     d, _, _ = recorded
     rc = main(["fuse", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--joint", "Tail",
                "--out", str(d / "x.csv")])
-    assert rc == 2 and "known joints" in capsys.readouterr().err
+    assert rc == 2 and "'Tail' is not in the Kinect file" in capsys.readouterr().err
+
+
+def test_calibrate_none_without_a_rotation_is_refused(recorded, capsys):
+    d, _, _ = recorded
+    rc = main(["fuse", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--calibrate", "none",
+               "--out", str(d / "x.csv")])
+    assert rc == 2 and "give the earth-to-camera rotation with --rotation" in capsys.readouterr().err
+    assert not (d / "x.csv").exists()
+
+
+@pytest.fixture(scope="module")
+def wrist_raise(tmp_path_factory):
+    d = tmp_path_factory.mktemp("wrist-raise")
+    scenario = make_scenario("wrist-raise", 0)
+    imu, _ = simulate_imu(scenario.motion, seed=0)
+    joints, _ = simulate_kinect(scenario.motion, occlusions=scenario.occlusions, seed=0)
+    write_csv(imu, d / "imu.csv")
+    write_csv(joints, d / "kinect.csv")
+    return d
+
+
+def test_a_wrong_rotation_is_reported_with_its_likely_cause(wrist_raise, capsys):
+    # issue 16: identity instead of the camera's rotation on a simulated wrist-raise (345 mm from
+    # the truth, measured; its Kinect alone is within 10 mm): rc 0 but a warning naming the cause
+    d = wrist_raise
+    rc = main(["fuse", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--calibrate", "none",
+               "--rotation", "identity", "--out", str(d / "wrong.csv")])
+    err = capsys.readouterr().err
+    assert rc == 0 and "from its own Kinect input" in err and "wrong IMU-to-camera rotation" in err
+
+
+def test_the_default_calibrates_and_does_not_warn(wrist_raise, capsys):
+    d = wrist_raise
+    rc = main(["fuse", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--out", str(d / "auto.csv")])
+    captured = capsys.readouterr()
+    assert rc == 0 and "calibration offset" in captured.out and "warning" not in captured.err
+
+
+def test_a_right_rotation_gives_no_warning(recorded, capsys):
+    d, _, rotation = recorded
+    rc = main(["fuse", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--calibrate", "none",
+               "--rotation", rotation, "--kinect-latency", "0.06", "--out", str(d / "right.csv")])
+    assert rc == 0 and "warning" not in capsys.readouterr().err
+
+
+def test_fuse_reads_the_shipped_utd_mhad_format(tmp_path, capsys):
+    from limbtrack.sensors.loaders.utd_mhad import utd_mhad_paths
+
+    paths = utd_mhad_paths("a9_s1_t1")
+    rc = main(["fuse", "--format", "utd-mhad", "--imu", str(paths.inertial), "--kinect", str(paths.skeleton),
+               "--calibrate", "none", "--rotation", "kinect-default", "--out", str(tmp_path / "utd.csv")])
+    assert rc == 0
+    fused = read_csv(tmp_path / "utd.csv")
+    assert len(fused) > 100 and fused.source is not None
+
+
+def test_a_mat_file_given_as_csv_is_named(tmp_path, capsys):
+    from limbtrack.sensors.loaders.utd_mhad import utd_mhad_paths
+
+    paths = utd_mhad_paths("a9_s1_t1")
+    rc = main(["fuse", "--imu", str(paths.inertial), "--kinect", str(paths.skeleton), "--out", str(tmp_path / "x.csv")])
+    err = capsys.readouterr().err
+    assert rc == 2 and str(paths.inertial) in err and "utd-mhad" in err

@@ -1,65 +1,80 @@
 """``limbtrack fuse``: fuse an IMU recording with a Kinect joint stream into one wrist trajectory.
 
-Inputs: ``--imu`` a CSV in the IMU's body frame (t, ax, ay, az m/s², gx, gy, gz rad/s);
-``--kinect`` a joint CSV in the camera frame (t, [joint,] x, y, z m, [state]).
-Output: ``--out`` a CSV with columns t, x, y, z (m, camera frame) at the IMU times from the
-first Kinect fix on.
+Inputs (``--format csv``, default): ``--imu`` a CSV in the IMU's body frame (t, ax, ay, az m/s²,
+gx, gy, gz rad/s); ``--kinect`` a joint CSV in the camera frame (t, [joint,] x, y, z m, [state]);
+``--format utd-mhad`` reads a UTD-MHAD ``*_inertial.mat`` / ``*_skeleton.mat`` pair.
+Output: ``--out`` a CSV with columns t, x, y, z (m, camera frame), sx, sy, sz (1-sigma, m) and
+source (both, imu, kinect, none) at the IMU times (Kinect clock) from the first Kinect fix on.
 
-Calibration: ``--calibrate none`` (the default) takes the clocks as shared and the rotation
-from the IMU's earth frame (z up, heading of the first rest) to the camera frame as given by
-``--rotation``: ``identity`` (default), ``kinect-default`` (the simulator's default camera pose,
-``sensors.kinect_sim.default_camera_pose``) or nine comma-separated numbers, row by row.
-``--calibrate auto`` finds both from the data (``sensors.calibration.calibrate_imu_to_kinect``:
-cross-correlation of the IMU's earth-frame acceleration with the joint's second derivative, then
-a Wahba fit of the rotation on accelerations or, when the recording has rests and that is better
-determined, on ZUPT velocities) and refuses, naming the reasons, when the recording cannot
-determine them, including a rotation error bound (95 %) above
-``sensors.calibration.FUSION_MAX_ROTATION_ERROR_DEG`` (5 deg). The offset it finds puts the IMU on the Kinect's timestamps, so it already holds
-the Kinect's latency (``--kinect-latency`` must stay 0) and the output times are the Kinect's.
+The recordings are replayed through the live pipeline (``tracking.LiveTracker``, via
+``evaluation.fusion_runner.replay``): causal orientation, rest detection, IMU integration and
+estimator, so ``limbtrack live --speed 0`` with the same calibration writes the same file.
+
+Calibration (time offset, ``R_cam←earth``, gyro bias): ``--calibration CAL.json`` (written by
+``limbtrack calibrate``, reused for a session's recordings), else ``--calibrate auto`` (the
+default: estimated from these recordings, ``sensors.calibration_file.estimate_calibration``;
+refused, naming the reasons, when the recording cannot determine it, including a rotation error
+bound (95 %) above 5 deg), or ``--calibrate none`` with an explicit ``--rotation`` (``identity``,
+``kinect-default`` or nine numbers; shared clocks). After fusing, a track that disagrees with its
+own Kinect input where the Kinect tracks the joint (median distance above ``DISAGREEMENT_FACTOR``
+times the Kinect's noise) is reported as a warning with the likely cause.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
-import numpy as np
+from .recordings import add_recording_arguments, read_recordings
 
-from dataclasses import replace
-
-from limbtrack.sensors import ImuRecording, JointStream, Trajectory, read_csv, write_csv
-from limbtrack.sensors.calibration import ERROR_CONFIDENCE, FUSION_MAX_ROTATION_ERROR_DEG, calibrate_imu_to_kinect
-from limbtrack.sensors.kinect_sim import default_camera_pose
-from limbtrack.sensors.orientation import earth_frame_imu
-
-from ..fusion_runner import ESTIMATOR_NAMES, camera_frame_inputs, run_fusion
+DISAGREEMENT_FACTOR = 3.0
+"""The fused track's median distance from its tracked Kinect input may reach this many Kinect noise
+sigmas (3-D) before ``fuse`` warns: a consistent fusion stays within about one sigma of the
+measurements it fuses, and a wrong rotation puts the track hundreds of mm away (issue 16: 339 mm
+against 10 mm). The median, not the RMS: a gated estimator rightly rejects the Kinect's confident
+jumps during occlusions (0.15-0.4 m on the simulated z-line occlusion, where a correct fusion
+measured 98 mm RMS but stays near its fixes elsewhere)."""
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``fuse`` parser."""
     parser = subparsers.add_parser(
         "fuse",
-        help="fuse an IMU CSV (body frame) with a Kinect joint CSV (camera frame) into t,x,y,z",
+        help="fuse an IMU recording (body frame) with Kinect joints (camera frame) into t,x,y,z,sx,sy,sz,source",
         description=__doc__.split("\n\n")[0],
     )
-    parser.add_argument("--imu", required=True, type=Path, metavar="IMU.csv", help="IMU recording, body frame")
-    parser.add_argument("--kinect", required=True, type=Path, metavar="JOINT.csv", help="Kinect joints, camera frame")
-    parser.add_argument("--out", required=True, type=Path, metavar="OUT.csv", help="output trajectory t,x,y,z (m)")
-    parser.add_argument("--estimator", default="gated-kalman", choices=ESTIMATOR_NAMES,
-                        help="fusion estimator (default gated-kalman)")
-    parser.add_argument("--calibrate", default="none", choices=("auto", "none"),
-                        help="none: shared clocks and --rotation (default); auto: estimate the time offset and rotation")
-    parser.add_argument("--rotation", default="identity", metavar="R",
-                        help="earth-to-camera rotation: identity, kinect-default, or r11,r12,...,r33")
-    parser.add_argument("--joint", default=None, metavar="NAME",
-                        help="joint carrying the IMU (default WristRight, or the only joint in the file)")
-    parser.add_argument("--kinect-latency", type=float, default=0.0, metavar="S",
-                        help="Kinect capture-to-timestamp delay in seconds, compensated by the Kalman estimators (default 0)")
+    add_recording_arguments(parser)
+    parser.add_argument("--out", required=True, type=Path, metavar="OUT.csv", help="output trajectory CSV")
+    add_fusion_arguments(parser)
     parser.set_defaults(func=run)
 
 
-def parse_rotation(text: str) -> np.ndarray:
+def add_fusion_arguments(parser: argparse.ArgumentParser) -> None:
+    """The estimator and calibration options shared by ``fuse`` and ``live``."""
+    from limbtrack.tracking.estimator_drivers import ESTIMATORS
+
+    parser.add_argument("--estimator", default="gated-kalman", choices=ESTIMATORS.names,
+                        help="fusion estimator (default gated-kalman)")
+    parser.add_argument("--calibration", type=Path, default=None, metavar="CAL.json",
+                        help="calibration file from limbtrack calibrate (offset, rotation, gyro bias)")
+    parser.add_argument("--calibrate", default=None, choices=("auto", "none"),
+                        help="without --calibration: auto (default) estimates offset and rotation; "
+                             "none takes shared clocks and an explicit --rotation")
+    parser.add_argument("--rotation", default=None, metavar="R",
+                        help="with --calibrate none: earth-to-camera rotation identity, kinect-default or r11,...,r33")
+    parser.add_argument("--kinect-latency", type=float, default=0.0, metavar="S",
+                        help="Kinect capture-to-timestamp delay in seconds, compensated by the Kalman estimators "
+                             "(default 0; a calibration's offset already holds it)")
+
+
+def parse_rotation(text: str):
     """The (3, 3) earth-to-camera rotation named or spelled out by ``--rotation``."""
+    import numpy as np
+
+    from limbtrack.sensors.calibration_file import check_rotation
+    from limbtrack.sensors.kinect_sim import default_camera_pose
+
     if text == "identity":
         return np.eye(3)
     if text == "kinect-default":
@@ -70,55 +85,99 @@ def parse_rotation(text: str) -> np.ndarray:
         values = []
     if len(values) != 9:
         raise ValueError(f"--rotation: expected identity, kinect-default or nine comma-separated numbers, got {text!r}")
-    rot = np.array(values).reshape(3, 3)
-    if not np.allclose(rot @ rot.T, np.eye(3), atol=1e-6) or np.linalg.det(rot) < 0:
-        raise ValueError(f"--rotation: {text!r} is not a rotation matrix (rows must be orthonormal, det +1)")
-    return rot
+    return check_rotation(np.array(values).reshape(3, 3), name=f"--rotation {text!r}")
 
 
-def _pick_joint(stream: JointStream, joint: str | None) -> str:
-    if joint is not None:
-        stream.index(joint)
-        return joint
-    if "WristRight" in stream.joints:
-        return "WristRight"
-    if len(stream.joints) == 1:
-        return stream.joints[0]
-    raise ValueError(f"--joint: the file holds joints {', '.join(stream.joints)}; say which one carries the IMU")
+def resolve_calibration(args: argparse.Namespace, imu, joints, joint: str, command: str):
+    """The ``Calibration`` the options ask for (file, estimated, or given); prints a one-line summary."""
+    from limbtrack.sensors.calibration_file import Calibration, estimate_calibration
+
+    if args.calibration is not None:
+        if args.calibrate is not None or args.rotation is not None:
+            raise ValueError("--calibration: the file holds the offset and rotation; drop --calibrate and --rotation")
+        cal = Calibration.load(args.calibration)
+        if not cal.reliable:
+            print(f"limbtrack {command}: warning: {args.calibration} is flagged: {'; '.join(cal.problems)}", file=sys.stderr)
+        return cal
+    mode = args.calibrate or "auto"
+    if mode == "none":
+        if args.rotation is None:
+            raise ValueError("--calibrate none: give the earth-to-camera rotation with --rotation (identity, "
+                             "kinect-default or nine numbers), or use --calibrate auto or --calibration CAL.json; "
+                             "a wrong rotation puts the fused track hundreds of mm off")
+        return Calibration.given(rotation=parse_rotation(args.rotation), fs=float(imu.fs), joint=joint)
+    if args.rotation is not None:
+        raise ValueError("--rotation: only used with --calibrate none; --calibrate auto estimates the rotation")
+    if args.kinect_latency != 0:
+        raise ValueError("--kinect-latency: --calibrate auto finds an offset that already holds the latency; leave it at 0")
+    cal = estimate_calibration(imu, joints, joint=joint)
+    if not cal.reliable:
+        raise ValueError("IMU-to-Kinect calibration is unreliable: " + "; ".join(cal.problems)
+                         + ". Record a calibration movement (several seconds of varied wrist motion along more than "
+                         "one direction, in view of the Kinect), or give --calibration / --calibrate none --rotation")
+    print(f"limbtrack {command}: calibration offset {1e3 * cal.offset:+.1f} ms (IMU to Kinect clock), rotation from "
+          f"the {cal.domain} fit within {cal.rotation_bound_deg:.1f} deg (95 %)")
+    return cal
+
+
+def kinect_disagreement(traj, joints, joint: str) -> tuple[float, float]:
+    """(median distance m of the fused track from its tracked Kinect positions, the Kinect's 3-D noise sigma m)."""
+    import numpy as np
+
+    from limbtrack.sensors.model import NOT_TRACKED
+    from limbtrack.sensors.wrist_stream import kinect_variance
+    from limbtrack.sensors.kinect_sim import KINECT_PRESETS
+
+    one = joints.joint(joint)
+    pos = np.asarray(one.positions[:, 0, :], dtype=float)
+    ok = (np.asarray(one.state[:, 0]) != NOT_TRACKED) & np.all(np.isfinite(pos), axis=1)
+    ok &= (one.t >= traj.t[0]) & (one.t <= traj.t[-1])
+    if ok.sum() < 3:
+        return float("nan"), float("nan")
+    fused = np.stack([np.interp(one.t[ok], traj.t, traj.pos[:, a]) for a in range(3)], axis=1)
+    rmse = float(np.median(np.linalg.norm(fused - pos[ok], axis=1)))
+    var = one.variance[:, 0] if one.variance is not None else kinect_variance(one, KINECT_PRESETS["v2"])[:, 0]
+    noise = float(np.sqrt(3.0 * np.nanmedian(var[ok])))  # 3-D: isotropic variance on each axis
+    return rmse, noise
+
+
+def warn_if_disagreeing(traj, joints, joint: str, command: str) -> None:
+    """The issue-16 check: warn when the fused track is far from its own tracked Kinect input."""
+    rmse, noise = kinect_disagreement(traj, joints, joint)
+    if rmse > DISAGREEMENT_FACTOR * noise:
+        print(f"limbtrack {command}: warning: the fused track is {1e3 * rmse:.0f} mm (median) from its own Kinect input "
+              f"where the Kinect tracks {joint} ({DISAGREEMENT_FACTOR:g}x the Kinect's {1e3 * noise:.0f} mm noise); "
+              "likely cause: a wrong IMU-to-camera rotation or time offset (use --calibrate auto or a calibration "
+              "of this session), or IMU and Kinect files from different sessions", file=sys.stderr)
+
+
+def fused_inputs(args: argparse.Namespace, command: str):
+    """(FusionInputs, joints, joint) from the options: the files read and calibrated."""
+    from limbtrack.evaluation.fusion_runner import recording_inputs
+
+    if not args.kinect_latency >= 0:
+        raise ValueError(f"--kinect-latency: must be >= 0 s, got {args.kinect_latency}")
+    imu, joints, joint = read_recordings(args.imu, args.kinect, args.format, args.joint)
+    cal = resolve_calibration(args, imu, joints, joint, command)
+    return recording_inputs(imu, joints, cal, joint=joint, kinect_latency=args.kinect_latency), joints, joint
+
+
+def output_trajectory(traj, name: str):
+    """The written track: t, x, y, z, sx, sy, sz, source (no covariance columns)."""
+    from limbtrack.sensors import Trajectory
+
+    return Trajectory(t=traj.t, pos=traj.pos, sigma=traj.sigma, source=traj.source, name=name)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Read both files, fuse, write the trajectory; returns 0."""
-    auto = args.calibrate == "auto"
-    if auto and args.rotation != "identity":
-        raise ValueError("--rotation: only used with --calibrate none; --calibrate auto estimates the rotation")
-    if auto and args.kinect_latency != 0:
-        raise ValueError("--kinect-latency: --calibrate auto finds an offset that already holds the latency; leave it at 0")
-    rotation = None if auto else parse_rotation(args.rotation)
-    if not args.kinect_latency >= 0:
-        raise ValueError(f"--kinect-latency: must be >= 0 s, got {args.kinect_latency}")
-    imu = read_csv(args.imu)
-    if not isinstance(imu, ImuRecording):
-        raise ValueError(f"{args.imu}: not an IMU file (expected columns t, ax, ay, az, gx, gy, gz)")
-    joints = read_csv(args.kinect)
-    if isinstance(joints, Trajectory):
-        joints = JointStream(t=joints.t, positions=joints.pos[:, None, :], joints=("joint",), name=joints.name)
-    if not isinstance(joints, JointStream):
-        raise ValueError(f"{args.kinect}: not a joint file (expected columns t, x, y, z and optionally joint, state)")
-    joint = _pick_joint(joints, args.joint)
-    earth = earth_frame_imu(imu, bias_response=auto)  # the response lets the calibration fit the accelerometer bias
-    if auto:
-        calibration = calibrate_imu_to_kinect(earth, joints, joint=joint,
-                                              max_rotation_error_deg=FUSION_MAX_ROTATION_ERROR_DEG).require_reliable()
-        earth = replace(earth, t=calibration.to_kinect_clock(earth.t))
-        rotation = calibration.rotation
-        print(f"limbtrack fuse: calibration offset {1e3 * calibration.offset:+.1f} ms "
-              f"(IMU to Kinect clock), aligned-acceleration r = {calibration.vector_r:.3f}, rotation from the "
-              f"{calibration.domain} fit within {calibration.frame.angle_bound_deg(ERROR_CONFIDENCE):.1f} deg "
-              f"({100 * ERROR_CONFIDENCE:g} %)")
-    inputs = camera_frame_inputs(earth, joints, joint=joint, rotation=rotation, kinect_latency=args.kinect_latency)
-    result = run_fusion(args.estimator, inputs)
-    out = Trajectory(t=result.trajectory.t, pos=result.trajectory.pos, name=args.estimator)
+    """Read both files, calibrate, replay through the live pipeline, write the trajectory; returns 0."""
+    from limbtrack.evaluation.fusion_runner import replay
+    from limbtrack.sensors import write_csv
+
+    inputs, joints, joint = fused_inputs(args, "fuse")
+    result = replay(args.estimator, inputs)
+    out = output_trajectory(result.trajectory, args.estimator)
     write_csv(out, args.out)
     print(f"limbtrack fuse: {len(out)} samples ({args.estimator}) written to {args.out}")
+    warn_if_disagreeing(out, joints, joint, "fuse")
     return 0

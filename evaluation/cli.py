@@ -23,7 +23,7 @@ from limbtrack import __version__
 
 from .cli_io import USER_ERRORS, CommandParser, interrupt_signals, report_error, report_interrupt
 
-COMMANDS = ("simulate", "fuse", "imu_track", "compare", "repair_depth", "assess")
+COMMANDS = ("simulate", "fuse", "calibrate", "live", "imu_track", "compare", "repair_depth", "assess")
 """Module names under ``evaluation.commands``, in the order ``--help`` lists them."""
 
 
@@ -42,7 +42,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the console script; returns the process exit code."""
-    command = ""
+    words = sys.argv[1:] if argv is None else list(argv)
+    command = next((w for w in words if not w.startswith("-")), "")  # for a message before parsing ends
     with interrupt_signals():
         try:
             parser = build_parser()

@@ -260,7 +260,8 @@ def replay_calibration(inputs: FusionInputs) -> Calibration:
 
 
 def replay(estimator: str | Any, inputs: FusionInputs, saver: Saver | None = None, imu_track: str = "causal",
-           before_push: Any = None, sink: Any = None, tracker_params: dict | None = None, **params: Any) -> FusionRun:
+           before_push: Any = None, sink: Any = None, tracker_params: dict | None = None, observe: Any = None,
+           **params: Any) -> FusionRun:
     """Replay ``inputs`` through the live pipeline (``tracking.LiveTracker``): the one replay driver.
 
     Samples are pushed merged in time order (IMU first at equal times), then ``flush()``. What
@@ -279,7 +280,8 @@ def replay(estimator: str | Any, inputs: FusionInputs, saver: Saver | None = Non
         (``inputs.imu_pos``, e.g. the paper's offline drift-corrected track: offline).
     before_push : called with each sample's time (s) before it is pushed (``limbtrack live`` paces
         the replay with it). sink : called with the ``FusedSample``s each push released.
-    tracker_params : more ``LiveTracker`` settings (reorder window, timeouts...).
+    tracker_params : more ``LiveTracker`` settings (reorder window, timeouts...). observe : called
+        with the ``LiveTracker`` once it exists (e.g. to print its status while it runs).
     """
     if imu_track not in ("causal", "given"):
         raise ValueError(f"imu_track: expected 'causal' or 'given', got {imu_track!r}")
@@ -287,11 +289,35 @@ def replay(estimator: str | Any, inputs: FusionInputs, saver: Saver | None = Non
     tracker = LiveTracker(replay_calibration(inputs), estimator=est, kinect_latency=inputs.kinect_latency,
                           record_kinect=True, on_output=None if saver is None else (lambda _s: saver.save()),
                           **(tracker_params or {}))
+    if observe is not None:
+        observe(tracker)
     raw = inputs.imu_acc is not None
     causal_orientation = raw and inputs.earth_to_camera is not None
     given = imu_track == "given"
     out: list[FusedSample] = []
     times, kinds, idx = _events(inputs, -np.inf)
+    try:
+        _push_events(tracker, inputs, times, kinds, idx, raw, causal_orientation, given, before_push, sink, out)
+    except KeyboardInterrupt:  # Ctrl-C (limbtrack live): what was pushed is flushed to the sink, then stop
+        released = tracker.flush()
+        if sink is not None and released:
+            sink(released)
+        raise
+    released = tracker.flush()
+    if sink is not None and released:
+        sink(released)
+    out += released
+    if not out:
+        raise ValueError("replay: the pipeline released no fused sample (no IMU sample after the first Kinect fix)")
+    traj = fused_trajectory(out, name=type(est).__name__)
+    rec = tracker.kinect_records
+    return FusionRun(traj, est, np.array([r.t for r in rec]), np.array([r.wait for r in rec]),
+                     np.array([r.compute for r in rec]), np.array([r.position for r in rec]).reshape(-1, 3),
+                     decision_t=np.array(tracker.decision_times), tracker=tracker)
+
+
+def _push_events(tracker, inputs, times, kinds, idx, raw, causal_orientation, given, before_push, sink, out) -> None:
+    """Push every sample of ``inputs`` in event order (``replay``'s loop)."""
     for t, kind, i in zip(times, kinds, idx):
         if before_push is not None:
             before_push(float(t))
@@ -307,17 +333,6 @@ def replay(estimator: str | Any, inputs: FusionInputs, saver: Saver | None = Non
         if sink is not None and released:
             sink(released)
         out += released
-    released = tracker.flush()
-    if sink is not None and released:
-        sink(released)
-    out += released
-    if not out:
-        raise ValueError("replay: the pipeline released no fused sample (no IMU sample after the first Kinect fix)")
-    traj = fused_trajectory(out, name=type(est).__name__)
-    rec = tracker.kinect_records
-    return FusionRun(traj, est, np.array([r.t for r in rec]), np.array([r.wait for r in rec]),
-                     np.array([r.compute for r in rec]), np.array([r.position for r in rec]).reshape(-1, 3),
-                     decision_t=np.array(tracker.decision_times), tracker=tracker)
 
 
 def fused_trajectory(samples: list[FusedSample], name: str = "") -> Trajectory:

@@ -38,12 +38,17 @@ measured 98 mm RMS but stays near its fixes elsewhere)."""
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add the ``fuse`` parser."""
-    parser = subparsers.add_parser(
+    """Add the ``fuse`` parser (its options are added on first use: ``cli_io.CommandParser``)."""
+    subparsers.add_parser(
         "fuse",
         help="fuse an IMU recording (body frame) with Kinect joints (camera frame) into t,x,y,z,sx,sy,sz,source",
         description=__doc__.split("\n\n")[0],
+        arguments=add_arguments,
     )
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The ``fuse`` options."""
     add_recording_arguments(parser)
     parser.add_argument("--out", required=True, type=Path, metavar="OUT.csv", help="output trajectory CSV")
     add_fusion_arguments(parser)
@@ -169,15 +174,32 @@ def output_trajectory(traj, name: str):
     return Trajectory(t=traj.t, pos=traj.pos, sigma=traj.sigma, source=traj.source, name=name)
 
 
+def fused_samples(traj):
+    """The rows of a written track as ``FusedSample``-like records (t, position, sigma, source)."""
+    from types import SimpleNamespace
+
+    return (SimpleNamespace(t=t, position=p, sigma=s, source=src)
+            for t, p, s, src in zip(traj.t, traj.pos, traj.sigma, traj.source))
+
+
 def run(args: argparse.Namespace) -> int:
     """Read both files, calibrate, replay through the live pipeline, write the trajectory; returns 0."""
     from limbtrack.evaluation.fusion_runner import replay
-    from limbtrack.sensors import write_csv
+    from limbtrack.evaluation.track_sinks import CsvFileSink
 
+    from ..cli_io import check_output_file
+
+    check_output_file(args.out, inputs=[args.imu, args.kinect], suffix=".csv")
     inputs, joints, joint = fused_inputs(args, "fuse")
     result = replay(args.estimator, inputs)
     out = output_trajectory(result.trajectory, args.estimator)
-    write_csv(out, args.out)
+    sink = CsvFileSink(args.out)  # the rows limbtrack live writes (evaluation.track_sinks)
+    try:
+        sink.write(fused_samples(out))
+    except BaseException:
+        sink.abort()
+        raise
+    sink.close()
     print(f"limbtrack fuse: {len(out)} samples ({args.estimator}) written to {args.out}")
     warn_if_disagreeing(out, joints, joint, "fuse")
     return 0

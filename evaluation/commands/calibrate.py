@@ -1,0 +1,63 @@
+"""``limbtrack calibrate``: a session's IMU-to-Kinect calibration, written once and reused.
+
+Reads ``--imu`` and ``--kinect`` (``--format csv`` or ``utd-mhad``, as ``limbtrack fuse``), fits
+the time offset, the rotation from the IMU's earth frame to the camera frame and the
+accelerometer bias (``sensors.calibration_file.estimate_calibration``, over
+``sensors.calibration.calibrate_imu_to_kinect``), measures the gyro bias at rest, and writes
+``--out CAL.json``: a versioned JSON file (``sensors.calibration_file``) with the values, their
+uncertainties and the fit's quality flags. A calibration the data cannot determine is written
+with its problems listed and a warning (exit 0), unless ``--require-reliable`` (exit 2, no file).
+``limbtrack fuse --calibration CAL.json`` and ``limbtrack live --calibration CAL.json`` use it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .recordings import add_recording_arguments, read_recordings
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``calibrate`` parser (its options are added on first use: ``cli_io.CommandParser``)."""
+    subparsers.add_parser(
+        "calibrate",
+        help="estimate the IMU-to-Kinect time offset, rotation and biases; write a calibration JSON",
+        description=__doc__.split("\n\n")[0],
+        arguments=add_arguments,
+    )
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The ``calibrate`` options."""
+    add_recording_arguments(parser)
+    parser.add_argument("--out", required=True, type=Path, metavar="CAL.json", help="calibration file to write")
+    parser.add_argument("--max-rotation-error", type=float, default=None, metavar="DEG",
+                        help="rotation error bound (95 %%) above which the calibration is flagged (default 5 deg)")
+    parser.add_argument("--require-reliable", action="store_true",
+                        help="refuse (exit 2, no file) instead of writing a flagged calibration")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Read, fit, write; returns 0."""
+    from limbtrack.sensors.calibration_file import estimate_calibration
+
+    from ..cli_io import check_output_file
+
+    check_output_file(args.out, inputs=[args.imu, args.kinect], suffix=".json")
+    if args.max_rotation_error is not None and not args.max_rotation_error > 0:
+        raise ValueError(f"--max-rotation-error: must be a positive number of degrees, got {args.max_rotation_error}")
+    imu, joints, joint = read_recordings(args.imu, args.kinect, args.format, args.joint)
+    cal = estimate_calibration(imu, joints, joint=joint, max_rotation_error_deg=args.max_rotation_error)
+    if args.require_reliable and not cal.reliable:
+        raise ValueError("calibration is unreliable: " + "; ".join(cal.problems) + "; record several seconds of "
+                         "varied wrist motion along more than one direction, in view of the Kinect")
+    cal.save(args.out)
+    bound = "n/a" if cal.rotation_bound_deg is None else f"{cal.rotation_bound_deg:.1f} deg"
+    print(f"limbtrack calibrate: offset {1e3 * cal.offset:+.1f} ms, rotation ({cal.domain} fit) within {bound} (95 %), "
+          f"written to {args.out}")
+    if not cal.reliable:
+        print(f"limbtrack calibrate: warning: flagged: {'; '.join(cal.problems)}", file=sys.stderr)
+    return 0

@@ -1,0 +1,218 @@
+"""``limbtrack live``: the causal pipeline on a replayed recording or a line stream, fused samples out as they come.
+
+Sources:
+
+- replay of recordings: ``--imu`` and ``--kinect`` (``--format csv`` or ``utd-mhad``, as
+  ``limbtrack fuse``) pushed in time order at ``--speed X`` (1 = real time, 0 = as fast as
+  possible), through the one replay driver (``evaluation.fusion_runner.replay``): with the same
+  calibration ``live --speed 0`` writes exactly the file ``fuse`` writes;
+- a line stream on stdin (``--stdin``), one sample per line: ``imu,t,ax,ay,az,gx,gy,gz`` (s, m/s²,
+  rad/s, body frame, IMU clock) or ``kinect,t,x,y,z,state`` (s, m, camera frame, Kinect clock);
+  it needs ``--calibration`` (with its IMU rate). Malformed lines are counted, never fatal.
+
+Sinks: ``--out FILE`` (CSV, t,x,y,z,sx,sy,sz,source: ``evaluation.track_sinks``; without it,
+stdout), and ``--udp HOST:PORT`` (one datagram per sample, the same row). Ctrl-C (or SIGTERM)
+flushes the pipeline into the sinks and closes them: ``--out`` then holds every sample released
+before the interrupt and is never half-written. A status line goes to stderr every
+``--status-every`` s and at the end: samples/s, Kinect-frame latency p50/p99 (stream wait,
+including the rest detector's delay, plus compute), dropped samples, clock jumps.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from .fuse import add_fusion_arguments, resolve_calibration
+from .recordings import FORMATS, pick_joint, read_recordings
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``live`` parser (its options are added on first use: ``cli_io.CommandParser``)."""
+    subparsers.add_parser(
+        "live",
+        help="run the causal pipeline on a replayed recording or a stdin line stream; fused samples out live",
+        description=__doc__.split("\n\n")[0],
+        arguments=add_arguments,
+    )
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The ``live`` options."""
+    parser.add_argument("--imu", type=Path, default=None, metavar="IMU", help="IMU recording to replay, body frame")
+    parser.add_argument("--kinect", type=Path, default=None, metavar="JOINTS", help="Kinect joints to replay, camera frame")
+    parser.add_argument("--format", default="csv", choices=FORMATS, help="file format of --imu and --kinect (default csv)")
+    parser.add_argument("--joint", default=None, metavar="NAME", help="joint carrying the IMU (default WristRight)")
+    parser.add_argument("--stdin", action="store_true", help="read a line stream of imu/kinect samples from stdin")
+    parser.add_argument("--speed", type=float, default=1.0, metavar="X",
+                        help="replay speed: 1 real time (default), 0 as fast as possible")
+    parser.add_argument("--out", type=Path, default=None, metavar="FILE.csv", help="write the fused samples here (default stdout)")
+    parser.add_argument("--udp", default=None, metavar="HOST:PORT", help="also send each sample as a UDP datagram")
+    parser.add_argument("--status-every", type=float, default=1.0, metavar="S", help="status line period, s (0: only at the end)")
+    parser.add_argument("--reorder-window", type=float, default=0.0, metavar="S",
+                        help="hold samples this long to reorder late packets (default 0: no reordering)")
+    add_fusion_arguments(parser)
+    parser.set_defaults(func=run)
+
+
+class Status:
+    """The status line: samples/s, latency p50/p99, dropped, clock jumps (stderr)."""
+
+    def __init__(self, every: float) -> None:
+        self.every = float(every)
+        self.tracker = None
+        self.start = time.perf_counter()
+        self.last = self.start
+        self.samples = 0
+
+    def count(self, samples) -> None:
+        self.samples += len(samples)
+        now = time.perf_counter()
+        if self.every > 0 and now - self.last >= self.every:
+            self.last = now
+            self.print()
+
+    def print(self, final: bool = False) -> None:
+        if self.tracker is None:
+            return
+        stats = self.tracker.stats
+        p50, p99 = stats.latency_percentiles()
+        rate = self.samples / max(time.perf_counter() - self.start, 1e-9)
+        jumps = stats.imu.clock_jumps + stats.kinect.clock_jumps
+        print(f"limbtrack live: {'done: ' if final else ''}{self.samples} samples, {rate:.0f} samples/s, latency p50 "
+              f"{1e3 * p50:.1f} ms p99 {1e3 * p99:.1f} ms, dropped {stats.dropped}, clock jumps {jumps}",
+              file=sys.stderr, flush=True)
+
+
+class Pacer:
+    """Sleeps so that stream time advances at ``speed`` x wall time (0: no sleeping)."""
+
+    def __init__(self, speed: float) -> None:
+        if not (speed >= 0 and speed < float("inf")):
+            raise ValueError(f"--speed: must be a number >= 0 (1 real time, 0 as fast as possible), got {speed}")
+        self.speed = float(speed)
+        self.t0: float | None = None
+        self.wall0 = 0.0
+
+    def __call__(self, t: float) -> None:
+        if self.speed == 0:
+            return
+        if self.t0 is None:
+            self.t0, self.wall0 = t, time.perf_counter()
+            return
+        delay = self.wall0 + (t - self.t0) / self.speed - time.perf_counter()
+        if delay > 0:
+            time.sleep(delay)
+
+
+def open_sinks(args: argparse.Namespace) -> list:
+    """The sinks the options ask for (file or stdout, and UDP)."""
+    from limbtrack.evaluation.track_sinks import CsvFileSink, StreamSink, UdpSink
+
+    from ..cli_io import check_output_file
+
+    sinks: list = []
+    if args.udp is not None:
+        sinks.append(UdpSink(args.udp))
+    if args.out is not None:
+        inputs = [p for p in (args.imu, args.kinect) if p is not None]
+        sinks.append(CsvFileSink(check_output_file(args.out, inputs=inputs, suffix=".csv")))
+    else:
+        sinks.append(StreamSink(sys.stdout))
+    return sinks
+
+
+def parse_line(line: str):
+    """``("imu", t, acc, gyr)`` or ``("kinect", t, position, state)`` from one stdin line; None if malformed."""
+    parts = [p.strip() for p in line.strip().split(",")]
+    try:
+        if parts[0] == "imu" and len(parts) == 8:
+            v = [float(x) for x in parts[1:]]
+            return "imu", v[0], v[1:4], v[4:7]
+        if parts[0] == "kinect" and len(parts) == 6:
+            v = [float(x) for x in parts[1:5]]
+            return "kinect", v[0], v[1:4], int(parts[5])
+    except ValueError:
+        return None
+    return None
+
+
+def run_stdin(args: argparse.Namespace, sinks: list, status: Status) -> None:
+    """The line-stream source: every line pushed into one ``LiveTracker``."""
+    from limbtrack.sensors.calibration_file import Calibration
+    from limbtrack.tracking import LiveTracker
+
+    if args.calibration is None:
+        raise ValueError("--stdin: a line stream cannot be calibrated on the fly; give --calibration CAL.json "
+                         "(write it with limbtrack calibrate on a recording of this session)")
+    cal = Calibration.load(args.calibration)
+    tracker = LiveTracker(cal, estimator=args.estimator, joint=args.joint or cal.joint,
+                          kinect_latency=args.kinect_latency, reorder_window=args.reorder_window)
+    status.tracker = tracker
+
+    def emit(samples):
+        if samples:
+            for sink in sinks:
+                sink.write(samples)
+            status.count(samples)
+
+    malformed = 0
+    try:
+        for line in sys.stdin:
+            if not line.strip() or line.startswith("#"):
+                continue
+            parsed = parse_line(line)
+            if parsed is None:
+                malformed += 1
+                continue
+            kind, t, a, b = parsed
+            emit(tracker.push_imu(t, a, b) if kind == "imu" else tracker.push_kinect(t, a, b))
+    finally:
+        emit(tracker.flush())
+        tracker.stats.depth_rejected += malformed  # counted with the dropped samples
+
+
+def run(args: argparse.Namespace) -> int:
+    """Replay or stream, write the sinks, print the status; returns 0 (130/143 on an interrupt)."""
+    from limbtrack.evaluation.fusion_runner import recording_inputs, replay
+
+    if not args.reorder_window >= 0:
+        raise ValueError(f"--reorder-window: must be >= 0 s, got {args.reorder_window}")
+    pacer = Pacer(args.speed)
+    if args.stdin == (args.imu is not None or args.kinect is not None):
+        raise ValueError("live: give either --stdin or both --imu and --kinect")
+    if not args.stdin and (args.imu is None or args.kinect is None):
+        raise ValueError("live: a replay needs both --imu and --kinect")
+    status = Status(args.status_every)
+    if args.stdin:
+        sinks = open_sinks(args)
+        inputs = None
+    else:
+        imu, joints, joint = read_recordings(args.imu, args.kinect, args.format, args.joint)
+        cal = resolve_calibration(args, imu, joints, pick_joint(joints, joint), "live")
+        inputs = recording_inputs(imu, joints, cal, joint=joint, kinect_latency=args.kinect_latency)
+        sinks = open_sinks(args)
+
+    def sink(samples):
+        for s in sinks:
+            s.write(samples)
+        status.count(samples)
+
+    try:
+        if inputs is None:
+            run_stdin(args, sinks, status)
+        else:
+            replay(args.estimator, inputs, before_push=pacer, sink=sink,
+                   tracker_params={"reorder_window": args.reorder_window},
+                   observe=lambda tracker: setattr(status, "tracker", tracker))
+    except BaseException:
+        for s in sinks:
+            s.close()  # the pipeline was flushed into them: complete files of what was released
+        status.print(final=True)
+        raise
+    for s in sinks:
+        s.close()
+    status.print(final=True)
+    return 0

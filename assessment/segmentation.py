@@ -213,8 +213,10 @@ def _edge(v: np.ndarray, inside: int, limit: int, level: float, step: int) -> in
     return k
 
 
-def _descend(v: np.ndarray, k: int, limit: int, floor: float, step: int) -> int:
-    """From ``k`` walk by ``step`` down the speed's flank while it keeps falling and stays above ``floor``."""
+def descend_flank(v: np.ndarray, k: int, limit: int, floor: float, step: int) -> int:
+    """From index ``k`` of the speed ``v`` walk by ``step`` (-1 back, +1 forward, stopping before
+    index ``limit``) down the flank while the speed keeps falling and stays above ``floor``; the
+    last index reached."""
     while k + step != limit and np.isfinite(v[k + step]) and floor < v[k + step] < v[k]:
         k += step
     return k
@@ -249,8 +251,8 @@ def onsets_offsets(speed: np.ndarray, stretches: list[tuple[int, int]], fraction
             continue
         floor = min(fraction, tail_fraction) * v[peak]
         out.append(Movement(start=start, end=end, peak=peak,
-                            tail_start=_descend(v, start, lo - 1, floor, -1),
-                            tail_end=_descend(v, end, hi, floor, +1)))
+                            tail_start=descend_flank(v, start, lo - 1, floor, -1),
+                            tail_end=descend_flank(v, end, hi, floor, +1)))
     return out, cut
 
 
@@ -273,4 +275,4 @@ def segment_movements(t: np.ndarray, pos: np.ndarray, params: SegmentationParams
 
 
 __all__ = ["SegmentationParams", "DEFAULT_PARAMS", "DRINKING_TASK", "Movement", "Segmentation", "sample_rate",
-           "finite_runs", "smoothed_track", "active_stretches", "onsets_offsets", "segment_movements"]
+           "finite_runs", "smoothed_track", "descend_flank", "active_stretches", "onsets_offsets", "segment_movements"]

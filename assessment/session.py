@@ -18,8 +18,9 @@ import pandas as pd
 from limbtrack.preprocessing.time_offset import resample_on_grid
 
 from .joint_angles import ANGLE_COLUMNS, movement_angles, skeleton_angles
-from .movement_metrics import METRICS, metric_array
-from .segmentation import DEFAULT_PARAMS, Segmentation, SegmentationParams, segment_movements
+from .movement_metrics import METRICS, metric_array, movement_metrics
+from .segmentation import (DEFAULT_PARAMS, Movement, Segmentation, SegmentationParams, descend_flank, segment_movements,
+                           smoothed_track)
 from .uncertainty import DEFAULT_DRAWS, DEFAULT_ERROR_CORRELATION_S, metric_spread
 
 MAX_BRIDGED_GAP_S = 0.1
@@ -100,4 +101,34 @@ def assess_track(t: np.ndarray, pos: np.ndarray, sigma: np.ndarray | None = None
     return Assessment(segmentation=seg, movements=table, notes=tuple(notes))
 
 
-__all__ = ["Assessment", "assess_track", "uniform_track", "MAX_BRIDGED_GAP_S"]
+def assess_windows(t: np.ndarray, pos: np.ndarray, windows: np.ndarray, params: SegmentationParams = DEFAULT_PARAMS
+                   ) -> pd.DataFrame:
+    """The ``METRICS`` of a track inside given movement windows, without segmenting it.
+
+    t (K,) s, pos (K, 3) m uniformly sampled; windows (n, 2) onset and offset times s (e.g. the
+    truth's movements). Each window's peak is its largest speed and its smoothness support is
+    continued down the flanks as in ``segment_movements``. A window reaching outside the track or
+    into a gap gives a row of NaN. This separates a metric's own error from the segmentation's:
+    a track whose noise hides the rests (so it finds no movement) can still be scored here.
+    """
+    fs, filtered, speed, notes = smoothed_track(t, pos, params)
+    t = np.asarray(t, dtype=float)
+    seg = Segmentation(t=t.copy(), fs=fs, pos=filtered, speed=speed, movements=(), notes=tuple(notes))
+    rows = []
+    for a_s, b_s in np.asarray(windows, dtype=float).reshape(-1, 2):
+        a, b = int(np.searchsorted(t, a_s)), int(np.searchsorted(t, b_s, side="right")) - 1
+        if a_s < t[0] or b_s > t[-1] or b - a < 4 or not np.all(np.isfinite(speed[a: b + 1])):
+            rows.append({name: np.nan for name in METRICS})
+            continue
+        peak = a + int(np.argmax(speed[a: b + 1]))
+        floor = min(params.fraction, params.tail_fraction) * speed[peak]
+        m = Movement(start=a, end=b, peak=peak, tail_start=descend_flank(speed, a, -1, floor, -1),
+                     tail_end=descend_flank(speed, b, speed.size, floor, +1))
+        rows.append(movement_metrics(seg, m))
+    table = pd.DataFrame(rows, columns=list(METRICS))
+    table.insert(0, "end_s", np.asarray(windows, dtype=float).reshape(-1, 2)[:, 1])
+    table.insert(0, "start_s", np.asarray(windows, dtype=float).reshape(-1, 2)[:, 0])
+    return table
+
+
+__all__ = ["Assessment", "assess_track", "assess_windows", "uniform_track", "MAX_BRIDGED_GAP_S"]

@@ -193,3 +193,7 @@ def score(case: Case, result: EstimatorResult, metrics: Sequence[str] | None = N
 
 
 __all__ = ["METRICS", "Paired", "paired", "register_metric", "score", "nees_bounds", "INJECTED_OUTLIERS"]
+
+# plugins kept in their own modules register themselves on import (after register_metric exists)
+from . import assessment_scoring  # noqa: E402,F401  the "assessment" plugin: clinical movement-metric errors
+

@@ -16,6 +16,7 @@ import pandas as pd
 from .estimator_runs import HARNESS_ESTIMATORS, PAPER_METHODS
 from .harness_scenarios import HARNESS_SCENARIOS
 from .metrics import nees_bounds
+from .assessment_scoring import summary_lines as assessment_summary_lines
 
 PAPER_FIGURES = {
     "imu_error_mm": 7.8,         # sec. 4.1: IMU-only displacement error on the 300 mm X move after drift correction
@@ -250,6 +251,7 @@ def write_summary(table: pd.DataFrame, command: str, wall_s: float, seeds: Seque
               "or a Kabsch fit of IMU and Kinect accelerations (real; see `evaluation.harness_scenarios`).",
               "- real (UTD-MHAD) has no truth: stretches of the Kinect stream are held out and each estimator's "
               "bridge is scored against the held-out Kinect samples."]
+    lines += assessment_summary_lines(agg, scenarios)
     if figures:
         lines += ["", "## Figures", ""] + [f"![{Path(f).stem}]({f})" for f in figures]
     if problems:

@@ -77,16 +77,19 @@ class Interrupted(KeyboardInterrupt):
 def interrupt_signals() -> Iterator[None]:
     """Within the block, SIGINT and SIGTERM raise ``Interrupted`` in the main thread, once.
 
-    After the first signal both are ignored until the block ends, so that a second Ctrl-C (or a
-    process-group signal arriving twice) cannot interrupt the clean-up. The previous handlers are
-    restored on exit.
+    After the first signal both are ignored, so that a second Ctrl-C (or a process-group signal
+    arriving twice) can interrupt neither the clean-up nor the exit that follows; they stay
+    ignored after the block (the process is about to end). Without a signal the previous
+    handlers are restored on exit.
     """
     watched = (signal.SIGINT, signal.SIGTERM)
     previous = {s: signal.getsignal(s) for s in watched}
+    stopped = []
 
     def stop(signum: int, frame: object) -> None:
         for s in watched:
             signal.signal(s, signal.SIG_IGN)
+        stopped.append(signum)
         raise Interrupted(signum)
 
     for s in watched:
@@ -94,8 +97,9 @@ def interrupt_signals() -> Iterator[None]:
     try:
         yield
     finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)
+        if not stopped:
+            for s, handler in previous.items():
+                signal.signal(s, handler)
 
 
 _NUMPY_SCALAR = re.compile(r"np\.(?:float|int|uint|bool|str|complex)\w*\(([^()]*)\)")

@@ -135,6 +135,9 @@ def save_partial(out: Path, stop: KeyboardInterrupt, total: int) -> str:
     partial = getattr(stop, "partial", None)
     if partial is None or partial.empty:
         said = "no case had finished, nothing saved"
+        if (out / PARTIAL_RESULTS).exists():  # an older interrupted run's: it must not pass for this one's
+            (out / PARTIAL_RESULTS).unlink()
+            said += f" (the {PARTIAL_RESULTS} of an earlier interrupted run removed)"
     else:
         cases = len(partial[["scenario", "seed"]].drop_duplicates())
         path = write_atomic(out / PARTIAL_RESULTS, lambda tmp: partial.to_csv(tmp, index=False, float_format="%.6g"))

@@ -1,0 +1,187 @@
+"""The live pipeline (limbtrack.tracking): robust streams, a sensor stopping, sources, bounded memory, depth frames.
+
+The hand-built stream: a still IMU (specific force [0, 0, g], zero rate) at 100 Hz and a Kinect
+fix that stays at P0 at 30 Hz. With nothing moving every estimator must output P0, so the
+figures below are exact or bounded by the estimator's own noise model.
+"""
+
+import numpy as np
+import pytest
+
+from limbtrack.sensors.calibration_file import Calibration
+from limbtrack.tracking import LiveTracker, StreamGuard
+
+G = 9.80665
+P0 = np.array([0.1, 0.2, 2.0])
+STILL = (np.array([0.0, 0.0, G]), np.zeros(3))
+
+
+def _stream(t_end=3.0, imu_fs=100.0, kinect_fs=30.0, imu_stop=None, kinect_stop=None):
+    """(t, kind, payload) events in time order: a still IMU and a constant tracked fix."""
+    ev = [(k / imu_fs, 0, STILL) for k in range(int(t_end * imu_fs)) if imu_stop is None or k / imu_fs < imu_stop]
+    ev += [(k / kinect_fs + 1e-4, 1, (P0, 2)) for k in range(int(t_end * kinect_fs))
+           if kinect_stop is None or k / kinect_fs < kinect_stop]
+    return sorted(ev, key=lambda e: (e[0], e[1]))
+
+
+def _run(tracker, events):
+    out = []
+    for t, kind, p in events:
+        out += tracker.push_imu(t, *p) if kind == 0 else tracker.push_kinect(t, *p)
+    return out + tracker.flush()
+
+
+def _tracker(**kw):
+    return LiveTracker(Calibration.given(fs=100.0), **kw)
+
+
+# --- stream guard -------------------------------------------------------------------------------
+
+def test_guard_rejects_and_counts_without_raising():
+    g = StreamGuard()
+    assert [t for t, _ in g.push(0.0, "a")] == [0.0]
+    assert g.push(float("nan"), "x") == [] and g.push(0.01, "x", finite=False) == []
+    assert g.push(0.0, "dup") == []      # duplicate timestamp
+    assert g.push(-0.5, "back") == []    # backwards
+    assert g.push("bad", "x") == []      # not a number
+    assert [t for t, _ in g.push(0.02, "b")] == [0.02]
+    c = g.counts
+    assert (c.accepted, c.nonfinite, c.duplicate, c.late) == (2, 3, 1, 1)
+
+
+def test_guard_reorders_within_its_window_and_drops_later_ones():
+    g = StreamGuard(reorder_window=0.05)
+    released = []
+    for t in (0.00, 0.02, 0.01, 0.04, 0.03, 0.10, 0.005, 0.2):  # 0.005 arrives after 0.03 was released
+        released += [t for t, _ in g.push(t, None)]
+    released += [t for t, _ in g.flush()]
+    assert released == [0.0, 0.01, 0.02, 0.03, 0.04, 0.1, 0.2]
+    assert g.counts.reordered == 2 and g.counts.late == 1
+
+
+def test_guard_reports_clock_jumps_both_ways():
+    g = StreamGuard(clock_jump=1.0)
+    for t in (0.0, 0.01, 5.0, 5.01, 2.0):  # +5 s forward (kept), then 3 s back (rejected)
+        g.push(t, None)
+    assert g.counts.clock_jumps == 2 and list(g.counts.jumps) == [(0.01, 5.0), (5.01, 2.0)]
+    assert g.counts.accepted == 4 and g.counts.late == 1
+
+
+# --- the tracker -------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("name", ["gated-kalman", "kalman", "confidence", "bayesian"])
+def test_still_wrist_stays_at_its_fix(name):
+    out = _run(_tracker(estimator=name), _stream())
+    pos = np.array([s.position for s in out])
+    assert len(out) > 250
+    # a still IMU and a constant fix: the estimate is the fix (1e-9 m: rounding only)
+    np.testing.assert_allclose(pos, np.tile(P0, (len(out), 1)), atol=1e-9)
+    assert {s.source for s in out} == {"both"}
+
+
+def test_bad_samples_never_raise_and_are_counted():
+    tr = _tracker()
+    events = _stream(t_end=1.5)
+    out = []
+    for i, (t, kind, p) in enumerate(events):
+        if kind == 0:
+            out += tr.push_imu(t, *p)
+            if i % 50 == 0:
+                out += tr.push_imu(t, *p)                                # duplicate
+                out += tr.push_imu(t + 0.001, [np.nan, 0, G], [0, 0, 0])  # NaN
+                out += tr.push_imu(t - 0.5, *p)                           # backwards
+                out += tr.push_imu(t + 0.002, [1, 2], [0, 0, 0])          # wrong shape
+        else:
+            out += tr.push_kinect(t, *p)
+            out += tr.push_kinect(t, [np.inf, 0, 0], 2)                  # inf on a tracked joint: not tracked
+            out += tr.push_kinect(t + 0.001, P0, 7)                      # impossible state
+    out += tr.flush()
+    s = tr.stats
+    assert s.imu.duplicate > 0 and s.imu.nonfinite >= 2 * s.imu.duplicate and s.imu.late > 0
+    assert s.kinect.nonfinite > 0 and s.dropped == s.imu.rejected + s.kinect.rejected
+    np.testing.assert_allclose([o.position for o in out], np.tile(P0, (len(out), 1)), atol=1e-9)
+
+
+def test_kinect_stopping_leaves_the_imu_with_growing_uncertainty():
+    out = _run(_tracker(), _stream(t_end=3.0, kinect_stop=1.0))
+    t = np.array([s.t for s in out])
+    sigma = np.array([s.sigma for s in out])
+    src = np.array([s.source for s in out])
+    late = t > 1.0 + 0.2 + 0.05  # beyond the source rule's 0.2 s freshness
+    assert set(src[late]) == {"imu"} and set(src[t < 0.9]) == {"both"}
+    # without fixes the position variance grows at every prediction (strictly, after the last fix;
+    # slowly here: the still IMU's zero-velocity updates keep the velocity known)
+    assert np.all(np.diff(sigma[late], axis=0) > 0) and np.all(sigma[-1] > sigma[t < 1.0][-1])
+    assert t[-1] > 2.9  # the IMU carries on to the end
+
+
+def test_imu_stopping_leaves_the_kinect_to_carry_on():
+    out = _run(_tracker(), _stream(t_end=3.0, imu_stop=1.0))
+    t = np.array([s.t for s in out])
+    src = np.array([s.source for s in out])
+    kinect = src == "kinect"
+    # the IMU's last sample is at 0.99 s; once a frame comes imu_timeout (0.25 s) after it, the IMU is
+    # declared silent and every Kinect frame after 0.99 s gives an output of its own
+    assert set(src[t > 0.99]) == {"kinect"} and set(src[t <= 0.99]) == {"both"} and t[-1] > 2.9
+    assert np.all(np.diff(t) > 0)
+    np.testing.assert_allclose([s.position for s in np.array(out)[kinect]], np.tile(P0, (kinect.sum(), 1)), atol=1e-6)
+
+
+def test_the_imu_coming_back_is_used_again():
+    events = [e for e in _stream(t_end=4.0) if not (e[1] == 0 and 1.0 <= e[0] < 2.0)]  # a 1 s IMU outage
+    out = _run(_tracker(), events)
+    src = [s.source for s in out]
+    assert "kinect" in src and src[-1] == "both"
+    assert out[-1].t > 3.9
+
+
+def test_output_times_are_on_the_kinect_clock():
+    cal = Calibration.given(fs=100.0, offset=0.25)
+    out = _run(LiveTracker(cal), [(t - 0.25 if k == 0 else t, k, p) for t, k, p in _stream()])
+    # the IMU's stamps are 0.25 s early; with the offset the outputs are on the original grid
+    np.testing.assert_allclose(np.diff([s.t for s in out]), 0.01, atol=1e-9)
+    assert abs(out[0].t - round(out[0].t * 100) / 100) < 1e-9
+
+
+def test_memory_is_bounded_when_the_imu_never_reports():
+    tr = _tracker(max_pending_kinect=16)
+    for k in range(200):
+        tr.push_kinect(k / 30, P0, 2)
+    assert len(tr._pending) == 16 and tr.stats.kinect_overflow == 184
+
+
+def test_the_reported_latency_counts_the_rest_detector():
+    tr = _tracker(record_kinect=True)
+    _run(tr, _stream())
+    waits = np.array([r.wait for r in tr.kinect_records])
+    # a Kinect frame waits for the IMU stage to release the sample after it: the detector's delay
+    # (tr.delay_s, 0.53 s at 100 Hz) give or take one IMU period
+    assert tr.delay_s == pytest.approx(0.53)
+    assert np.all(np.abs(waits[:-20] - tr.delay_s) <= 0.011)
+
+
+def test_push_depth_repairs_lifts_and_fuses_a_rendered_frame():
+    from limbtrack.evaluation.scenarios import make_scenario
+    from limbtrack.sensors.camera import KINECT_V2_DEPTH, project
+    from limbtrack.sensors.depth_sim import render_depth_frame
+
+    sc = make_scenario("wrist-raise", 0)
+    names = tuple(sc.motion.joints)
+    tr = LiveTracker(Calibration.given(fs=100.0), joint="WristRight", joints=names)
+    out = []
+    k_imu = 0
+    for n, t in enumerate(np.arange(0.0, 0.5, 1 / 30)):
+        i = int(round(t * 1000))
+        frame = render_depth_frame({j: np.asarray(sc.motion.joints[j])[i] for j in names}, seed=n, frame_index=n)
+        uv = np.array([project(frame.joints_cam[j], KINECT_V2_DEPTH) for j in names])
+        while k_imu / 100 <= t:
+            out += tr.push_imu(k_imu / 100, *STILL)
+            k_imu += 1
+        out += tr.push_depth(t, frame.observed, uv)
+    out += tr.flush()
+    assert tr.estimator is not None and tr.stats.depth_rejected == 0
+    truth = frame.joints_cam["WristRight"]
+    # the lifted wrist against its true camera-frame position: within 5 cm (the lift's depth
+    # error on a rendered frame is a few cm; a still IMU holds the fix)
+    assert np.linalg.norm(out[-1].position - truth) < 0.05
+    assert tr.push_depth(1.0, np.zeros((3, 3), np.uint16), uv) == [] and tr.stats.depth_rejected == 1

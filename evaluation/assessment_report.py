@@ -25,6 +25,8 @@ from limbtrack.assessment.movement_metrics import METRICS
 from limbtrack.assessment.segmentation import SegmentationParams
 from limbtrack.assessment.session import Assessment
 
+from .cli_io import write_atomic
+
 UNITS = {"duration_s": "s", "path_length_m": "m", "path_ratio": "", "peak_speed_mps": "m/s", "time_to_peak_pct": "%",
          "n_velocity_peaks": "", "sparc": "", "ldlj": "", "elbow_flexion_rom_deg": "deg",
          "shoulder_flexion_rom_deg": "deg", "shoulder_abduction_rom_deg": "deg", "shoulder_elevation_rom_deg": "deg",
@@ -53,10 +55,7 @@ DEFINITIONS = (
 def write_movements_csv(table: pd.DataFrame, path: Path) -> Path:
     """``table`` to ``path`` (undefined values as empty cells); returns the path."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".part")
-    table.to_csv(tmp, index=False, float_format="%.6g", na_rep="")
-    tmp.replace(path)
-    return path
+    return write_atomic(path, lambda tmp: table.to_csv(tmp, index=False, float_format="%.6g", na_rep=""))
 
 
 def _fmt(x: float) -> str:
@@ -170,6 +169,8 @@ def metrics_figure(result: Assessment, path: Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from matplotlib.ticker import MaxNLocator
+
     table = result.movements
     fig, axes = plt.subplots(2, 3, figsize=(10, 5.2), sharex=True)
     for ax, (name, label) in zip(axes.ravel(), PLOTTED):
@@ -184,6 +185,8 @@ def metrics_figure(result: Assessment, path: Path) -> Path:
         if np.isfinite(y).any():
             ax.axhline(np.nanmedian(y), color="0.5", lw=0.8, ls="--")
         ax.set_title(label, fontsize=9)
+        ax.ticklabel_format(axis="y", useOffset=False)
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     for ax in axes[-1]:
         ax.set_xlabel("movement")
     note = "bars: 1-sigma from the track's uncertainty; dashed: session median" if any(

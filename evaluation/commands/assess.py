@@ -16,11 +16,18 @@ import argparse
 from pathlib import Path
 
 
+from ..cli_io import check_output_folder, write_atomic
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add the ``assess`` parser (heavy modules load only when it runs)."""
-    parser = subparsers.add_parser(
+    """Add the ``assess`` parser; its options (and the heavy modules) load only when it runs."""
+    subparsers.add_parser(
         "assess", help="movements and clinical metrics (SPARC, LDLJ, peak speed, ...) of a wrist track",
-        description=__doc__.split("\n\n")[0])
+        description=__doc__.split("\n\n")[0], arguments=add_arguments)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``limbtrack assess``."""
     parser.add_argument("track", type=Path, metavar="TRAJ.csv", help="fused track, Kinect joints, or t,x,y,z CSV (m)")
     parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
     parser.add_argument("--skeleton", type=Path, default=None, metavar="JOINTS.csv",
@@ -103,9 +110,6 @@ def run(args: argparse.Namespace) -> int:
 
     from ..assessment_report import metrics_figure, report_markdown, speed_figure, write_movements_csv
 
-    out = args.out
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"--out: {out} is a file; give a folder for movements.csv, report.md and figures/")
     if not args.track.is_file():
         raise FileNotFoundError(f"{args.track}: no such file")
     if args.draws < 2:
@@ -114,6 +118,7 @@ def run(args: argparse.Namespace) -> int:
     tau = DEFAULT_ERROR_CORRELATION_S if args.error_correlation is None else args.error_correlation
     if not tau >= 0:
         raise ValueError(f"--error-correlation: a correlation time in s >= 0, got {tau}")
+    out = check_output_folder(args.out, subfolders=() if args.no_figures else ("figures",))
     t, pos, sigma, source, notes, joint = load_track(args.track, args.joint)
     t, pos, sigma, note = uniform_track(t, pos, sigma)
     if note:
@@ -124,7 +129,6 @@ def run(args: argparse.Namespace) -> int:
     side = args.side or ("left" if joint and joint.endswith("Left") else "right")
     result = assess_track(t, pos, sigma=sigma, params=params, skeleton=skeleton, skeleton_t=skeleton_t, side=side,
                           correlation_time_s=tau, n_draws=args.draws)
-    out.mkdir(parents=True, exist_ok=True)
     write_movements_csv(result.movements, out / "movements.csv")
     figures = []
     if not args.no_figures:
@@ -133,7 +137,8 @@ def run(args: argparse.Namespace) -> int:
         if len(result.movements):
             metrics_figure(result, out / "figures" / "movement_metrics.png")
             figures.append("figures/movement_metrics.png")
-    (out / "report.md").write_text(report_markdown(result, source, params, notes, figures))
+    text = report_markdown(result, source, params, notes, figures)
+    write_atomic(out / "report.md", lambda tmp: tmp.write_text(text))
     why = "" if len(result.movements) else f" ({'; '.join(result.notes)})"
     print(f"limbtrack assess: {len(result.movements)} movement(s){why}; written to {out}")
     return 0

@@ -1,0 +1,149 @@
+"""``limbtrack assess``: fused tracks, Kinect joint CSVs and skeletons in; movements.csv, report.md, figures out; bad input."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from limbtrack.evaluation.cli import main
+from limbtrack.sensors import JointStream, Trajectory, write_csv
+
+from test_assessment import reaches
+
+COLUMNS = ["movement", "start_s", "end_s", "duration_s", "path_length_m", "path_ratio", "peak_speed_mps",
+           "time_to_peak_pct", "n_velocity_peaks", "sparc", "ldlj"]  # issue 15, in this order
+
+
+def fused_csv(path, n=4, sigma=0.001, seed=0):
+    t, pos, v_peak = reaches(n=n)
+    noisy = pos + sigma * np.random.default_rng(seed).standard_normal(pos.shape)
+    write_csv(Trajectory(t=t, pos=noisy, sigma=np.full(pos.shape, sigma), source=np.full(t.size, "both")), path)
+    return v_peak
+
+
+def run(capsys, *argv):
+    rc = main(["assess", *map(str, argv)])
+    captured = capsys.readouterr()
+    assert "Traceback" not in captured.err
+    return rc, captured
+
+
+def test_fused_track_gives_the_table_report_and_figures(tmp_path, capsys):
+    v_peak = fused_csv(tmp_path / "fused.csv")
+    before = (tmp_path / "fused.csv").read_bytes()
+    rc, cap = run(capsys, tmp_path / "fused.csv", "--out", tmp_path / "out", "--draws", 10)
+    assert rc == 0 and "4 movement(s)" in cap.out
+    assert (tmp_path / "fused.csv").read_bytes() == before  # the input is never written
+    table = pd.read_csv(tmp_path / "out" / "movements.csv")
+    assert list(table.columns[: len(COLUMNS)]) == COLUMNS
+    assert {f"{c}_std" for c in COLUMNS[3:]} <= set(table.columns)  # sx, sy, sz give every metric a spread
+    assert len(table) == 4 and (table.n_velocity_peaks == 1).all()
+    assert np.allclose(table.peak_speed_mps, v_peak, rtol=0.054)  # 3 sigma of the speed noise (test_assessment)
+    # 1 mm noise: the peak-speed spread is the speed noise after the 6 Hz filter, 5-10 mm/s
+    assert ((table.peak_speed_mps_std > 0.003) & (table.peak_speed_mps_std < 0.015)).all()
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "4 movement(s)" in report and "sparc" in report and "## Definitions" in report
+    assert "both 100 %" in report  # the fuse output's source column summarised
+    for name in ("speed_profiles.png", "movement_metrics.png"):
+        assert (tmp_path / "out" / "figures" / name).stat().st_size > 10_000
+
+
+def test_kinect_joint_csv_uses_tracked_samples_and_resamples(tmp_path, capsys):
+    t, pos, v_peak = reaches(n=3, fs=30.0)
+    rng = np.random.default_rng(2)
+    state = np.where(rng.random(t.size) < 0.1, 0, 2)  # 10 % of the frames not tracked
+    positions = np.where(state[:, None] == 2, pos + 0.002 * rng.standard_normal(pos.shape), np.nan)
+    elbow = pos + np.array([0.0, 0.25, 0.0])
+    stream = JointStream(t=t, positions=np.stack([positions, elbow], axis=1), joints=("WristRight", "ElbowRight"),
+                         state=np.stack([state, np.full(t.size, 2)], axis=1))
+    write_csv(stream, tmp_path / "kinect.csv")
+    rc, cap = run(capsys, tmp_path / "kinect.csv", "--out", tmp_path / "out", "--no-figures")
+    assert rc == 0
+    table = pd.read_csv(tmp_path / "out" / "movements.csv")
+    assert len(table) == 3
+    assert not any(c.endswith("_std") for c in table.columns)  # a Kinect stream has no sigma: no spread claimed
+    assert np.allclose(table.peak_speed_mps, v_peak, rtol=0.1)
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "tracked of" in report and "resampled onto a uniform 30 Hz grid" in report
+    assert not (tmp_path / "out" / "figures").exists()
+
+
+def test_skeleton_adds_angles_and_trunk(tmp_path, capsys):
+    fused_csv(tmp_path / "fused.csv", n=2)
+    t = np.arange(0, 5.5, 1 / 30)
+    m = t.size
+    theta = np.radians(30 + 30 * np.sin(2 * np.pi * t / 2.2))  # flexion between 0 and 60 deg
+    arm = 0.3 * np.stack([np.zeros(m), -np.cos(theta), -np.sin(theta)], axis=1)
+    tile = lambda p: np.tile(p, (m, 1))  # noqa: E731
+    joints = {"ShoulderRight": tile([0.0, 0, 0]), "ShoulderLeft": tile([-0.35, 0, 0]),
+              "SpineShoulder": tile([-0.175, 0.02, 0]), "SpineBase": tile([-0.175, -0.5, 0]),
+              "ElbowRight": arm, "WristRight": arm + arm}
+    stream = JointStream(t=t, positions=np.stack(list(joints.values()), axis=1), joints=tuple(joints))
+    write_csv(stream, tmp_path / "skeleton.csv")
+    rc, _ = run(capsys, tmp_path / "fused.csv", "--out", tmp_path / "out", "--skeleton", tmp_path / "skeleton.csv",
+                "--draws", 3, "--no-figures")
+    assert rc == 0
+    table = pd.read_csv(tmp_path / "out" / "movements.csv")
+    assert {"elbow_flexion_rom_deg", "shoulder_flexion_rom_deg", "trunk_displacement_mm"} <= set(table.columns)
+    assert (table.shoulder_flexion_rom_deg > 20).all() and (table.shoulder_flexion_rom_deg <= 60 + 1e-6).all()
+    assert np.allclose(table.trunk_displacement_mm, 0, atol=1e-6)  # the trunk does not move
+    assert np.allclose(table.elbow_flexion_rom_deg, 0, atol=1e-3)  # a straight arm
+
+
+def test_track_without_movement_gives_an_empty_table_and_the_reason(tmp_path, capsys):
+    t = np.arange(600) / 100.0
+    write_csv(Trajectory(t=t, pos=np.tile([0.1, 0.2, 2.0], (600, 1))), tmp_path / "still.csv")
+    rc, cap = run(capsys, tmp_path / "still.csv", "--out", tmp_path / "out")
+    assert rc == 0 and "0 movement(s)" in cap.out and "no movement" in cap.out
+    table = pd.read_csv(tmp_path / "out" / "movements.csv")
+    assert table.empty and list(table.columns) == COLUMNS
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "## No movements" in report and "never stays above 0.1 m/s" in report
+    assert "nan" not in report.lower()
+
+
+def test_undefined_values_are_empty_cells_not_numbers(tmp_path, capsys):
+    # one circle of 0.1 m radius in 2 s (minimum-jerk timing), between two rests: it ends where it started
+    tau = np.linspace(0, 1, 201)
+    angle = 2 * np.pi * (10 * tau**3 - 15 * tau**4 + 6 * tau**5)
+    circle = np.stack([0.1 * np.cos(angle), 0.1 * np.sin(angle), np.full(tau.size, 2.0)], axis=1)
+    pos = np.pad(circle, ((100, 100), (0, 0)), mode="edge")
+    write_csv(Trajectory(t=np.arange(pos.shape[0]) / 100.0, pos=pos), tmp_path / "circle.csv")
+    rc, _ = run(capsys, tmp_path / "circle.csv", "--out", tmp_path / "out", "--no-figures")
+    assert rc == 0
+    text = (tmp_path / "out" / "movements.csv").read_text()
+    assert "nan" not in text.lower()
+    rows = pd.read_csv(tmp_path / "out" / "movements.csv")
+    assert rows.path_ratio.isna().any()  # a movement ending where it started has no path ratio: an empty cell
+
+
+@pytest.mark.parametrize("case, message", [
+    ("short", "too short"),
+    ("imu", "an IMU recording, not a track"),
+    ("missing", "no such file"),
+    ("out-is-file", "is a file, not a folder"),
+    ("slow", "too slowly"),
+    ("nan", "no value for x, y, z"),
+])
+def test_bad_input_is_one_clear_line(tmp_path, capsys, case, message):
+    path = tmp_path / "track.csv"
+    out = tmp_path / "out"
+    t = np.arange(400) / 100.0
+    pos = np.zeros((400, 3)) + [0.0, 0.0, 2.0]
+    if case == "short":
+        write_csv(Trajectory(t=t[:12], pos=pos[:12]), path)
+    elif case == "imu":
+        pd.DataFrame({"t": t, "ax": 0.0, "ay": 0.0, "az": 9.81, "gx": 0.0, "gy": 0.0, "gz": 0.0}).to_csv(path, index=False)
+    elif case == "missing":
+        path = tmp_path / "nothing.csv"
+    elif case == "out-is-file":
+        write_csv(Trajectory(t=t, pos=pos), path)
+        out.write_text("a file")
+    elif case == "slow":
+        write_csv(Trajectory(t=t * 10, pos=pos), path)
+    elif case == "nan":
+        frame = pd.DataFrame({"t": t, "x": np.nan, "y": np.nan, "z": np.nan})
+        frame.to_csv(path, index=False)
+    rc, cap = run(capsys, path, "--out", out)
+    assert rc == 2
+    assert cap.err.startswith("limbtrack assess: error:") and message in cap.err
+    assert len(cap.err.strip().splitlines()) == 1

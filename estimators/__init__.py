@@ -10,6 +10,7 @@ from .confidence_fusion import ConfidenceDecision, ConfidenceFusion
 from .consistency import average_nees_inside, chi2_bounds, nees, nis
 from .gated_kalman import GateDecision, GatedKalman
 from .kalman import KalmanBaseline
+from .robust_fusion import RobustFusion
 from .smoothing import rts_smooth
 from .support import FailureHysteresis, distance_matrix, sensor_support, support, support_matrix
 
@@ -18,5 +19,6 @@ ESTIMATORS = {
     "confidence": ConfidenceFusion,
     "kalman": KalmanBaseline,
     "gated-kalman": GatedKalman,
+    "robust": RobustFusion,
 }
 """CLI names of the estimator classes."""

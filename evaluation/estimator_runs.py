@@ -33,7 +33,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from limbtrack.estimators import ConfidenceFusion, GatedKalman
+from limbtrack.estimators import ConfidenceFusion, GatedKalman, RobustFusion
 from limbtrack.sensors import Trajectory
 from limbtrack.sensors.model import NOT_TRACKED
 
@@ -42,11 +42,17 @@ from .fusion_runner import ESTIMATOR_NAMES, kinect_only, make_estimator
 from .harness_scenarios import Case
 
 BASELINE_NAMES = ("imu-paper", "imu-zupt", "kinect-hold", "kinect-interp")
-HARNESS_ESTIMATORS = ("confidence", "confidence-kinect-fallback", "confidence-paper-imu", "bayesian", "kalman", "gated-kalman") + BASELINE_NAMES
+HARNESS_ESTIMATORS = ("confidence", "confidence-kinect-fallback", "confidence-paper-imu", "bayesian", "kalman", "gated-kalman",
+                      "robust") + BASELINE_NAMES
 """Estimator names the harness runs, the paper's method first."""
 PAPER_METHODS = ("confidence", "confidence-kinect-fallback", "confidence-paper-imu", "imu-paper")
 """The paper's own methods (fusion under both readings of its decision rule, its whole pipeline,
 and IMU drift correction)."""
+RECOMMENDED = "robust"
+"""The estimator the harness recommends (the default of ``limbtrack fuse``): the fault-tolerant
+``estimators.RobustFusion``; the summary marks it."""
+GATE_LOGGING = (GatedKalman, RobustFusion)
+"""Estimator classes whose ``decisions_`` hold ``GateDecision`` records (accept/reject per Kinect frame)."""
 PAPER_VARIANT_PARAMS = {"confidence-kinect-fallback": ("confidence", {"fallback": 1})}
 """Harness names that run a fusion estimator with fixed constructor parameters."""
 
@@ -113,9 +119,9 @@ class _NisRecorder:
         if z is None:
             return
         est = self.est
-        if isinstance(est, GatedKalman):
+        if isinstance(est, GATE_LOGGING):
             rec = est.decisions_.last() if est.decisions_.count > n_before else None
-            if rec is not None and rec.action in ("accept", "inflate", "reacquire"):
+            if rec is not None and rec.action in ("accept", "inflate", "reacquire", "reanchor"):
                 self.values.append(rec.m2)
                 self.dof.append(3)
             return
@@ -143,7 +149,7 @@ def _decision_labels(case: Case, est: Any, t0: float) -> tuple[np.ndarray, np.nd
     decided = np.zeros(m, dtype=bool)
     rejected = np.zeros(m, dtype=bool)
     t_kin = case.inputs.t_kinect
-    if isinstance(est, GatedKalman):
+    if isinstance(est, GATE_LOGGING):
         actions = [r.action for r in est.decisions_.records if r.action not in ("zero-velocity", "skip-state")]
         idx = np.flatnonzero(judged)[: len(actions)]
         decided[idx] = True
@@ -191,6 +197,8 @@ def run_estimator(name: str, case: Case, **params: Any) -> EstimatorResult:
         params = {**fixed, **params}
     else:
         name_run = name
+    if name_run == RECOMMENDED:  # the case's sensor-specific noise levels (Case.extras["robust_params"])
+        params = {**case.extras.get("robust_params", {}), **params}
     assert name_run in ESTIMATOR_NAMES
     est = make_estimator(name_run, inputs, **params)
     recorder = _NisRecorder(est)

@@ -106,6 +106,8 @@ class KalmanDriver:
             base = max((i for i, e in enumerate(entries) if e[0] <= t_capture), default=None)
             if base is not None:
                 tb, _, xb, Pb, _, _ = entries[base]
+                if hasattr(self.estimator, "time_"):  # an estimator with its own clock (RobustFusion) rolls back too
+                    self.estimator.time_ -= self.t - tb
                 self.estimator.x, self.estimator.P, self.t = xb.copy(), Pb.copy(), tb
                 replay = [(e[0], e[1], e[4], e[5]) for e in entries[base + 1:]]
                 self._advance(t_capture, replay[0][1] if replay else u_last, replay[0][3] if replay else True)

@@ -1,0 +1,441 @@
+"""Fault-tolerant IMU-Kinect fusion: a Kalman filter that learns the IMU-to-camera rotation error,
+distrusts faulty IMU samples, rejects Kinect outliers and never locks out.
+
+State (dim_x 12, camera frame): ``x = [p (3) m, v (3) m/s, b (3) m/s², θ (3) rad]``, with ``b``
+the bias of the control acceleration and ``θ`` the small-angle error of the rotation that took
+the IMU's earth-frame acceleration into the camera frame (true rotation ``exp([θ]×) R``).
+
+**Model.** With ``u`` (3,) m/s² the camera-frame linear acceleration given to ``predict``, the true
+acceleration is ``a = exp([θ]×) u - b ≈ u - [u]× θ - b`` (first order in θ), so over ``dt``::
+
+    p⁺ = p + v dt + (u - b - [u]× θ) dt²/2
+    v⁺ = v + (u - b - [u]× θ) dt
+    b⁺ = b,   θ⁺ = θ
+
+    F = [[I, dt I, -dt²/2 I, -dt²/2 [u]×],
+         [0, I,    -dt I,    -dt [u]×   ],
+         [0, 0,     I,        0         ],
+         [0, 0,     0,        I         ]],   B = [dt²/2 I, dt I, 0, 0]ᵀ
+
+a linear time-varying model (``F`` depends on the input), so the filter stays a linear Kalman
+filter and its RTS smoother is exact. The rotation error is observable whenever the arm
+accelerates: the Kinect positions then disagree with the integrated ``u`` along ``[u]× θ``. This
+is the online refinement of the calibration the issue asks for; the prior ``rotation_std0`` is
+the calibration's own uncertainty (a few degrees for a good fit, tens for a short real trial).
+
+Process noise: the control's white error ``σ_a`` per sample through ``B`` (``Q_a = σ_a² B Bᵀ``),
+bias and rotation random walks (``σ_b² dt``, ``σ_θ² dt``).
+
+**IMU faults.** ``predict(u, dt, imu_ok=False)`` (a sample the IMU fault detector distrusts,
+``preprocessing.imu_faults``) drops the IMU for that step: ``u`` is replaced by 0 and the model is
+the Kinect-only constant-velocity model with white acceleration ``fault_accel_std`` per sample
+(the arm's unknown acceleration), with no coupling to ``b`` and ``θ``.
+
+**Kinect measurements.** ``update(z, state=...)``: state 0 skips, state 1 (inferred) inflates R by
+``inferred_scale``, a position bit-identical to the previous one is a frozen joint (skipped).
+The innovation's squared Mahalanobis distance ``m² = yᵀ S⁻¹ y`` is tested against the chi-square
+gate ``γ`` (3 dof, ``gate_probability``): inside, the update is the plain Kalman update; outside,
+the frame is rejected as an outlier (a jump, another person's joint).
+
+**Never locks out (re-anchoring).** The rejected tracked frames (state 2 or unknown; an inferred
+joint is the Kinect's guess and never re-anchors: during an occlusion it is smooth and wrong) are
+kept in a run. When the run reaches
+``reanchor_after`` frames and is consistent with itself (no step between consecutive frames
+faster than ``max_speed``: the arm cannot jump), the Kinect, not the filter, is taken to be right:
+the position is reset to the last frame, the velocity to the run's least-squares slope, and
+their covariances to the Kinect's (``R`` and ``2 R / T²`` over the run's span ``T``), with the
+cross-covariances to the bias and rotation cleared. A run broken by a jump restarts at the jump.
+So a filter whose prediction left the gate is back on the Kinect at the ``reanchor_after``-th
+consecutive self-consistent frame, never later: default 8, 0.27 s at 30 fps and 0.42 s at 19 fps,
+inside the issue's 0.5 s recovery bound. Fewer re-anchor on the simulated Kinect v2's sustained
+artefacts (harness broad-16, 2 seeds, mean RMSE: 6 frames 133 mm, 8 frames 11.3 mm against
+gated-kalman's 11.4 mm; 4 frames broke broad-14 too, 42 mm against 6.6 mm).
+
+**Zero velocity.** ``update_zero_velocity()`` fuses ``v = 0`` with σ ``zupt_std`` at rests.
+
+**What the sample rests on** (``source_``): ``"both"`` (IMU trusted, a Kinect frame accepted within
+``kinect_timeout`` s), ``"imu"`` (IMU only: the Kinect is lost or rejected), ``"kinect"`` (the IMU
+is distrusted), ``"none"`` (neither: a constant-velocity coast).
+
+The class is a ``filterpy.kalman.KalmanFilter`` (x, P, F, Q, H, R, B, x_prior/x_post,
+log_likelihood, likelihood, mahalanobis; works with ``filterpy.common.Saver``); ``position``,
+``position_cov`` and ``pos_index`` expose the position. Every measurement decision is recorded in
+``decisions_`` (``GateDecision`` records, actions from ``ACTIONS``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+
+import numpy as np
+from filterpy.kalman import KalmanFilter
+from scipy.stats import chi2
+
+from ._checks import as_column, as_spd, check_dt
+from .decision_log import DecisionLog
+from .gated_kalman import GateDecision
+from .smoothing import rts_smooth
+
+TRACKED, INFERRED, NOT_TRACKED = 2, 1, 0
+
+ACTIONS = ("accept", "reject", "reanchor", "skip-state", "zero-velocity", "stale")
+"""Codes of ``GateDecision.action`` for this filter."""
+
+SOURCES = ("both", "imu", "kinect", "none")
+"""Values of ``RobustFusion.source_``."""
+
+
+def skew(a: np.ndarray) -> np.ndarray:
+    """(3, 3) cross-product matrix ``[a]×`` of ``a`` (3,): ``[a]× w = a × w``."""
+    x, y, z = float(a[0]), float(a[1]), float(a[2])
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+class RobustFusion(KalmanFilter):
+    """IMU-driven Kalman filter with rotation-error and bias states, IMU fault handling, Kinect
+    outlier rejection and bounded re-anchoring (see the module docstring).
+
+    Parameters
+    ----------
+    dt : s, nominal IMU interval (``predict`` without ``dt`` uses it).
+    x0 : (3,) m initial position, camera frame (velocity, bias and rotation error start at 0).
+    accel_std : m/s², σ_a, white error of the control acceleration per sample (after the bias
+        and rotation error are taken out: the AHRS's orientation noise times |a|, sensor noise).
+    meas_std : m, σ_z of a Kinect position.
+    bias_walk : m/s^2.5, σ_b, random-walk density of the acceleration bias.
+    bias_std0 : m/s², initial σ of the bias.
+    rotation_std0 : rad, initial σ of each rotation-error component (the calibration's
+        uncertainty; 0.1 rad ≈ 5.7 deg).
+    rotation_walk : rad/√s, σ_θ, random-walk density of the rotation error (the AHRS's heading
+        drift without a magnetometer).
+    fault_accel_std : m/s², white acceleration per sample assumed where the IMU is distrusted.
+    gate_probability : probability mass inside the chi-square gate (3 dof).
+    reanchor_after : consecutive self-consistent rejected tracked frames that re-anchor the filter (>= 2).
+    max_speed : m/s, fastest plausible wrist speed between consecutive Kinect frames (arm
+        movements peak at 2-5 m/s; a faster step is a jump).
+    inferred_scale : R multiplier for an inferred joint (state 1).
+    zupt_std : m/s, σ of the zero-velocity pseudo-measurement.
+    kinect_timeout : s, how long an accepted Kinect frame counts as current for ``source_``.
+    run_gap : s, longest gap between two frames of one run (0.12 s: two missed frames at 19 fps;
+        a re-anchoring run is of consecutive frames).
+    pos_std0, vel_std0 : m, m/s, initial σ of position and velocity.
+    """
+
+    accepts_imu_faults = True
+    """``predict`` takes ``imu_ok`` (the IMU fault detector's flag)."""
+
+    def __init__(self, dt: float = 0.01, x0: np.ndarray | None = None, accel_std: float = 0.1,
+                 meas_std: float = 0.006, bias_walk: float = 0.04, bias_std0: float = 0.2,
+                 rotation_std0: float = 0.05, rotation_walk: float = 0.002, fault_accel_std: float = 3.0,
+                 gate_probability: float = 0.999, reanchor_after: int = 8, max_speed: float = 5.0,
+                 inferred_scale: float = 9.0, zupt_std: float = 0.01, kinect_timeout: float = 0.15,
+                 run_gap: float = 0.12, pos_std0: float = 0.05, vel_std0: float = 0.1) -> None:
+        super().__init__(dim_x=12, dim_z=3, dim_u=3)
+        for name, val in (("accel_std", accel_std), ("meas_std", meas_std), ("bias_walk", bias_walk),
+                          ("bias_std0", bias_std0), ("rotation_std0", rotation_std0),
+                          ("rotation_walk", rotation_walk), ("fault_accel_std", fault_accel_std),
+                          ("max_speed", max_speed), ("inferred_scale", inferred_scale), ("zupt_std", zupt_std),
+                          ("kinect_timeout", kinect_timeout), ("run_gap", run_gap), ("pos_std0", pos_std0), ("vel_std0", vel_std0)):
+            if not (np.isfinite(val) and val > 0):
+                raise ValueError(f"{name}: must be finite and > 0, got {val}")
+        if not 0.0 < gate_probability < 1.0:
+            raise ValueError(f"gate_probability: must be in (0, 1), got {gate_probability}")
+        if int(reanchor_after) < 2:
+            raise ValueError(f"reanchor_after: must be >= 2 frames (a slope needs two), got {reanchor_after}")
+        self.accel_std, self.meas_std = float(accel_std), float(meas_std)
+        self.bias_walk, self.rotation_walk = float(bias_walk), float(rotation_walk)
+        self.fault_accel_std = float(fault_accel_std)
+        self.gate_probability = float(gate_probability)
+        self.threshold = float(chi2.ppf(self.gate_probability, 3))
+        self.reanchor_after, self.max_speed = int(reanchor_after), float(max_speed)
+        self.inferred_scale, self.zupt_std = float(inferred_scale), float(zupt_std)
+        self.kinect_timeout, self.run_gap = float(kinect_timeout), float(run_gap)
+        self.vel_reset_var = float(vel_std0) ** 2
+        self.pos_index, self.vel_index = np.arange(0, 3), np.arange(3, 6)
+        self.bias_index, self.rot_index = np.arange(6, 9), np.arange(9, 12)
+        self.H = np.zeros((3, 12))
+        self.H[:, 0:3] = np.eye(3)
+        self.H_vel = np.zeros((3, 12))
+        self.H_vel[:, 3:6] = np.eye(3)
+        self.R = np.eye(3) * self.meas_std**2
+        self.R_vel = np.eye(3) * self.zupt_std**2
+        self.x = np.zeros((12, 1))
+        if x0 is not None:
+            self.x[0:3] = as_column(x0, 3, "x0")
+        self.P = np.diag(np.repeat([pos_std0**2, vel_std0**2, bias_std0**2, rotation_std0**2], 3))
+        self.x_prior, self.P_prior = self.x.copy(), self.P.copy()
+        self.x_post, self.P_post = self.x.copy(), self.P.copy()
+        self.dt = check_dt(dt)
+        self.F, self.B, self.Q = self.transition(np.zeros(3), self.dt, True)
+        self.time_ = 0.0
+        self.imu_ok_ = True
+        self.source_ = "imu"
+        self._t_kinect = -math.inf
+        self._last_z = [math.nan] * 3
+        self._run: deque[tuple[float, np.ndarray]] = deque(maxlen=self.reanchor_after)
+        self._steps = 0
+        self.decisions_ = DecisionLog()
+
+    # -- model -----------------------------------------------------------------------------
+    def transition(self, u: np.ndarray, dt: float, imu_ok: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(F (12, 12), B (12, 3), Q (12, 12)) for one step of ``dt`` s with input ``u`` (3,) m/s².
+
+        With ``imu_ok`` False the constant-velocity model (no input coupling, ``fault_accel_std``).
+        """
+        h2 = 0.5 * dt * dt
+        eye = np.eye(3)
+        F = np.eye(12)
+        F[0:3, 3:6] = dt * eye
+        B = np.zeros((12, 3))
+        B[0:3], B[3:6] = h2 * eye, dt * eye
+        if imu_ok:
+            F[0:3, 6:9], F[3:6, 6:9] = -h2 * eye, -dt * eye
+            su = skew(u)
+            F[0:3, 9:12], F[3:6, 9:12] = -h2 * su, -dt * su
+            sa = self.accel_std
+        else:
+            sa = self.fault_accel_std
+        Q = (sa * sa) * (B @ B.T)
+        Q[6:9, 6:9] += eye * (self.bias_walk**2 * dt)
+        Q[9:12, 9:12] += eye * (self.rotation_walk**2 * dt)
+        return F, B, Q
+
+    # -- filterpy contract -------------------------------------------------------------------
+    def predict(self, u: np.ndarray | None = None, B: np.ndarray | None = None, F: np.ndarray | None = None,
+                Q: np.ndarray | float | None = None, dt: float | None = None, imu_ok: bool = True) -> None:
+        """Propagate by one IMU interval (``x = F x + B u``, ``P = F P Fᵀ + Q``).
+
+        Parameters
+        ----------
+        u : (3,) m/s², camera-frame linear acceleration; None for zero.
+        B, F, Q : override the model for this call (filterpy semantics).
+        dt : s, this interval (default the nominal ``dt``).
+        imu_ok : False where the IMU fault detector distrusts the sample: the step ignores ``u``.
+        """
+        dt = self.dt if dt is None else check_dt(dt)
+        uc = np.zeros(3) if u is None else as_column(u, 3, "u", copy=False).ravel()
+        ok = bool(imu_ok)
+        if not ok:
+            uc = np.zeros(3)
+        F0, B0, Q0 = self.transition(uc, dt, ok)
+        self.F = F0 if F is None else np.asarray(F, dtype=float)
+        self.B = B0 if B is None else np.asarray(B, dtype=float)
+        if Q is None:
+            self.Q = Q0
+        elif np.isscalar(Q):
+            self.Q = np.eye(self.dim_x) * float(Q)
+        else:
+            self.Q = np.asarray(Q, dtype=float)
+        self.x = self.F @ self.x + self.B @ uc.reshape(3, 1)
+        P = self.F @ self.P @ self.F.T + self.Q
+        self.P = (P + P.T) * 0.5
+        self.x_prior, self.P_prior = self.x.copy(), self.P.copy()
+        self.time_ += dt
+        self.imu_ok_ = ok
+        self._steps += 1
+        self._set_source()
+
+    def _set_source(self) -> None:
+        kinect = (self.time_ - self._t_kinect) <= self.kinect_timeout
+        self.source_ = SOURCES[(0 if kinect else 1) if self.imu_ok_ else (2 if kinect else 3)]
+
+    def _record(self, action: str, m2: float, r_scale: float, state: int) -> None:
+        self.decisions_.append(GateDecision(self._steps, action, float(m2), self.threshold, float(r_scale), int(state)))
+
+    def _kalman(self, y: np.ndarray, S: np.ndarray, R: np.ndarray, H: np.ndarray, z: np.ndarray,
+                SI: np.ndarray | None = None) -> None:
+        """``K = P Hᵀ S⁻¹``, ``x += K y``, Joseph-form ``P``."""
+        self._log_likelihood = self._likelihood = self._mahalanobis = None
+        self.y, self.S = y, S
+        self.SI = np.linalg.inv(S) if SI is None else SI
+        self.K = self.P @ H.T @ self.SI
+        self.x = self.x + self.K @ y
+        I_KH = self._I - self.K @ H
+        P = I_KH @ self.P @ I_KH.T + self.K @ R @ self.K.T
+        self.P = (P + P.T) * 0.5
+        self.z = z
+        self.x_post, self.P_post = self.x.copy(), self.P.copy()
+
+    def update(self, z: np.ndarray | None, R: np.ndarray | float | None = None, H: np.ndarray | None = None,
+               state: int | None = None) -> None:
+        """Kinect position ``z`` (3,) m with tracking ``state`` (0/1/2); ``z=None`` or state 0 skips.
+
+        ``R`` (3, 3) m² or scalar and ``H`` (3, 12) override ``self.R`` / ``self.H`` once.
+        """
+        if z is None:
+            self.z = None
+            self.x_post, self.P_post = self.x.copy(), self.P.copy()
+            return
+        st = -1 if state is None else int(state)
+        if st not in (-1, NOT_TRACKED, INFERRED, TRACKED):
+            raise ValueError(f"state: expected 0 (not tracked), 1 (inferred) or 2 (tracked), got {state}")
+        if st == NOT_TRACKED:
+            self._record("skip-state", math.nan, math.inf, st)
+            return
+        zc = as_column(z, 3, "z")
+        values = zc.ravel().tolist()
+        repeated = values == self._last_z
+        self._last_z = values
+        if repeated:
+            self._record("stale", math.nan, math.inf, st)
+            return
+        R0 = self.R if R is None else as_spd(R, 3, "R")
+        Hm = self.H if H is None else np.asarray(H, dtype=float)
+        if Hm.shape != (3, 12):
+            raise ValueError(f"H: expected shape (3, 12), got {Hm.shape}")
+        if st == INFERRED:
+            R0 = R0 * self.inferred_scale
+        y = zc - Hm @ self.x
+        S = Hm @ self.P @ Hm.T + R0
+        SI = np.linalg.inv(S)
+        m2 = float((y.T @ SI @ y).item())
+        if m2 <= self.threshold:
+            self._run.clear()
+            self._kalman(y, S, R0, Hm, zc, SI)
+            self._accepted(m2, st)
+            return
+        if st == INFERRED:  # the Kinect's own guess: rejected, and never a reason to re-anchor
+            self._record("reject", m2, math.inf, st)
+            return
+        self._extend_run(zc.ravel())
+        if len(self._run) >= self.reanchor_after:
+            self._reanchor(R0)
+            self._record("reanchor", m2, 1.0, st)
+            self._t_kinect = self.time_
+            self._set_source()
+            return
+        self._record("reject", m2, math.inf, st)
+
+    def _accepted(self, m2: float, st: int) -> None:
+        self._record("accept", m2, 1.0, st)
+        self._t_kinect = self.time_
+        self._set_source()
+
+    def _extend_run(self, z: np.ndarray) -> None:
+        """Append a rejected frame to the run; restart the run at a jump faster than ``max_speed``
+        or after a gap longer than ``run_gap`` (the run is of consecutive frames)."""
+        if self._run:
+            t_prev, z_prev = self._run[-1]
+            gap = max(self.time_ - t_prev, 1e-3)
+            if gap > self.run_gap or float(np.linalg.norm(z - z_prev)) > self.max_speed * gap:
+                self._run.clear()
+        self._run.append((self.time_, z.copy()))
+
+    def _reanchor(self, R: np.ndarray) -> None:
+        """Reset position and velocity to the run of rejected frames (see the module docstring).
+
+        Position: the run's last frame, covariance ``R``. Velocity: the run's least-squares slope,
+        covariance ``R / Σ(t_i - t̄)²`` (a slope's variance). Their cross-covariances with the bias
+        and rotation error are cleared: those states keep their own estimate and variance.
+        """
+        t = np.array([e[0] for e in self._run])
+        zs = np.array([e[1] for e in self._run])
+        tc = t - t.mean()
+        spread = float(tc @ tc)
+        self.x[0:3, 0] = zs[-1]
+        self.P[0:6, :] = 0.0
+        self.P[:, 0:6] = 0.0
+        self.P[0:3, 0:3] = R
+        if spread > 1e-9:
+            self.x[3:6, 0] = (tc @ (zs - zs.mean(axis=0))) / spread
+            self.P[3:6, 3:6] = R / spread
+        else:
+            self.P[3:6, 3:6] = np.eye(3) * self.vel_reset_var
+        self.x_post, self.P_post = self.x.copy(), self.P.copy()
+        self._run.clear()
+
+    def update_zero_velocity(self, R: np.ndarray | float | None = None, record: bool = True) -> None:
+        """Fuse the pseudo-measurement ``v = 0`` (3,) m/s with ``R_vel`` (or ``R``, m²/s²)."""
+        R = self.R_vel if R is None else as_spd(R, 3, "R")
+        H = self.H_vel
+        y = -H @ self.x
+        S = H @ self.P @ H.T + R
+        self._kalman(y, S, R, H, np.zeros((3, 1)))
+        if record:
+            self._record("zero-velocity", float((y.T @ self.SI @ y).item()), 1.0, -1)
+
+    # -- batch and smoothing ------------------------------------------------------------------
+    def batch_filter(self, zs: list, us: np.ndarray | None = None, dts: np.ndarray | None = None,
+                     Rs: list | None = None, saver: object | None = None, states: np.ndarray | None = None,
+                     rests: np.ndarray | None = None, imu_ok: np.ndarray | None = None, **_filterpy_only: object):
+        """predict(u, dt, imu_ok) then update(z, state) (then a zero-velocity update at rests) per step.
+
+        zs : n entries (3,) m or None. us : (n, 3) m/s² or None. dts : (n,) s or None.
+        Rs : n covariances or None. states : (n,) 0/1/2. rests, imu_ok : (n,) bool.
+        Returns (means (n, 12, 1), covariances (n, 12, 12), means_prior, covariances_prior) and
+        keeps ``Fs_``, ``Qs_``, ``controls_`` for ``rts_smoother``.
+        """
+        if _filterpy_only:
+            raise ValueError(f"batch_filter: unsupported argument(s) {sorted(_filterpy_only)}")
+        n = len(zs)
+        for name, seq in (("us", us), ("dts", dts), ("Rs", Rs), ("states", states), ("rests", rests), ("imu_ok", imu_ok)):
+            if seq is not None and len(seq) != n:
+                raise ValueError(f"{name}: has {len(seq)} entries but zs has {n}; give one per step")
+        means, covs = np.zeros((n, 12, 1)), np.zeros((n, 12, 12))
+        means_p, covs_p = np.zeros((n, 12, 1)), np.zeros((n, 12, 12))
+        Fs, Qs, controls = np.zeros((n, 12, 12)), np.zeros((n, 12, 12)), np.zeros((n, 12, 1))
+        for k in range(n):
+            ok = True if imu_ok is None else bool(imu_ok[k])
+            u = None if us is None else us[k]
+            self.predict(u=u, dt=None if dts is None else dts[k], imu_ok=ok)
+            Fs[k], Qs[k] = self.F, self.Q
+            if u is not None and ok:
+                controls[k] = self.B @ as_column(u, 3, "u")
+            means_p[k], covs_p[k] = self.x, self.P
+            self.update(zs[k], R=None if Rs is None else Rs[k], state=None if states is None else states[k])
+            if rests is not None and rests[k]:
+                self.update_zero_velocity()
+            means[k], covs[k] = self.x, self.P
+            if saver is not None:
+                saver.save()
+        self.Fs_, self.Qs_, self.controls_ = Fs, Qs, controls
+        return means, covs, means_p, covs_p
+
+    def rts_smoother(self, Xs: np.ndarray, Ps: np.ndarray, Fs: np.ndarray | None = None, Qs: np.ndarray | None = None,
+                     controls: np.ndarray | None = None, inv: object = None):
+        """RTS smoothing (``estimators.smoothing.rts_smooth``, with the control term) of
+        ``batch_filter``'s output; without ``Fs``/``Qs`` the last run's. Returns (x, P, gains, None).
+
+        A re-anchoring is a reset, not a model step: the smoother treats it as a large update.
+        """
+        if Fs is None:
+            if not hasattr(self, "Fs_") or len(self.Fs_) != len(Xs):
+                raise ValueError("rts_smoother: give Fs and Qs, or call batch_filter on the same steps first")
+            Fs, Qs = self.Fs_, self.Qs_
+            controls = self.controls_ if controls is None else controls
+        if Qs is None:
+            raise ValueError("rts_smoother: Qs is required with Fs")
+        xs, ps, gains = rts_smooth(Xs, Ps, Fs, Qs, controls)
+        return xs, ps, gains, None
+
+    # -- read-outs ---------------------------------------------------------------------------
+    @property
+    def position(self) -> np.ndarray:
+        """(3,) m, the current position estimate (camera frame)."""
+        return self.x[0:3, 0].copy()
+
+    @property
+    def position_cov(self) -> np.ndarray:
+        """(3, 3) m², the current position covariance."""
+        return self.P[0:3, 0:3].copy()
+
+    @property
+    def rotation_error(self) -> np.ndarray:
+        """(3,) rad, the estimated small-angle error θ of the IMU-to-camera rotation."""
+        return self.x[9:12, 0].copy()
+
+    def decision_arrays(self) -> dict[str, np.ndarray]:
+        """``decisions_`` as arrays: step, action (index into ``ACTIONS``), m2, threshold, r_scale, state."""
+        d = self.decisions_.records
+        return {
+            "step": np.array([e.step for e in d], dtype=int),
+            "action": np.array([ACTIONS.index(e.action) for e in d], dtype=int),
+            "m2": np.array([e.m2 for e in d]),
+            "threshold": np.array([e.threshold for e in d]),
+            "r_scale": np.array([e.r_scale for e in d]),
+            "state": np.array([e.state for e in d], dtype=int),
+        }
+
+
+__all__ = ["RobustFusion", "ACTIONS", "SOURCES", "skew"]

@@ -1,0 +1,162 @@
+"""``limbtrack live``: the same bytes as ``fuse`` with one calibration, harness == CLI, UDP, stdin, Ctrl-C."""
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import replace
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from limbtrack.evaluation.cli import main
+from limbtrack.evaluation.fusion_runner import camera_frame_inputs, replay
+from limbtrack.evaluation.scenarios import make_scenario
+from limbtrack.evaluation.track_sinks import HEADER, track_row
+from limbtrack.sensors import read_csv, write_csv
+from limbtrack.sensors.calibration_file import Calibration
+from limbtrack.sensors.imu_sim import simulate_imu
+from limbtrack.sensors.kinect_sim import simulate_kinect
+from limbtrack.sensors.orientation import earth_frame_imu
+
+
+@pytest.fixture(scope="module")
+def session(tmp_path_factory):
+    """A simulated wrist-raise (IMU and Kinect CSV) and its calibration file."""
+    d = tmp_path_factory.mktemp("live")
+    sc = make_scenario("wrist-raise", 0)
+    imu, _ = simulate_imu(sc.motion, seed=0)
+    joints, _ = simulate_kinect(sc.motion, occlusions=sc.occlusions, seed=0)
+    write_csv(imu, d / "imu.csv")
+    write_csv(joints, d / "kinect.csv")
+    assert main(["calibrate", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"),
+                 "--out", str(d / "cal.json")]) == 0
+    return d
+
+
+def _files(d):
+    return ["--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--calibration", str(d / "cal.json")]
+
+
+@pytest.mark.parametrize("estimator", ["gated-kalman", "confidence"])
+def test_live_at_speed_0_writes_what_fuse_writes(session, estimator):
+    d = session
+    assert main(["fuse", *_files(d), "--estimator", estimator, "--out", str(d / f"fuse-{estimator}.csv")]) == 0
+    assert main(["live", *_files(d), "--estimator", estimator, "--speed", "0", "--status-every", "0",
+                 "--out", str(d / f"live-{estimator}.csv")]) == 0
+    fused = (d / f"fuse-{estimator}.csv").read_bytes()
+    assert fused == (d / f"live-{estimator}.csv").read_bytes()
+    assert fused.startswith((HEADER + "\n").encode()) and fused.count(b"\n") > 400
+
+
+def test_the_harness_path_gives_the_cli_bytes(session):
+    # the harness builds its inputs with camera_frame_inputs (offline earth frame beside the raw
+    # readings) and replays them; the CLI builds them from the files and the calibration: the
+    # pipeline sees the same samples, so the rows are the same bytes
+    d = session
+    cal = Calibration.load(d / "cal.json")
+    imu, joints = read_csv(d / "imu.csv"), read_csv(d / "kinect.csv")
+    earth = earth_frame_imu(imu)
+    earth = replace(earth, t=earth.t + cal.offset)
+    inputs = camera_frame_inputs(earth, joints, rotation=cal.rotation, recording=imu, causal_orientation=True,
+                                 gyro_bias=cal.gyro_bias)
+    run = replay("gated-kalman", inputs)
+    from limbtrack.tracking import FusedSample
+
+    rows = [track_row(FusedSample(t, p, c, s)) for t, p, c, s in
+            zip(run.trajectory.t, run.trajectory.pos, run.trajectory.cov, run.trajectory.source)]
+    assert main(["fuse", *_files(d), "--out", str(d / "cli.csv")]) == 0
+    assert (d / "cli.csv").read_text().splitlines() == [HEADER] + rows
+
+
+def test_udp_datagrams_on_loopback(session):
+    d = session
+    rx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    rx.bind(("127.0.0.1", 0))
+    rx.settimeout(2.0)
+    port = rx.getsockname()[1]
+    got: list[bytes] = []
+
+    def receive():
+        try:
+            while True:
+                got.append(rx.recv(4096))
+        except OSError:
+            pass
+
+    thread = threading.Thread(target=receive)
+    thread.start()
+    assert main(["live", *_files(d), "--speed", "0", "--status-every", "0", "--udp", f"127.0.0.1:{port}",
+                 "--out", str(d / "udp.csv")]) == 0
+    thread.join()
+    rx.close()
+    lines = (d / "udp.csv").read_text().splitlines()[1:]
+    assert [g.decode() for g in got] == lines  # every sample, in order, one datagram each (loopback drops none)
+
+
+def test_bad_udp_address(session, capsys):
+    rc = main(["live", *_files(session), "--speed", "0", "--udp", "nowhere", "--out", str(session / "x.csv")])
+    assert rc == 2 and "HOST:PORT" in capsys.readouterr().err
+
+
+def _stdin_lines(d, cal):
+    imu = pd.read_csv(d / "imu.csv")
+    kin = pd.read_csv(d / "kinect.csv")
+    kin = kin[kin["joint"] == "WristRight"]
+    rows = [(t - 0.0, 0, f"imu,{t!r},{ax!r},{ay!r},{az!r},{gx!r},{gy!r},{gz!r}")
+            for t, ax, ay, az, gx, gy, gz in imu[["t", "ax", "ay", "az", "gx", "gy", "gz"]].itertuples(index=False)]
+    rows += [(t - cal.offset, 1, f"kinect,{t!r},{x!r},{y!r},{z!r},{int(s)}")
+             for t, x, y, z, s in kin[["t", "x", "y", "z", "state"]].itertuples(index=False)]
+    rows.sort(key=lambda r: (r[0], r[1]))
+    return "\n".join(r[2] for r in rows) + "\nnot,a,sample\n"
+
+
+def test_a_stdin_line_stream_follows_the_replay(session):
+    d = session
+    cal = Calibration.load(d / "cal.json")
+    proc = subprocess.run([sys.executable, "-m", "limbtrack.evaluation.cli", "live", "--stdin", "--calibration",
+                           str(d / "cal.json"), "--status-every", "0"],
+                          input=_stdin_lines(d, cal), capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    streamed = pd.read_csv(pd.io.common.StringIO(proc.stdout))
+    main(["fuse", *_files(d), "--out", str(d / "ref.csv")])
+    ref = pd.read_csv(d / "ref.csv")
+    assert list(streamed.columns) == list(ref.columns) and len(streamed) == len(ref)
+    # the stream's IMU stamps go through the calibration's offset inside the tracker (the replay adds
+    # it up front), so times and positions agree to float rounding, not bit for bit: 1 µs, 1 µm
+    np.testing.assert_allclose(streamed["t"], ref["t"], atol=1e-6)
+    np.testing.assert_allclose(streamed[["x", "y", "z"]], ref[["x", "y", "z"]], atol=1e-6)
+    assert "dropped 1" in proc.stderr  # the malformed line, counted
+
+
+def test_ctrl_c_flushes_and_closes_the_output(session):
+    d = session
+    out = d / "interrupted.csv"
+    proc = subprocess.Popen([sys.executable, "-m", "limbtrack.evaluation.cli", "live", *_files(d), "--speed", "1",
+                             "--status-every", "0", "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    deadline = time.time() + 60
+    while time.time() < deadline and not any(p.startswith(".interrupted") for p in os.listdir(d)):
+        time.sleep(0.05)  # start-up (imports, reading): the sink's temporary file appears when replay begins
+    time.sleep(1.5)  # about 1.5 s of the 5 s recording replayed in real time
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130, err
+    frame = pd.read_csv(out)  # a complete CSV: header, whole rows
+    assert main(["fuse", *_files(d), "--out", str(d / "full.csv")]) == 0
+    full = pd.read_csv(d / "full.csv")
+    assert 0 < len(frame) < len(full) and frame.notna().all().all()
+    n = len(frame)
+    # what was released before the interrupt equals the full run, except the flushed tail (the
+    # rest detector's 0.53 s, 53 samples, decided with its end-of-stream rule)
+    pd.testing.assert_frame_equal(frame.iloc[: n - 60], full.iloc[: n - 60])
+    leftovers = [p for p in os.listdir(d) if p.startswith(".interrupted")]
+    assert leftovers == [] and "interrupted" in err
+
+
+if __name__ == "__main__":
+    sys.exit(pytest.main([__file__]))

@@ -66,8 +66,6 @@ log_likelihood, likelihood, mahalanobis; works with ``filterpy.common.Saver``); 
 from __future__ import annotations
 
 import math
-from collections import deque
-
 import numpy as np
 from filterpy.kalman import KalmanFilter
 from scipy.stats import chi2
@@ -84,6 +82,28 @@ ACTIONS = ("accept", "reject", "reanchor", "skip-state", "zero-velocity", "stale
 
 SOURCES = ("both", "imu", "kinect", "none")
 """Values of ``RobustFusion.source_``."""
+
+
+class FrameRun:
+    """The run of consecutive rejected Kinect frames (at most ``size``): times (s), positions (m).
+
+    Not a sequence, so ``filterpy.common.Saver.to_array`` stores it as one object per step.
+    """
+
+    def __init__(self, size: int) -> None:
+        self.size = int(size)
+        self.times: list[float] = []
+        self.positions: list[np.ndarray] = []
+
+    def __len__(self) -> int:
+        return len(self.times)
+
+    def clear(self) -> None:
+        self.times, self.positions = [], []
+
+    def append(self, t: float, z: np.ndarray) -> None:
+        self.times = (self.times + [float(t)])[-self.size:]
+        self.positions = (self.positions + [np.array(z, dtype=float)])[-self.size:]
 
 
 def skew(a: np.ndarray) -> np.ndarray:
@@ -173,7 +193,7 @@ class RobustFusion(KalmanFilter):
         self.source_ = "imu"
         self._t_kinect = -math.inf
         self._last_z = [math.nan] * 3
-        self._run: deque[tuple[float, np.ndarray]] = deque(maxlen=self.reanchor_after)
+        self._run = FrameRun(self.reanchor_after)
         self._steps = 0
         self.decisions_ = DecisionLog()
 
@@ -264,7 +284,7 @@ class RobustFusion(KalmanFilter):
         ``R`` (3, 3) m² or scalar and ``H`` (3, 12) override ``self.R`` / ``self.H`` once.
         """
         if z is None:
-            self.z = None
+            self.z = np.array([[None] * 3]).T  # filterpy's marker of a skipped update
             self.x_post, self.P_post = self.x.copy(), self.P.copy()
             return
         st = -1 if state is None else int(state)
@@ -315,12 +335,12 @@ class RobustFusion(KalmanFilter):
     def _extend_run(self, z: np.ndarray) -> None:
         """Append a rejected frame to the run; restart the run at a jump faster than ``max_speed``
         or after a gap longer than ``run_gap`` (the run is of consecutive frames)."""
-        if self._run:
-            t_prev, z_prev = self._run[-1]
+        if len(self._run):
+            t_prev, z_prev = self._run.times[-1], self._run.positions[-1]
             gap = max(self.time_ - t_prev, 1e-3)
             if gap > self.run_gap or float(np.linalg.norm(z - z_prev)) > self.max_speed * gap:
                 self._run.clear()
-        self._run.append((self.time_, z.copy()))
+        self._run.append(self.time_, z)
 
     def _reanchor(self, R: np.ndarray) -> None:
         """Reset position and velocity to the run of rejected frames (see the module docstring).
@@ -329,8 +349,8 @@ class RobustFusion(KalmanFilter):
         covariance ``R / Σ(t_i - t̄)²`` (a slope's variance). Their cross-covariances with the bias
         and rotation error are cleared: those states keep their own estimate and variance.
         """
-        t = np.array([e[0] for e in self._run])
-        zs = np.array([e[1] for e in self._run])
+        t = np.array(self._run.times)
+        zs = np.array(self._run.positions)
         tc = t - t.mean()
         spread = float(tc @ tc)
         self.x[0:3, 0] = zs[-1]
@@ -438,4 +458,4 @@ class RobustFusion(KalmanFilter):
         }
 
 
-__all__ = ["RobustFusion", "ACTIONS", "SOURCES", "skew"]
+__all__ = ["RobustFusion", "FrameRun", "ACTIONS", "SOURCES", "skew"]

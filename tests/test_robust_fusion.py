@@ -1,0 +1,219 @@
+"""RobustFusion: rotation-error learning, bounded re-anchoring, outlier rejection, IMU faults,
+source labels, causality and the filterpy contract, on hand-built streams with known truth."""
+
+import numpy as np
+import pytest
+from filterpy.common import Saver
+
+from limbtrack.estimators import ESTIMATORS, RobustFusion
+from limbtrack.estimators.robust_fusion import skew
+
+DT = 0.01          # 100 Hz IMU
+KINECT_EVERY = 3   # a Kinect frame every 3 IMU steps (33 Hz)
+
+
+def rot_z(angle):
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def circle(duration, radius=0.3, omega=2 * np.pi * 0.5):
+    """Wrist on a horizontal circle: positions (K, 3) m and accelerations (K, 3) m/s² at 100 Hz."""
+    t = np.arange(int(round(duration / DT)) + 1) * DT
+    p = radius * np.stack([np.cos(omega * t), np.sin(omega * t), 0 * t], axis=1) + [0.0, 0.0, 2.0]
+    a = -omega**2 * (p - [0.0, 0.0, 2.0])
+    v = radius * omega * np.stack([-np.sin(omega * t), np.cos(omega * t), 0 * t], axis=1)
+    return t, p, v, a
+
+
+def run(f, p, a, u_rotation=np.eye(3), noise=0.0, seed=0, kinect_mask=None, imu_ok=None):
+    """Drive ``f`` like the live pipeline: predict every step, update every KINECT_EVERY-th."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for k in range(1, p.shape[0]):
+        u = u_rotation @ (0.5 * (a[k - 1] + a[k]))
+        f.predict(u=u, dt=DT, imu_ok=True if imu_ok is None else bool(imu_ok[k]))
+        if k % KINECT_EVERY == 0 and (kinect_mask is None or kinect_mask[k]):
+            f.update(p[k] + noise * rng.standard_normal(3), state=2)
+        out.append(f.position)
+    return np.array(out)
+
+
+def test_registered_and_skew():
+    assert ESTIMATORS["robust"] is RobustFusion
+    a, w = np.array([1.0, -2.0, 0.5]), np.array([0.3, 0.1, -0.7])
+    np.testing.assert_allclose(skew(a) @ w, np.cross(a, w))
+
+
+def test_learns_the_rotation_error_on_a_circle():
+    # the IMU's camera-frame acceleration is turned -0.1 rad about z: the truth is exp([θ]x) u
+    # with θ = (0, 0, +0.1). A circle accelerates in every horizontal direction, so θz is observable.
+    t, p, _, a = circle(12.0)
+    f = RobustFusion(dt=DT, x0=p[0], rotation_std0=0.2, accel_std=0.05, meas_std=0.003)
+    f.x[3:6, 0] = [0.0, 0.3 * 2 * np.pi * 0.5, 0.0]  # start with the true velocity
+    run(f, p, a, u_rotation=rot_z(-0.1), noise=0.003)
+    # first-order model: the truth's second-order term is 0.1²/2 = 0.005 of |u|; with the bias
+    # state sharing part of the signal, 0.015 rad (0.9 deg) is the stated tolerance
+    assert abs(f.rotation_error[2] - 0.1) < 0.015
+    assert np.sqrt(f.P[11, 11]) < 0.05  # and it knows it has learnt it (prior σ 0.2)
+
+
+def still_target(steps=300):
+    p = np.tile([0.1, 0.2, 2.0], (steps, 1))
+    return p, np.zeros_like(p)
+
+
+def test_single_jump_is_rejected():
+    p, a = still_target()
+    f = RobustFusion(dt=DT, x0=p[0])
+    run(f, p[:150], a[:150], noise=0.002, seed=1)
+    before = f.position
+    f.predict(u=np.zeros(3), dt=DT)
+    f.update(p[0] + [0.0, 0.3, 0.0], state=2)  # another person's wrist for one frame
+    assert f.decisions_.last().action == "reject"
+    assert np.linalg.norm(f.position - before) < 1e-3  # prediction of a still target only
+
+
+def test_reanchors_at_the_documented_frame_and_not_before():
+    p, a = still_target()
+    f = RobustFusion(dt=DT, x0=p[0])
+    run(f, p[:150], a[:150], noise=0.002, seed=2)
+    old = f.position
+    moved = p[0] + [0.25, 0.0, 0.0]  # the wrist really is 0.25 m away (the filter was wrong)
+    positions, actions = [], []
+    for frame in range(1, f.reanchor_after + 1):
+        for _ in range(KINECT_EVERY):
+            f.predict(u=np.zeros(3), dt=DT)
+        f.update(moved + 0.001 * frame * np.array([0.0, 1.0, 0.0]), state=2)  # consistent, slowly moving
+        positions.append(f.position)
+        actions.append(f.decisions_.last().action)
+    assert actions == ["reject"] * (f.reanchor_after - 1) + ["reanchor"]
+    assert all(np.linalg.norm(q - old) < 0.01 for q in positions[:-1])
+    assert np.linalg.norm(positions[-1] - (moved + [0.0, 0.001 * f.reanchor_after, 0.0])) < 1e-9
+    # velocity: the run's slope, 1 mm per 30 ms frame = 0.033 m/s along y
+    np.testing.assert_allclose(f.x[3:6, 0], [0.0, 0.001 / (KINECT_EVERY * DT), 0.0], atol=1e-9)
+
+
+def test_a_jumping_run_never_reanchors():
+    p, a = still_target()
+    f = RobustFusion(dt=DT, x0=p[0])
+    run(f, p[:150], a[:150], noise=0.002, seed=3)
+    rng = np.random.default_rng(4)
+    for _ in range(3 * f.reanchor_after):
+        for _ in range(KINECT_EVERY):
+            f.predict(u=np.zeros(3), dt=DT)
+        # each frame 0.3-0.6 m from the last: faster than max_speed (5 m/s over 30 ms = 0.15 m)
+        f.update(p[0] + rng.uniform(0.3, 0.6) * rng.choice([-1, 1], 3), state=2)
+        assert f.decisions_.last().action == "reject"
+
+
+def test_inferred_frames_never_reanchor():
+    p, a = still_target()
+    f = RobustFusion(dt=DT, x0=p[0])
+    run(f, p[:150], a[:150], noise=0.002, seed=5)
+    for frame in range(2 * f.reanchor_after):
+        for _ in range(KINECT_EVERY):
+            f.predict(u=np.zeros(3), dt=DT)
+        f.update(p[0] + [0.3, 0.0, 1e-4 * frame], state=1)
+        assert f.decisions_.last().action == "reject"
+
+
+def test_distrusted_imu_sample_ignores_its_input():
+    f1, f2 = RobustFusion(dt=DT, x0=[0, 0, 2.0]), RobustFusion(dt=DT, x0=[0, 0, 2.0])
+    f1.x[3:6, 0] = f2.x[3:6, 0] = [0.2, 0.0, -0.1]
+    f1.predict(u=[150.0, -80.0, 40.0], dt=DT, imu_ok=False)  # a tap the detector flagged
+    f2.predict(u=None, dt=DT, imu_ok=False)
+    np.testing.assert_array_equal(f1.x, f2.x)
+    # constant velocity: 0.01 s at (0.2, 0, -0.1) m/s
+    np.testing.assert_allclose(f1.position, [0.002, 0.0, 2.0 - 0.001], atol=1e-12)
+    # the covariance grows with the fault model's acceleration (3 m/s² per sample), not the IMU's
+    assert f1.P[3, 3] > RobustFusion(dt=DT).P[3, 3] + (3.0 * DT) ** 2 * 0.99
+
+
+def test_source_labels():
+    f = RobustFusion(dt=DT, x0=[0, 0, 2.0], kinect_timeout=0.05)
+    f.predict(u=np.zeros(3), dt=DT)
+    assert f.source_ == "imu"
+    f.update([0.0, 0.0, 2.0], state=2)
+    assert f.source_ == "both"
+    f.predict(u=np.zeros(3), dt=DT, imu_ok=False)
+    assert f.source_ == "kinect"
+    for _ in range(6):
+        f.predict(u=np.zeros(3), dt=DT, imu_ok=False)
+    assert f.source_ == "none"
+
+
+def test_occlusion_bridge_beats_hold_and_starts_with_the_right_velocity():
+    t, p, v, a = circle(6.0)
+    mask = np.ones(t.size, dtype=bool)
+    mask[(t >= 4.0) & (t < 4.4)] = False  # a 0.4 s occlusion, as the harness's UTD hold-outs
+    f = RobustFusion(dt=DT, x0=p[0], meas_std=0.01, accel_std=0.3)
+    f.x[3:6, 0] = v[0]
+    rng = np.random.default_rng(6)
+    out, vel_at_start = [], None
+    for k in range(1, t.size):
+        f.predict(u=0.5 * (a[k - 1] + a[k]) + 0.05 * rng.standard_normal(3), dt=DT)
+        if k % KINECT_EVERY == 0 and mask[k]:
+            f.update(p[k] + 0.01 * rng.standard_normal(3), state=2)
+        if vel_at_start is None and not mask[k]:
+            vel_at_start = f.x[3:6, 0].copy()
+            k_start = k
+        out.append(f.position)
+    out = np.array(out)
+    gap = ~mask[1:]
+    err = np.linalg.norm(out[gap] - p[1:][gap], axis=1)
+    hold = np.linalg.norm(p[1:][gap] - p[k_start - 1], axis=1)
+    # speed 0.94 m/s: holding still loses up to 0.35 m; the bridge keeps a few cm (10 mm Kinect
+    # noise, 0.05 m/s² IMU noise); stated bound 3 cm RMS and 0.1 m/s velocity error at the start
+    assert np.sqrt(np.mean(err**2)) < 0.03 < np.sqrt(np.mean(hold**2))
+    assert np.linalg.norm(vel_at_start - v[k_start]) < 0.1
+
+
+def test_filterpy_contract_saver_and_rts():
+    t, p, _, a = circle(3.0)
+    f = RobustFusion(dt=DT, x0=p[0], meas_std=0.01)
+    s = Saver(f)
+    rng = np.random.default_rng(7)
+    zs = [p[k] + 0.01 * rng.standard_normal(3) if k % KINECT_EVERY == 0 else None for k in range(t.size)]
+    us = a + 0.05 * rng.standard_normal(a.shape)
+    means, covs, _, _ = f.batch_filter(zs, us=us, dts=np.full(t.size, DT), saver=s)
+    s.to_array()
+    assert s.x.shape == (t.size, 12, 1) and f.x.shape == (12, 1) and np.isfinite(f.log_likelihood)
+    xs, ps, _, _ = f.rts_smoother(means, covs)
+    late = slice(50, None)
+    e_f = np.sqrt(np.mean(np.sum((means[late, 0:3, 0] - p[late]) ** 2, axis=1)))
+    e_s = np.sqrt(np.mean(np.sum((xs[late, 0:3, 0] - p[late]) ** 2, axis=1)))
+    assert e_s < e_f  # the smoother sees the future frames: strictly better on the same run
+
+
+def test_causal_through_the_runner():
+    from limbtrack.evaluation.fusion_runner import FusionInputs, run_fusion
+
+    t, p, _, a = circle(4.0)
+    rng = np.random.default_rng(8)
+    tk = t[::KINECT_EVERY]
+    kp = p[::KINECT_EVERY] + 0.005 * rng.standard_normal((tk.size, 3))
+    kp[(tk > 2.0) & (tk < 2.4)] = np.nan
+
+    def inputs(cut):
+        i, j = t <= cut, tk <= cut
+        return FusionInputs(t_imu=t[i], lin_acc=a[i], rest=np.zeros(i.sum(), bool), imu_pos=p[i], t_kinect=tk[j],
+                            kinect_pos=kp[j], kinect_state=np.where(np.isfinite(kp[j, 0]), 2, 0).astype(np.int8))
+
+    full = run_fusion("robust", inputs(t[-1])).trajectory
+    for cut in (1.5, 2.2, 3.0):
+        part = run_fusion("robust", inputs(cut)).trajectory
+        n = part.t.size
+        np.testing.assert_array_equal(part.t, full.t[:n])
+        np.testing.assert_allclose(part.pos, full.pos[:n], rtol=0, atol=1e-12)
+
+
+def test_bad_parameters_are_named():
+    with pytest.raises(ValueError, match="reanchor_after"):
+        RobustFusion(reanchor_after=1)
+    with pytest.raises(ValueError, match="rotation_std0"):
+        RobustFusion(rotation_std0=0.0)
+    with pytest.raises(ValueError, match="state"):
+        RobustFusion().update([0, 0, 1.0], state=5)
+    with pytest.raises(ValueError, match="z"):
+        RobustFusion().update([0, np.nan, 1.0], state=2)

@@ -29,7 +29,7 @@ COMMANDS = ("simulate", "fuse", "calibrate", "live", "imu_track", "compare", "re
 
 def build_parser() -> argparse.ArgumentParser:
     """The top-level parser with every registered sub-command."""
-    parser = argparse.ArgumentParser(
+    parser = CommandParser(
         prog="limbtrack",
         description="Track an arm by fusing a wrist-worn IMU with Kinect joints.",
     )

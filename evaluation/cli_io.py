@@ -156,8 +156,9 @@ def _probe(folder: Path, option: str, shown: Path) -> None:
 def _make_folder(folder: Path, option: str, shown: Path) -> None:
     try:
         folder.mkdir(parents=True, exist_ok=True)
-    except FileExistsError:
-        raise ValueError(f"{option} {shown}: {folder} is a file, not a folder; pick another path") from None
+    except (FileExistsError, NotADirectoryError):
+        blocker = next((p for p in (folder, *folder.parents) if p.exists() and not p.is_dir()), folder)
+        raise ValueError(f"{option} {shown}: {blocker} is a file, not a folder; pick another path") from None
     except OSError as err:
         raise PermissionError(f"{option} {shown}: cannot write there ({err.strerror or err}); "
                               "pick a folder you can write to") from None
@@ -217,8 +218,13 @@ def write_atomic(path: Path, write: Callable[[Path], object]) -> Path:
     return path
 
 
+def plain_help(text: str) -> str:
+    """Help text without reStructuredText markup: docstrings reused as help keep their ``literals``."""
+    return text.replace("``", "")
+
+
 class CommandParser(argparse.ArgumentParser):
-    """A sub-command's parser whose options are added on first use.
+    """A sub-command's parser whose options are added on first use, its help free of reST markup.
 
     ``subparsers.add_parser(name, help=..., arguments=add_arguments)`` stores ``add_arguments``
     (``(parser) -> None``); it runs when this command is parsed or its help is shown, so that
@@ -242,15 +248,15 @@ class CommandParser(argparse.ArgumentParser):
 
     def format_help(self) -> str:
         self.add_pending_arguments()
-        return super().format_help()
+        return plain_help(super().format_help())
 
     def format_usage(self) -> str:
         self.add_pending_arguments()
-        return super().format_usage()
+        return plain_help(super().format_usage())
 
 
 __all__ = [
     "USER_ERRORS", "USAGE_ERROR", "Interrupted", "interrupt_signals", "plain_numbers", "error_message",
     "report_error", "report_interrupt", "check_output_folder", "check_output_file", "write_atomic",
-    "CommandParser",
+    "CommandParser", "plain_help",
 ]

@@ -185,6 +185,10 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("live: give either --stdin or both --imu and --kinect")
     if not args.stdin and (args.imu is None or args.kinect is None):
         raise ValueError("live: a replay needs both --imu and --kinect")
+    if args.out is not None:  # checked before any work (cli_io); open_sinks opens it once the inputs are read
+        from ..cli_io import check_output_file
+
+        check_output_file(args.out, inputs=[p for p in (args.imu, args.kinect) if p is not None], suffix=".csv")
     status = Status(args.status_every)
     if args.stdin:
         sinks = open_sinks(args)

@@ -3,7 +3,9 @@
 Estimators (``HARNESS_ESTIMATORS``):
 
 - the fusion estimators of ``evaluation.fusion_runner`` (``"confidence"``, the paper's method;
-  ``"bayesian"``, ``"kalman"``, ``"gated-kalman"``), replayed as streams; the paper's fusion and
+  ``"bayesian"``, ``"kalman"``, ``"gated-kalman"``, and the recommended ``"robust"``,
+  ``estimators.RobustFusion``, run with the case's sensor noise levels ``Case.extras["robust_params"]``),
+  replayed as streams; the paper's fusion and
   Bayesian fusion take the IMU-only position track as the IMU's reading, by default the ZUPT
   track (causal);
 - ``"confidence-kinect-fallback"``: the paper's fusion under the other reading of its decision
@@ -13,6 +15,8 @@ Estimators (``HARNESS_ESTIMATORS``):
 - ``"confidence-paper-imu"``: the paper's whole pipeline, its fusion fed the paper's drift-corrected
   IMU track (eq. 3-15). That correction needs the whole recording (it fits the velocity drift
   between the rests at both ends), so this variant is offline;
+- ``"<estimator>-rts"`` for kalman, gated-kalman and robust (``evaluation.smoothers``): offline
+  fixed-interval RTS smoothing with the control term, compared with ``kinect-interp``;
 - single-sensor baselines: ``"imu-paper"`` (the paper's IMU drift correction, eq. 3-15),
   ``"imu-zupt"`` (zero-velocity updates), ``"kinect-hold"`` (last tracked Kinect position, causal)
   and ``"kinect-interp"`` (linear interpolation between tracked Kinect positions: offline, it
@@ -40,10 +44,11 @@ from limbtrack.sensors.model import NOT_TRACKED
 from . import fusion_runner
 from .fusion_runner import ESTIMATOR_NAMES, kinect_only, make_estimator
 from .harness_scenarios import Case
+from .smoothers import SMOOTHER_NAMES, base_estimator, smoothed_trajectory
 
 BASELINE_NAMES = ("imu-paper", "imu-zupt", "kinect-hold", "kinect-interp")
 HARNESS_ESTIMATORS = ("confidence", "confidence-kinect-fallback", "confidence-paper-imu", "bayesian", "kalman", "gated-kalman",
-                      "robust") + BASELINE_NAMES
+                      "robust") + SMOOTHER_NAMES + BASELINE_NAMES
 """Estimator names the harness runs, the paper's method first."""
 PAPER_METHODS = ("confidence", "confidence-kinect-fallback", "confidence-paper-imu", "imu-paper")
 """The paper's own methods (fusion under both readings of its decision rule, its whole pipeline,
@@ -184,6 +189,12 @@ def run_estimator(name: str, case: Case, **params: Any) -> EstimatorResult:
         if track is None:
             raise ValueError(f"{name}: the IMU method cannot run on {case.scenario} (it needs a rest at both ends)")
         return EstimatorResult(name, Trajectory(t=inputs.t_imu[after], pos=track[after], name=name))
+    if name in SMOOTHER_NAMES:  # offline: fixed-interval RTS over the filter's run (evaluation.smoothers)
+        if base_estimator(name) == RECOMMENDED:
+            params = {**case.extras.get("robust_params", {}), **params}
+        start = time.perf_counter()
+        traj, est = smoothed_trajectory(name, inputs, **params)
+        return EstimatorResult(name, traj, wall_s=time.perf_counter() - start, samples=int(traj.t.size), estimator=est)
     if name in ("kinect-hold", "kinect-interp"):
         traj = kinect_only(inputs, name.removeprefix("kinect-").replace("interp", "interpolate"))
         return EstimatorResult(name, Trajectory(t=traj.t, pos=traj.pos, name=name))

@@ -408,12 +408,14 @@ def run_offline(name: str, inputs: FusionInputs, smooth: bool = True, **params: 
     """Offline Kalman run on the IMU time grid with ``batch_filter``, then RTS smoothing.
 
     Each tracked Kinect sample is applied at the first IMU step at or after its capture time
-    (``t - kinect_latency``). ``name`` is ``"kalman"`` or ``"gated-kalman"``. Returns the
-    smoothed (or, with ``smooth=False``, filtered) trajectory and the estimator.
+    (``t - kinect_latency``). ``name`` is a Kalman-family estimator with ``batch_filter`` and
+    ``rts_smoother`` (``"kalman"``, ``"gated-kalman"``, ``"robust"``): those with
+    ``update_zero_velocity`` get the Kinect states and the rest flags, those that accept IMU faults
+    ``inputs.imu_ok``. Returns the smoothed (or, with ``smooth=False``, filtered) trajectory and the estimator.
     """
-    if name not in ("kalman", "gated-kalman"):
-        raise ValueError(f"run_offline: RTS smoothing is for 'kalman' and 'gated-kalman', got {name!r}")
     kf = make_estimator(name, inputs, **params)
+    if not (hasattr(kf, "batch_filter") and hasattr(kf, "rts_smoother") and hasattr(kf, "pos_index")):
+        raise ValueError(f"run_offline: RTS smoothing needs a Kalman-family estimator (batch_filter, rts_smoother), got {name!r}")
     _, t0 = _first_fix_time(inputs)
     k0 = int(np.searchsorted(inputs.t_imu, t0 - inputs.kinect_latency))
     t = inputs.t_imu[k0:]
@@ -428,10 +430,12 @@ def run_offline(name: str, inputs: FusionInputs, smooth: bool = True, **params: 
     a = inputs.lin_acc[k0:]
     us = 0.5 * (a + np.concatenate([a[:1], a[:-1]]))
     dts = np.diff(np.concatenate([[t[0] - kf.dt], t]))
-    if name == "gated-kalman":
-        means, covs, _, _ = kf.batch_filter(zs, us=us, dts=dts, states=states, rests=inputs.rest[k0:])
-    else:
-        means, covs, _, _ = kf.batch_filter(zs, us=us, dts=dts)
+    extra: dict[str, Any] = {}
+    if hasattr(kf, "update_zero_velocity"):
+        extra.update(states=states, rests=inputs.rest[k0:])
+    if getattr(type(kf), "accepts_imu_faults", False) and inputs.imu_ok is not None:
+        extra["imu_ok"] = np.asarray(inputs.imu_ok, dtype=bool)[k0:]
+    means, covs, _, _ = kf.batch_filter(zs, us=us, dts=dts, **extra)
     if smooth:
         means, covs, _, _ = kf.rts_smoother(means, covs)
     pos_idx = kf.pos_index

@@ -13,7 +13,7 @@ from typing import Sequence
 import numpy as np
 import pandas as pd
 
-from .estimator_runs import HARNESS_ESTIMATORS, PAPER_METHODS
+from .estimator_runs import HARNESS_ESTIMATORS, PAPER_METHODS, RECOMMENDED
 from .harness_scenarios import HARNESS_SCENARIOS
 from .metrics import nees_bounds
 from .assessment_scoring import summary_lines as assessment_summary_lines
@@ -41,6 +41,8 @@ COLUMNS = (  # (metric, header, format)
 
 
 def _label(estimator: str) -> str:
+    if estimator == RECOMMENDED:
+        return f"_{estimator}_ (recommended)"
     return f"**{estimator}** (paper)" if estimator in PAPER_METHODS else estimator
 
 
@@ -221,7 +223,10 @@ def write_summary(table: pd.DataFrame, command: str, wall_s: float, seeds: Seque
         "alone in that case: the paper names no rule for it, so both readings are reported), "
         "`confidence-paper-imu` (the same fusion on the paper's own "
         "drift-corrected IMU track: the whole pipeline, offline) and `imu-paper` (IMU drift correction, "
-        "eq. 3-15). Ratios (× paper) are to `confidence`. Errors are against one truth per scenario, "
+        f"eq. 3-15). The recommended estimator is in _italics_ and marked (recommended): `{RECOMMENDED}` "
+        "(`estimators.RobustFusion`, the default of `limbtrack fuse`: fault-tolerant, causal); `-rts` names are "
+        "offline RTS smoothers, to be compared with `kinect-interp` (offline), the causal filters with "
+        "`kinect-hold`. Ratios (× paper) are to `confidence`. Errors are against one truth per scenario, "
         "in the camera frame; values are mean ± std over seeds. NEES/3 and NIS/dof are 1 for a consistent "
         f"filter; NEES/3 is marked ✓ inside the 95 % chi-square interval of a {len(seeds)}-run mean "
         f"([{lo:.2f}, {hi:.2f}]), ✗ outside.",

@@ -59,8 +59,8 @@ def add_fusion_arguments(parser: argparse.ArgumentParser) -> None:
     """The estimator and calibration options shared by ``fuse`` and ``live``."""
     from limbtrack.tracking.estimator_drivers import ESTIMATORS
 
-    parser.add_argument("--estimator", default="gated-kalman", choices=ESTIMATORS.names,
-                        help="fusion estimator (default gated-kalman)")
+    parser.add_argument("--estimator", default="robust", choices=ESTIMATORS.names,
+                        help="fusion estimator (default robust: estimators.RobustFusion, fault-tolerant)")
     parser.add_argument("--calibration", type=Path, default=None, metavar="CAL.json",
                         help="calibration file from limbtrack calibrate (offset, rotation, gyro bias)")
     parser.add_argument("--calibrate", default=None, choices=("auto", "none"),

@@ -50,11 +50,12 @@ def read_csv(path: str | Path) -> Recording:
     check_complete_rows(frame, path)
     name = path.stem
     columns = set(frame.columns)
+    if "ax" not in columns:
+        check_complete_frames(frame, path)
     try:
         if "ax" in columns:
             return ImuRecording.from_frame(frame, name=name)
         if "joint" in columns or "state" in columns:
-            check_complete_frames(frame, path)
             return JointStream.from_frame(frame, name=name)
         return Trajectory.from_frame(frame, name=name)
     except ValueError as err:

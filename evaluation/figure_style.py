@@ -54,7 +54,7 @@ PUBLICATION = {
     "legend.frameon": False,
     "figure.constrained_layout.use": True,
     "savefig.dpi": SAVE_DPI,
-    "figure.dpi": 100,
+    "figure.dpi": 150,  # on screen and in the notebooks; files are saved at SAVE_DPI
     "pdf.fonttype": 42,  # TrueType in the PDF: text stays text for journals' checkers
 }
 """Matplotlib rc settings for print (single column 3.5 in, double 7 in)."""
@@ -162,9 +162,18 @@ def estimator_style(name: str) -> EstimatorStyle:
 
 @contextlib.contextmanager
 def publication_style() -> Iterator[None]:
-    """Apply ``PUBLICATION`` to the figures created inside the ``with`` block."""
-    with mpl.rc_context(PUBLICATION):
+    """Apply ``PUBLICATION`` to the figures created inside the ``with`` block, then restore
+    those settings, and only those.
+
+    Not ``matplotlib.rc_context``: that restores every setting, and the first figure of a
+    Jupyter session, which loads the inline backend, turns on ``interactive`` inside the block;
+    restoring it would keep every later figure of the notebook from being shown."""
+    saved = {key: mpl.rcParams[key] for key in PUBLICATION}
+    mpl.rcParams.update(PUBLICATION)
+    try:
         yield
+    finally:
+        mpl.rcParams.update(saved)
 
 
 def figure_legend(fig: Figure, loc: str = "outside lower center", ncol: int | None = None,

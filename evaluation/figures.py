@@ -95,13 +95,13 @@ def fig4_velocity(t: np.ndarray, curves: Mapping[str, np.ndarray], truth_t: np.n
 
     ``curves`` maps a stage's label to its (N,) velocity at times ``t``; ``truth_vel`` is at ``truth_t``."""
     with publication_style():
-        fig, ax = plt.subplots(figsize=(5.0, 2.8))
+        fig, ax = plt.subplots(figsize=(5.0, 3.2))
         ax.plot(truth_t, truth_vel, color=TRUTH_COLOUR, lw=2.4, alpha=0.3, label="truth")
         for label, vel in curves.items():
             ax.plot(t, vel, label=label)
         ax.set(xlabel="time (s)", ylabel=f"velocity along {axis_name} (m/s)",
                title="Velocity before and after drift correction (paper fig. 4)")
-        figure_legend(fig, loc="outside right upper")
+        figure_legend(fig)
     return fig
 
 

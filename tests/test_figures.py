@@ -186,7 +186,7 @@ def assert_saved(fig, tmp_path, name):
 def _wide_table():
     """Every harness estimator plus names being added (robust, *-rts) on three scenarios, one of
     them without imu-paper (not run there)."""
-    names = [*HARNESS_ESTIMATORS, "robust", "kalman-rts", "gated-kalman-rts"]
+    names = list(dict.fromkeys([*HARNESS_ESTIMATORS, "robust", "kalman-rts", "gated-kalman-rts"]))
     rows = []
     for k, scenario in enumerate(["z-line-occlusion-bmi160", "broad-16", "utd-a9_s1_t1"]):
         for j, name in enumerate(names):
@@ -326,3 +326,33 @@ def test_simulate_overview_is_whole_and_saved(tmp_path):
     assert_saved(fig, tmp_path, "overview")
     png = plot_overview(scenario, imu, kinect, kinect_truth, tmp_path / "again.png")
     assert png == tmp_path / "again.png" and png.with_suffix(".pdf").exists()
+
+
+def test_publication_style_restores_only_its_own_settings():
+    """A setting changed inside the block by someone else (Jupyter's inline backend turns on
+    ``interactive`` when the first figure loads it) survives the block; the style's do not."""
+    before = matplotlib.rcParams["font.size"], matplotlib.is_interactive()
+    try:
+        with figure_style.publication_style():
+            assert matplotlib.rcParams["font.size"] == figure_style.PUBLICATION["font.size"]
+            matplotlib.interactive(not before[1])
+        assert matplotlib.is_interactive() == (not before[1])
+        assert matplotlib.rcParams["font.size"] == before[0]
+    finally:
+        matplotlib.interactive(before[1])
+
+
+def test_drift_correction_figures_are_whole_and_saved(tmp_path):
+    t = np.linspace(0.0, 4.5, 451)
+    truth = np.clip((t - 1.0) / 2.0, 0.0, 1.0) * 0.3
+    vel = np.gradient(truth, t)
+    stages = {"raw (eq. 3-6)": vel - 0.05, "polynomial (eq. 9-12)": vel,
+              "polynomial + zero-value (eq. 13-15)": vel * 0.98, "zupt": vel, "naive": vel + t * 0.01}
+    for name, fig in [("fig4", figures.fig4_velocity(t, stages, t, vel)),
+                      ("fig5", figures.fig5_displacement(t, {k: np.cumsum(v) * 0.01 for k, v in stages.items()},
+                                                         t, truth, zoom_from=2.8))]:
+        labels = [text.get_text() for legend in fig.legends for text in legend.get_texts()]
+        assert labels == ["truth", *stages]
+        assert_figure_whole(fig)
+        assert_saved(fig, tmp_path, name)
+        plt.close(fig)

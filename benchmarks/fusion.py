@@ -7,19 +7,19 @@ Run:  python benchmarks/fusion.py [--seeds 20] [--orientation oracle adapter] [-
    interleaved, process CPU time, fastest of ``--repeats`` blocks. The ratio to the bare filter
    is the figure.
 2. Latency: for every Kinect sample of every run, the stream time it waited for its fused output
-   (eq. 17 needs the next IMU sample) plus the wall-clock time to process it. Target: within one
-   Kinect frame (33 ms); the paper reports about 1.2 s.
+   (the rest detector's delay, and eq. 17's next IMU sample) plus the wall-clock time to process
+   it. Target: within one Kinect frame (33 ms); the paper reports about 1.2 s.
 3. Accuracy over ``--seeds`` seeds of "z-line-occlusion" (its own occlusion) and "wrist-raise"
    (no occlusion of its own: one is injected over 40-70 % of the raise): 3-D RMSE, RMSE during
    and outside the occlusions, maximum error, on the IMU time grid from the first Kinect fix on,
    against the simulated truth (camera frame). Beside the estimators: Kinect alone (joint held;
    joint interpolated offline) and the IMU alone (ZUPT integration, anchored at the first fix).
 
-IMU track: the paper's schemes (bayesian, confidence*) fuse the IMU-only position track, which
-is integrated over the whole recording (ZUPT, ``preprocessing.zupt.zupt_integrate``, removing
-each motion's velocity drift at the next rest) as the paper's own IMU integration (eq. 3-15) is;
-that track uses future samples. The Kalman filters use only the samples received so far (the
-``-rts`` rows are their offline smoothed form).
+IMU track: every streaming row runs through the live pipeline (``tracking.LiveTracker`` via
+``fusion_runner.run_fusion``): the paper's schemes (bayesian, confidence*) fuse its causal ZUPT
+track (``preprocessing.zupt.ZuptIntegrator``: no look-ahead to the next rest), the rests come from
+the streaming detector (0.53 s delay, counted in the latency). The ``-rts`` rows and the
+``imu-only`` baseline (``preprocessing.zupt.zupt_integrate``) are offline.
 
 Orientation: ``oracle`` rotates the accelerometer with the simulator's true orientation (it
 isolates the fusion from orientation errors); ``adapter`` uses the AHRS adapter
@@ -40,7 +40,7 @@ from filterpy.kalman import KalmanFilter
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from limbtrack.estimators import BayesianFusion, ConfidenceFusion, GatedKalman, KalmanBaseline  # noqa: E402
+from limbtrack.estimators import BayesianFusion, ConfidenceFusion, GatedKalman, KalmanBaseline, RobustFusion  # noqa: E402
 from limbtrack.evaluation.fusion_runner import (  # noqa: E402
     imu_only,
     kinect_only,
@@ -103,7 +103,7 @@ def cost_table(repeats: int, n: int = 250) -> list[tuple[str, str, float, float]
     bare_cf = _bare_like(3, 6, 0, np.eye(3), None, cf.Q, cf.H, cf.R)
     cases.append(("ConfidenceFusion", "x3 z6", lambda k: (cf.predict(), cf.update(z6[k])),
                   lambda k: (bare_cf.predict(), bare_cf.update(z6c[k]))))
-    for cls in (KalmanBaseline, GatedKalman):
+    for cls in (KalmanBaseline, GatedKalman, RobustFusion):  # RobustFusion: its F is rebuilt from u every step
         est = cls(x0=[0.1, 0.2, 2.0])
         bare = _bare_like(est.dim_x, 3, 3, est.F, est.B, est.Q, est.H, est.R)
         bare.x = est.x.copy()
@@ -174,7 +174,7 @@ def _mean(rows: list[dict[str, float]], key: str) -> float:
 def print_accuracy(results, orientation: str, seeds: int) -> None:
     for scen, res in results.items():
         print(f"\n### Accuracy: {scen}, {seeds} seeds, orientation: {orientation} (mean of per-seed values, mm)")
-        print("(bayesian/confidence* fuse the offline ZUPT IMU track; kalman, gated-kalman are causal; -rts offline)")
+        print("(streaming rows: the causal live pipeline; -rts rows and imu-only: offline)")
         print(f"{'method':<22}{'RMSE':>9}{'RMSE occl.':>12}{'RMSE outside':>14}{'max':>9}")
         for label in (*STREAMING, *OFFLINE, *BASELINES):
             rows = res[label]

@@ -185,3 +185,15 @@ def test_push_depth_repairs_lifts_and_fuses_a_rendered_frame():
     # error on a rendered frame is a few cm; a still IMU holds the fix)
     assert np.linalg.norm(out[-1].position - truth) < 0.05
     assert tr.push_depth(1.0, np.zeros((3, 3), np.uint16), uv) == [] and tr.stats.depth_rejected == 1
+
+
+def test_the_written_out_rotation_is_the_scipy_one():
+    from limbtrack.preprocessing.rotations import rotate
+    from limbtrack.tracking.imu_stage import rotate_one
+
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        q = rng.normal(size=4)
+        v = rng.normal(size=3)
+        # an unnormalised quaternion (imufusion's drift) is normalised first; 1e-15: rounding of the two formulas
+        np.testing.assert_allclose(rotate_one(q, v), rotate(q / np.linalg.norm(q), v), atol=1e-15 * 10)

@@ -37,7 +37,6 @@ from dataclasses import dataclass
 import imufusion
 import numpy as np
 
-from limbtrack.preprocessing.rotations import rotate
 from limbtrack.preprocessing.zero_velocity import ZeroVelocityDetector
 from limbtrack.preprocessing.zupt import ZuptIntegrator
 from limbtrack.sensors.orientation import UP, ahrs_settings, tilt_quaternion
@@ -213,8 +212,23 @@ class CausalImuStage:
             self._ahrs.set_sample_period(1.0 / self.fs)
         feedback = acc / self._gravity if mode != "gyro" else np.zeros(3)
         self._ahrs.update_no_magnetometer(np.degrees(gyr - self._bias), feedback)
-        quat = np.asarray(self._ahrs.get_quaternion(), dtype=float)
-        return rotate(quat / np.linalg.norm(quat), acc) - self._gravity * UP
+        return rotate_one(self._ahrs.get_quaternion(), acc) - self._gravity * UP
 
 
-__all__ = ["AhrsParams", "CausalImuStage", "ImuStep"]
+def rotate_one(quat: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """One vector (3,) rotated by one quaternion [w, x, y, z] (normalised here): body to earth.
+
+    The same rotation as ``preprocessing.rotations.rotate`` for a single sample, written out
+    (v' = v + 2w (u x v) + 2 u x (u x v), u the vector part) because building a scipy
+    ``Rotation`` costs about 100 µs per sample, a third of the stage's budget.
+    """
+    w, x, y, z = (float(c) for c in quat)
+    n = (w * w + x * x + y * y + z * z) ** 0.5
+    w, x, y, z = w / n, x / n, y / n, z / n
+    vx, vy, vz = float(v[0]), float(v[1]), float(v[2])
+    cx, cy, cz = y * vz - z * vy, z * vx - x * vz, x * vy - y * vx
+    dx, dy, dz = y * cz - z * cy, z * cx - x * cz, x * cy - y * cx
+    return np.array([vx + 2.0 * (w * cx + dx), vy + 2.0 * (w * cy + dy), vz + 2.0 * (w * cz + dz)])
+
+
+__all__ = ["AhrsParams", "CausalImuStage", "ImuStep", "rotate_one"]

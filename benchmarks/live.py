@@ -1,0 +1,258 @@
+"""Live pipeline benchmark (issue 14): per-sample cost, latency, real-time factor, memory.
+
+Run:  python benchmarks/live.py [--seconds 60] [--hours 1.0] [--depth-seconds 10] [--skip-startup]
+
+The stream is synthetic and procedural (so an hour needs no file): a wrist at rest 1 s, then a
+2 s reach of 0.3 m and back, repeated; the IMU sees gravity plus the linear acceleration plus
+white noise (BMI160-like, 0.02 m/s², 0.002 rad/s), the Kinect the position plus 5 mm noise at
+30 Hz, always tracked. The pipeline's cost does not depend on the motion's realism.
+
+1. Cost and real-time factor, skeleton path, IMU at 100, 200 and 1000 Hz with Kinect at 30 Hz:
+   CPU time of every push over ``--seconds`` of stream; µs per IMU sample; real-time factor =
+   stream seconds / CPU seconds. Anchor, timed in the same run on the same samples: the
+   estimator alone (``GatedKalman``: one predict per IMU sample, one update per Kinect frame),
+   so the ratio shows what the pipeline (guards, rest detector, AHRS, ZUPT track, queues) adds.
+2. Latency of a Kinect frame, from its push to its fused output: the compute (wall time of its
+   own processing, p50/p99/max) and the stream wait (the rest detector's delay the frame waits
+   for, ``LiveTracker.delay_s``); and of an IMU sample: the wall time of a ``push_imu`` call.
+3. Depth path: a rendered 512x424 frame (``sensors.depth_sim``) pushed with ``push_depth``
+   (repair ``improved`` + lift + update) at 30 Hz with the IMU at 100 Hz: per-frame cost
+   p50/p99/max and the real-time factor.
+4. Start-up: ``limbtrack live --speed 0`` as a subprocess on a 3-minute CSV recording (IMU
+   100 Hz, Kinect 30 Hz) with a calibration file: wall time including interpreter start-up and
+   imports, beside ``python -c pass`` and ``python -c "import limbtrack.tracking"`` in the same run.
+5. Memory over ``--hours`` of stream (RSS from /proc/self/statm, after 5 stream minutes and at the
+   end): growth per hour of stream.
+
+Targets (issue 14): Kinect-to-output p99 <= 2 ms (skeleton) and <= 8 ms (depth), 100 Hz IMU,
+30 Hz Kinect, one core; replay real-time factor >= 100x including start-up on a 3-minute
+recording; memory growth < 1 MB per hour.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from limbtrack.estimators import GatedKalman  # noqa: E402
+from limbtrack.sensors.calibration_file import Calibration  # noqa: E402
+from limbtrack.tracking import LiveTracker  # noqa: E402
+
+G = 9.80665
+P0 = np.array([0.1, 0.2, 2.0])
+CYCLE = 5.0  # s: 1 s rest, 2 s reach out, 2 s back
+
+
+def wrist(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(position (N, 3) m, linear acceleration (N, 3) m/s²) of the synthetic reach, camera-like axes."""
+    ph = np.mod(t, CYCLE) - 1.0
+    moving = (ph > 0) & (ph < 4.0)
+    s = np.where(moving, 0.5 * (1 - np.cos(np.pi * ph / 2.0)), 0.0)  # out and back: 0 -> 1 -> 0 over 4 s
+    s = np.where(moving & (ph > 2.0), 0.5 * (1 - np.cos(np.pi * (4.0 - ph) / 2.0)), s)
+    acc = np.where(moving, 0.5 * (np.pi / 2.0) ** 2 * np.cos(np.pi * ph / 2.0), 0.0)
+    pos = P0 + 0.3 * s[:, None] * np.array([1.0, 0.0, 0.0])
+    return pos, 0.3 * acc[:, None] * np.array([1.0, 0.0, 0.0])
+
+
+def events(t0: float, t1: float, imu_fs: float, kinect_fs: float, rng: np.random.Generator):
+    """The samples of [t0, t1) merged in time order: (t, kind 0 IMU / 1 Kinect, a, b)."""
+    ti = np.arange(np.ceil(t0 * imu_fs), np.ceil(t1 * imu_fs)) / imu_fs
+    tk = np.arange(np.ceil(t0 * kinect_fs), np.ceil(t1 * kinect_fs)) / kinect_fs + 1e-4
+    _, lin = wrist(ti)
+    acc = lin + [0.0, 0.0, G] + rng.normal(0, 0.02, (ti.size, 3))
+    gyr = rng.normal(0, 0.002, (ti.size, 3))
+    pos = wrist(tk)[0] + rng.normal(0, 0.005, (tk.size, 3))
+    out = [(t, 0, a, w) for t, a, w in zip(ti, acc, gyr)] + [(t, 1, p, 2) for t, p in zip(tk, pos)]
+    out.sort(key=lambda e: (e[0], e[1]))
+    return out
+
+
+def push_all(tracker: LiveTracker, evs, imu_walls: list | None = None) -> int:
+    n = 0
+    for t, kind, a, b in evs:
+        if kind == 0:
+            if imu_walls is not None:
+                start = time.perf_counter()
+                n += len(tracker.push_imu(t, a, b))
+                imu_walls.append(time.perf_counter() - start)
+            else:
+                n += len(tracker.push_imu(t, a, b))
+        else:
+            n += len(tracker.push_kinect(t, a, b))
+    return n
+
+
+def estimator_alone(evs, imu_fs: float) -> float:
+    """CPU s of the anchor: GatedKalman predict per IMU sample, update per Kinect frame."""
+    kf = GatedKalman(dt=1.0 / imu_fs, x0=P0)
+    start = time.process_time()
+    t_prev = None
+    for t, kind, a, b in evs:
+        if kind == 0:
+            if t_prev is not None:
+                kf.predict(u=a - [0.0, 0.0, G], dt=t - t_prev)
+            t_prev = t
+        else:
+            kf.update(a, state=2)
+    return time.process_time() - start
+
+
+def cost_and_rtf(seconds: float) -> None:
+    print(f"\n### 1. Cost and real-time factor, skeleton path ({seconds:g} s of stream, Kinect 30 Hz, CPU time)")
+    print(f"{'IMU Hz':>7}{'us/IMU sample':>15}{'RTF':>9}{'anchor us':>11}{'x anchor':>10}")
+    for fs in (100.0, 200.0, 1000.0):
+        evs = events(0.0, seconds, fs, 30.0, np.random.default_rng(1))
+        n_imu = sum(1 for e in evs if e[1] == 0)
+        tracker = LiveTracker(Calibration.given(fs=fs))
+        start = time.process_time()
+        push_all(tracker, evs)
+        tracker.flush()
+        cpu = time.process_time() - start
+        anchor = estimator_alone(evs, fs)
+        print(f"{fs:>7.0f}{1e6 * cpu / n_imu:>15.1f}{seconds / cpu:>8.0f}x{1e6 * anchor / n_imu:>11.1f}{cpu / anchor:>9.2f}x")
+
+
+def latency(seconds: float) -> tuple[float, float]:
+    print(f"\n### 2. Latency, skeleton path (IMU 100 Hz, Kinect 30 Hz, {seconds:g} s)")
+    evs = events(0.0, seconds, 100.0, 30.0, np.random.default_rng(2))
+    tracker = LiveTracker(Calibration.given(fs=100.0), record_kinect=True)
+    imu_walls: list[float] = []
+    push_all(tracker, evs, imu_walls)
+    compute = np.array([r.compute for r in tracker.kinect_records])
+    wait = np.array([r.wait for r in tracker.kinect_records])
+    p = lambda x, q: float(np.percentile(x, q))
+    print(f"Kinect frame compute: p50 {1e3 * p(compute, 50):.3f} ms, p99 {1e3 * p(compute, 99):.3f} ms, "
+          f"max {1e3 * compute.max():.3f} ms")
+    print(f"Kinect frame stream wait (rest detector delay {tracker.delay_s:.2f} s): p50 {1e3 * p(wait, 50):.1f} ms, "
+          f"p99 {1e3 * p(wait, 99):.1f} ms; total p99 {1e3 * p(wait + compute, 99):.1f} ms")
+    w = np.array(imu_walls)
+    print(f"push_imu call (an IMU sample in, its step out {tracker.delay_s:.2f} s of stream later): p50 "
+          f"{1e3 * p(w, 50):.3f} ms, p99 {1e3 * p(w, 99):.3f} ms, max {1e3 * w.max():.3f} ms")
+    return p(compute, 99), p(wait + compute, 99)
+
+
+def depth_path(seconds: float) -> float:
+    from limbtrack.evaluation.scenarios import make_scenario
+    from limbtrack.sensors.camera import KINECT_V2_DEPTH, project
+    from limbtrack.sensors.depth_sim import render_depth_frame
+
+    print(f"\n### 3. Depth path: 512x424 repair (improved) + lift + update at 30 Hz, IMU 100 Hz, {seconds:g} s")
+    sc = make_scenario("wrist-raise", 0)
+    names = tuple(sc.motion.joints)
+    frame = render_depth_frame({j: np.asarray(sc.motion.joints[j])[1500] for j in names}, seed=0)
+    uv = np.array([project(frame.joints_cam[j], KINECT_V2_DEPTH) for j in names])
+    tracker = LiveTracker(Calibration.given(fs=100.0), joints=names)
+    evs = events(0.0, seconds, 100.0, 30.0, np.random.default_rng(3))
+    costs = []
+    start_cpu = time.process_time()
+    for t, kind, a, b in evs:
+        if kind == 0:
+            tracker.push_imu(t, a, b)
+        else:
+            s = time.perf_counter()
+            tracker.push_depth(t, frame.observed, uv)
+            costs.append(time.perf_counter() - s)
+    cpu = time.process_time() - start_cpu
+    c = np.array(costs)
+    print(f"push_depth (repair + lift + queue/update): p50 {1e3 * np.percentile(c, 50):.2f} ms, p99 "
+          f"{1e3 * np.percentile(c, 99):.2f} ms, max {1e3 * c.max():.2f} ms over {c.size} frames "
+          f"({tracker.stats.depth_rejected} rejected); real-time factor {seconds / cpu:.1f}x (CPU)")
+    return float(np.percentile(c, 99))
+
+
+def startup(minutes: float = 3.0) -> float:
+    from limbtrack.sensors import ImuRecording, JointStream, write_csv
+
+    print(f"\n### 4. Start-up included: limbtrack live --speed 0 on a {minutes:g}-minute CSV recording (wall time)")
+    seconds = 60.0 * minutes
+    rng = np.random.default_rng(4)
+    ti = np.arange(int(seconds * 100)) / 100.0
+    tk = np.arange(int(seconds * 30)) / 30.0 + 1e-4
+    _, lin = wrist(ti)
+    with tempfile.TemporaryDirectory() as d:
+        d = Path(d)
+        write_csv(ImuRecording(t=ti, acc=lin + [0.0, 0.0, G] + rng.normal(0, 0.02, (ti.size, 3)),
+                               gyr=rng.normal(0, 0.002, (ti.size, 3)), name="imu"), d / "imu.csv")
+        pos = wrist(tk)[0] + rng.normal(0, 0.005, (tk.size, 3))
+        write_csv(JointStream(t=tk, positions=pos[:, None, :], joints=("WristRight",),
+                              state=np.full((tk.size, 1), 2)), d / "kinect.csv")
+        Calibration.given(fs=100.0).save(d / "cal.json")
+
+        def wall(cmd) -> float:
+            start = time.perf_counter()
+            subprocess.run(cmd, check=True, capture_output=True)
+            return time.perf_counter() - start
+
+        t_pass = wall([sys.executable, "-c", "pass"])
+        t_import = wall([sys.executable, "-c", "import limbtrack.tracking"])
+        t_live = wall([sys.executable, "-m", "limbtrack.evaluation.cli", "live", "--imu", str(d / "imu.csv"), "--kinect",
+                       str(d / "kinect.csv"), "--calibration", str(d / "cal.json"), "--speed", "0",
+                       "--status-every", "0", "--out", str(d / "out.csv")])
+    rtf = seconds / t_live
+    print(f"python -c pass {t_pass:.2f} s; import limbtrack.tracking {t_import:.2f} s; live {t_live:.2f} s "
+          f"-> real-time factor {rtf:.0f}x ({seconds:g} s of recording)")
+    return rtf
+
+
+def rss_mb() -> float:
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+def memory(hours: float) -> float:
+    print(f"\n### 5. Memory over {hours:g} h of stream (IMU 100 Hz, Kinect 30 Hz, RSS)")
+    tracker = LiveTracker(Calibration.given(fs=100.0))
+    rng = np.random.default_rng(5)
+    chunk = 60.0
+    marks = {}
+    t = 0.0
+    end = 3600.0 * hours
+    start = time.perf_counter()
+    while t < end:
+        push_all(tracker, events(t, min(t + chunk, end), 100.0, 30.0, rng))
+        t += chunk
+        if abs(t - 300.0) < 1e-6:
+            marks["5 min"] = rss_mb()
+    marks["end"] = rss_mb()
+    growth = (marks["end"] - marks["5 min"]) / ((end - 300.0) / 3600.0)
+    print(f"RSS after 5 min {marks['5 min']:.1f} MB, after {hours:g} h {marks['end']:.1f} MB: growth "
+          f"{growth:+.2f} MB per hour of stream ({time.perf_counter() - start:.0f} s wall; stats kept "
+          f"{len(tracker.stats.wait)} latencies, {len(tracker._pending)} Kinect frames queued)")
+    return growth
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--seconds", type=float, default=60.0, help="stream seconds for cost and latency")
+    ap.add_argument("--depth-seconds", type=float, default=10.0)
+    ap.add_argument("--hours", type=float, default=1.0, help="stream hours for the memory figure (>= 0.1)")
+    ap.add_argument("--skip-startup", action="store_true")
+    args = ap.parse_args()
+    cost_and_rtf(args.seconds)
+    p99_compute, p99_total = latency(args.seconds)
+    p99_depth = depth_path(args.depth_seconds)
+    rtf = None if args.skip_startup else startup()
+    growth = memory(max(args.hours, 0.1))
+    print("\n### Targets")
+    print(f"Kinect -> output p99, skeleton: compute {1e3 * p99_compute:.3f} ms (target <= 2 ms: "
+          f"{'met' if p99_compute <= 2e-3 else 'NOT met'}); with the rest detector's wait {1e3 * p99_total:.0f} ms "
+          f"({'met' if p99_total <= 2e-3 else 'NOT met'})")
+    print(f"Kinect -> output p99, depth: compute {1e3 * p99_depth:.2f} ms (target <= 8 ms: "
+          f"{'met' if p99_depth <= 8e-3 else 'NOT met'}), plus the same wait")
+    if rtf is not None:
+        print(f"replay real-time factor incl. start-up, 3-minute recording: {rtf:.0f}x (target >= 100x: "
+              f"{'met' if rtf >= 100 else 'NOT met'})")
+    print(f"memory growth {growth:+.2f} MB/h (target < 1 MB/h: {'met' if growth < 1.0 else 'NOT met'})")
+
+
+if __name__ == "__main__":
+    main()

@@ -76,6 +76,7 @@ from .gated_kalman import GateDecision
 from .smoothing import rts_smooth
 
 TRACKED, INFERRED, NOT_TRACKED = 2, 1, 0
+_ZERO_U = np.zeros((3, 1))  # read only
 
 ACTIONS = ("accept", "reject", "reanchor", "skip-state", "zero-velocity", "stale")
 """Codes of ``GateDecision.action`` for this filter."""
@@ -187,6 +188,8 @@ class RobustFusion(KalmanFilter):
         self.x_prior, self.P_prior = self.x.copy(), self.P.copy()
         self.x_post, self.P_post = self.x.copy(), self.P.copy()
         self.dt = check_dt(dt)
+        self._poly = np.stack([self._model_polynomial(False), self._model_polynomial(True)])
+        self._model_dt, self._model_ok = math.nan, True
         self.F, self.B, self.Q = self.transition(np.zeros(3), self.dt, True)
         self.time_ = 0.0
         self.imu_ok_ = True
@@ -202,24 +205,47 @@ class RobustFusion(KalmanFilter):
         """(F (12, 12), B (12, 3), Q (12, 12)) for one step of ``dt`` s with input ``u`` (3,) m/s².
 
         With ``imu_ok`` False the constant-velocity model (no input coupling, ``fault_accel_std``).
+        The parts that depend on ``dt`` alone come from ``_model_polynomial`` and are reused while
+        the interval stays the same (``F`` is a fresh array on every call; ``B`` and ``Q`` are shared
+        between calls and never modified).
         """
-        h2 = 0.5 * dt * dt
-        eye = np.eye(3)
-        F = np.eye(12)
-        F[0:3, 3:6] = dt * eye
-        B = np.zeros((12, 3))
-        B[0:3], B[3:6] = h2 * eye, dt * eye
+        ok = bool(imu_ok)
+        if dt != self._model_dt or ok != self._model_ok:
+            m = np.array((1.0, dt, dt * dt, dt**3, dt**4)) @ self._poly[1 if ok else 0]
+            self._F0, self._B0, self._Q0 = m[:144].reshape(12, 12), m[144:180].reshape(12, 3), m[180:].reshape(12, 12)
+            self._model_dt, self._model_ok = dt, ok
+        F0, B, Q = self._F0, self._B0, self._Q0
+        F = F0.copy()
         if imu_ok:
-            F[0:3, 6:9], F[3:6, 6:9] = -h2 * eye, -dt * eye
-            su = skew(u)
-            F[0:3, 9:12], F[3:6, 9:12] = -h2 * su, -dt * su
-            sa = self.accel_std
-        else:
-            sa = self.fault_accel_std
-        Q = (sa * sa) * (B @ B.T)
-        Q[6:9, 6:9] += eye * (self.bias_walk**2 * dt)
-        Q[9:12, 9:12] += eye * (self.rotation_walk**2 * dt)
+            x, y, z = float(u[0]), float(u[1]), float(u[2])
+            su = np.array(((0.0, -z, y), (z, 0.0, -x), (-y, x, 0.0)))  # [u]x
+            h2 = 0.5 * dt * dt
+            F[0:3, 9:12] = su * -h2
+            F[3:6, 9:12] = su * -dt
         return F, B, Q
+
+    def _model_polynomial(self, imu_ok: bool) -> np.ndarray:
+        """(5, 324): row k holds the coefficient of dt^k of [F without the rotation coupling, B, Q]
+        flattened, so the input-free model of any interval is one (5,) @ (5, 324) product.
+
+        F = I + dt·F1 + dt²·F2 (F1: p←v I, v←b -I; F2: p←b -I/2), B = dt·B1 + dt²·B2
+        (B1: v←u I; B2: p←u I/2), Q = σa²(dt⁴ B2B2ᵀ + dt³ (B2B1ᵀ + B1B2ᵀ) + dt² B1B1ᵀ) + dt·W
+        (W: σb² I on b, σθ² I on θ); without the IMU, no b coupling and σa = ``fault_accel_std``.
+        """
+        eye = np.eye(3)
+        F1, F2 = np.zeros((12, 12)), np.zeros((12, 12))
+        F1[0:3, 3:6] = eye
+        if imu_ok:
+            F1[3:6, 6:9], F2[0:3, 6:9] = -eye, -0.5 * eye
+        B1, B2 = np.zeros((12, 3)), np.zeros((12, 3))
+        B1[3:6], B2[0:3] = eye, 0.5 * eye
+        sa2 = (self.accel_std if imu_ok else self.fault_accel_std) ** 2
+        W = np.zeros((12, 12))
+        W[6:9, 6:9], W[9:12, 9:12] = eye * self.bias_walk**2, eye * self.rotation_walk**2
+        zF, zB = np.zeros((12, 12)), np.zeros((12, 3))
+        coeffs = [(np.eye(12), zB, zF), (F1, B1, W), (F2, B2, sa2 * B1 @ B1.T),
+                  (zF, zB, sa2 * (B2 @ B1.T + B1 @ B2.T)), (zF, zB, sa2 * B2 @ B2.T)]
+        return np.array([np.concatenate([m.ravel() for m in c]) for c in coeffs])
 
     # -- filterpy contract -------------------------------------------------------------------
     def predict(self, u: np.ndarray | None = None, B: np.ndarray | None = None, F: np.ndarray | None = None,
@@ -234,11 +260,9 @@ class RobustFusion(KalmanFilter):
         imu_ok : False where the IMU fault detector distrusts the sample: the step ignores ``u``.
         """
         dt = self.dt if dt is None else check_dt(dt)
-        uc = np.zeros(3) if u is None else as_column(u, 3, "u", copy=False).ravel()
         ok = bool(imu_ok)
-        if not ok:
-            uc = np.zeros(3)
-        F0, B0, Q0 = self.transition(uc, dt, ok)
+        uc = as_column(u, 3, "u", copy=False) if (u is not None and ok) else _ZERO_U
+        F0, B0, Q0 = self.transition(uc[:, 0], dt, ok)
         self.F = F0 if F is None else np.asarray(F, dtype=float)
         self.B = B0 if B is None else np.asarray(B, dtype=float)
         if Q is None:
@@ -247,7 +271,7 @@ class RobustFusion(KalmanFilter):
             self.Q = np.eye(self.dim_x) * float(Q)
         else:
             self.Q = np.asarray(Q, dtype=float)
-        self.x = self.F @ self.x + self.B @ uc.reshape(3, 1)
+        self.x = self.F @ self.x + self.B @ uc
         P = self.F @ self.P @ self.F.T + self.Q
         self.P = (P + P.T) * 0.5
         self.x_prior, self.P_prior = self.x.copy(), self.P.copy()
@@ -269,9 +293,14 @@ class RobustFusion(KalmanFilter):
         self._log_likelihood = self._likelihood = self._mahalanobis = None
         self.y, self.S = y, S
         self.SI = np.linalg.inv(S) if SI is None else SI
-        self.K = self.P @ H.T @ self.SI
+        position_only = H is self.H
+        self.K = (self.P[:, 0:3] if position_only else self.P @ H.T) @ self.SI
         self.x = self.x + self.K @ y
-        I_KH = self._I - self.K @ H
+        if position_only:
+            I_KH = self._I.copy()
+            I_KH[:, 0:3] -= self.K
+        else:
+            I_KH = self._I - self.K @ H
         P = I_KH @ self.P @ I_KH.T + self.K @ R @ self.K.T
         self.P = (P + P.T) * 0.5
         self.z = z
@@ -306,8 +335,12 @@ class RobustFusion(KalmanFilter):
             raise ValueError(f"H: expected shape (3, 12), got {Hm.shape}")
         if st == INFERRED:
             R0 = R0 * self.inferred_scale
-        y = zc - Hm @ self.x
-        S = Hm @ self.P @ Hm.T + R0
+        if H is None:  # H picks the position: slices instead of products
+            y = zc - self.x[0:3]
+            S = self.P[0:3, 0:3] + R0
+        else:
+            y = zc - Hm @ self.x
+            S = Hm @ self.P @ Hm.T + R0
         SI = np.linalg.inv(S)
         m2 = float((y.T @ SI @ y).item())
         if m2 <= self.threshold:

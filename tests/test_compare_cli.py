@@ -1,9 +1,12 @@
 """``limbtrack compare``: files written, output folder checked first, writes that cannot be half done."""
 
+import importlib
+
 import pandas as pd
 import pytest
 
 from limbtrack.evaluation import cli
+from limbtrack.evaluation.cli_io import write_atomic
 from limbtrack.evaluation.commands import compare as command
 
 
@@ -21,8 +24,9 @@ def test_writes_results_summary_and_figures(tmp_path, capsys):
     rmse = table.query("estimator == 'confidence' and metric == 'rmse_mm'").value.item()
     assert f"{rmse:.1f}" in summary
     figures = sorted(p.name for p in (out / "figures").iterdir())
-    assert figures == ["comparison_occluded_rmse.png", "comparison_rmse.png", "fig9_occlusion.png"]
-    assert not [p for p in out.rglob("*.tmp")]
+    pngs = ["comparison_occluded_rmse.png", "comparison_rmse.png", "fig9_occlusion.png"]
+    assert figures == sorted(pngs + [p.replace(".png", ".pdf") for p in pngs])  # a vector PDF beside each PNG
+    assert not [p for p in out.rglob("*") if ".tmp" in p.name]
     assert "![fig9_occlusion](figures/fig9_occlusion.png)" in summary
     assert "results.csv" in capsys.readouterr().out
     # a second run that draws no figure removes the first run's, so none passes for its own
@@ -35,10 +39,12 @@ def test_unwritable_output_folder_fails_before_any_work(tmp_path, monkeypatch, c
     blocker = tmp_path / "a-file"
     blocker.write_text("not a folder")
     ran = []
-    monkeypatch.setattr(command, "compare", lambda *a, **k: ran.append(1))
+    harness = importlib.import_module("limbtrack.evaluation.compare")  # the module (the package's name is the function)
+
+    monkeypatch.setattr(harness, "compare", lambda *a, **k: ran.append(1))
     code = cli.main(["compare", "--scenario", "x-move-bmi160", "--seeds", "1", "--out", str(blocker / "out")])
     assert code == 2 and ran == []
-    assert "cannot write there" in capsys.readouterr().err
+    assert f"{blocker} is a file, not a folder" in capsys.readouterr().err
 
 
 def test_unknown_scenario_is_a_clean_error_listing_valid_names(tmp_path, capsys):
@@ -56,14 +62,14 @@ def test_interrupted_write_leaves_neither_file_nor_temporary(tmp_path):
         raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        command.write_atomic(target, write_then_fail)
+        write_atomic(target, write_then_fail)
     assert list(tmp_path.iterdir()) == []
 
 
 def test_atomic_write_replaces_an_existing_file(tmp_path):
     target = tmp_path / "summary.md"
     target.write_text("old")
-    command.write_atomic(target, lambda tmp: tmp.write_text("new"))
+    write_atomic(target, lambda tmp: tmp.write_text("new"))
     assert target.read_text() == "new" and len(list(tmp_path.iterdir())) == 1
 
 

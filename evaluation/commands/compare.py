@@ -176,8 +176,9 @@ def run(args: argparse.Namespace) -> int:
     figs = [] if args.no_figures else _figures(table, names, out)
     for name in FIGURE_FILES:  # a figure this run did not draw must not pass for one of its own
         stale = out / "figures" / name
-        if stale not in figs and stale.exists():
-            stale.unlink()
+        if stale not in figs:
+            stale.unlink(missing_ok=True)
+            stale.with_suffix(".pdf").unlink(missing_ok=True)  # and the vector copy save_figure writes beside it
     zero = depth_zero_reduction() if any(n.startswith(("x-move", "z-line", "wrist-raise")) for n in names) else None
     text = write_summary(table, command, wall, seeds, zero_reduction=zero, problems=table.attrs.get("problems", []),
                          figures=[p.relative_to(out).as_posix() for p in figs])

@@ -28,8 +28,19 @@ IMU_FORMATS = ("auto", "csv", "broad", "utd-mhad", "skip")
 """Values of ``fmt`` (``--format`` on the command line)."""
 
 
+NOT_IMU_FILES = (  # (name test, what the file is, where its IMU is)
+    (lambda n: n.endswith("_skeleton.mat"), "a UTD-MHAD skeleton (Kinect joints)", "the *_inertial.mat of the trial"),
+    (lambda n: n.endswith("_depth.mat"), "a UTD-MHAD depth clip", "the *_inertial.mat of the trial"),
+    (lambda n: n.startswith("metadata_"), "the skip session's Kinect metadata", "the accgyro_*.mat beside it"),
+)
+
+
 def mat_format(path: Path) -> str:
-    """The IMU format of a MATLAB file by its name: utd-mhad, skip or broad."""
+    """The IMU format of a MATLAB file by its name: utd-mhad, skip or broad; ``ValueError`` for
+    the non-IMU files of the shipped datasets (skeletons, depth clips, Kinect metadata)."""
+    for is_it, what, imu in NOT_IMU_FILES:
+        if is_it(path.name):
+            raise ValueError(f"{path}: is {what}, not an IMU recording; its IMU is {imu}")
     if path.name.endswith("_inertial.mat"):
         return "utd-mhad"
     if path.name.startswith("accgyro_"):

@@ -203,3 +203,15 @@ def test_read_csv_names_a_mat_file_a_semicolon_table_and_truncation(tmp_path, wr
     hole.write_text("t,ax,ay,az,gx,gy,gz\n0,0,0,9.8,0,0,0\n0.01,0,,9.8,0,0,0\n0.02,0,0,9.8,0,0,0\n")
     with pytest.raises(ValueError, match=r"line 3 has no value for ay"):
         read_csv(hole)
+
+
+def test_imu_track_names_the_shipped_files_that_hold_no_imu(tmp_path, capsys):
+    out = str(tmp_path / "o.csv")
+    cases = {
+        dataset_path("kinect-imu-skip", "data", "metadata_skip.mat"): "the skip session's Kinect metadata",
+        dataset_path("utd-mhad", "Skeleton", f"{shipped_utd_mhad_trials()[0]}_skeleton.mat"): "a UTD-MHAD skeleton",
+        dataset_path("utd-mhad", "Depth", "a9_s1_t1_depth.mat"): "a UTD-MHAD depth clip",
+    }
+    for path, what in cases.items():
+        assert main(["imu-track", str(path), "--out", out]) == 2
+        assert f"is {what}" in capsys.readouterr().err

@@ -55,8 +55,8 @@ __all__ = ["METRICS", "MIN_STRAIGHT_LINE_M", "movement_metrics"]
 def metric_array(seg: Segmentation) -> tuple[np.ndarray, np.ndarray]:
     """Every movement of ``seg``: (intervals (n, 2) onset and offset times s, values (n, len(METRICS)))."""
     intervals = np.array([[seg.t[m.start], seg.t[m.end]] for m in seg.movements], dtype=float).reshape(-1, 2)
-    values = np.array([[movement_metrics(seg, m)[k] for k in METRICS] for m in seg.movements],
-                      dtype=float).reshape(-1, len(METRICS))
+    rows = [movement_metrics(seg, m) for m in seg.movements]
+    values = np.array([[row[k] for k in METRICS] for row in rows], dtype=float).reshape(-1, len(METRICS))
     return intervals, values
 
 

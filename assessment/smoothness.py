@@ -12,7 +12,7 @@
 - ``velocity_peaks``: the number of velocity peaks as in the stroke kinematics core set (Schwarz
   et al., JNER 19:1 (2022), after Murphy et al. 2011): a peak counts when the speed rises by more
   than 20 mm/s from a local minimum to the next local maximum, and counted peaks are at least
-  150 ms apart.
+  150 ms apart; by default the 20 mm/s are asked on both sides of a peak (see ``velocity_peaks``).
 
 All functions take a uniformly sampled speed (N,) in m/s and the sample rate in Hz; none modifies
 its input.
@@ -101,48 +101,71 @@ def ldlj(speed: np.ndarray, fs: float) -> float:
     return float(-np.log(duration**3 / peak**2 * integral))
 
 
+def _turning_points(v: np.ndarray) -> np.ndarray:
+    """Indices of the first sample, every local extremum (plateaus by their first sample) and the last sample."""
+    slope = np.sign(np.diff(v))
+    nz = np.flatnonzero(slope != 0)
+    turns = nz[1:][slope[nz[1:]] != slope[nz[:-1]]] if nz.size > 1 else np.zeros(0, dtype=int)
+    return np.unique(np.concatenate([[0], turns, [v.size - 1]])).astype(int)
+
+
 def velocity_peaks(speed: np.ndarray, fs: float, rise_mps: float = PEAK_RISE_MPS,
-                   separation_s: float = PEAK_SEPARATION_S) -> np.ndarray:
+                   separation_s: float = PEAK_SEPARATION_S, sides: int = 2) -> np.ndarray:
     """Indices (P,) of the counted velocity peaks of one movement's speed (N,) m/s at ``fs`` Hz.
 
-    A local maximum counts when it exceeds the lowest speed since the previous counted peak (or
-    since the movement's start) by more than ``rise_mps`` and lies at least ``separation_s``
-    after the previous counted peak; a higher maximum inside that separation replaces the
-    previous peak.
+    ``sides=1`` is the rule of Murphy et al. 2011 as written: a local maximum counts when the
+    speed rose into it by more than ``rise_mps`` from the lowest speed since the previous counted
+    peak (or the movement's start). ``sides=2`` (the default) also asks the speed to fall back by
+    more than ``rise_mps`` after it (or by the movement's end) before the next peak: a shoulder on
+    a flank that never falls back is part of the next peak, not a sub-movement. With 1 mm of
+    position noise at 100 Hz the one-sided rule finds two peaks in about 1 % of minimum-jerk
+    reaches (a noise shoulder on a flank; 1 of 200 reaches over 40 noise seeds,
+    ``benchmarks/assessment.py``), the two-sided rule none.
+    In both, a peak less than ``separation_s`` after the previous counted one is merged with it
+    (the higher one kept).
     """
     v = _speed(speed, fs, least=1)
+    if sides not in (1, 2):
+        raise ValueError(f"sides: 1 (rise only) or 2 (rise and fall), got {sides!r}")
     if v.size < 3:
         return np.zeros(0, dtype=int)
-    dv = np.diff(v)
-    # plateau-safe extrema: sign changes of the non-zero slopes
-    slope = np.sign(dv)
-    nz = np.flatnonzero(slope != 0)
-    if nz.size == 0:
-        return np.zeros(0, dtype=int)
-    maxima = [int(nz[i + 1]) for i in range(nz.size - 1) if slope[nz[i]] > 0 > slope[nz[i + 1]]]
-    if slope[nz[-1]] > 0:  # rising to the last sample: the end is a maximum
-        maxima.append(v.size - 1)
     peaks: list[int] = []
+
+    def confirm(k: int) -> None:
+        if peaks and (k - peaks[-1]) / fs < separation_s:
+            if v[k] > v[peaks[-1]]:
+                peaks[-1] = k
+        else:
+            peaks.append(k)
+
     low = float(v[0])
-    last = 0
-    for m in maxima:
-        low = min(low, float(np.min(v[last: m + 1])))
-        if peaks and (m - peaks[-1]) / fs < separation_s:
-            if v[m] > v[peaks[-1]]:
-                peaks[-1] = m
-            last = m
-            continue
-        if v[m] - low > rise_mps:
-            peaks.append(m)
-            low = float(v[m])
-        last = m
+    candidate = -1  # index of the highest speed since the rise, while a peak awaits its fall
+    for k in _turning_points(v):
+        x = float(v[k])
+        if candidate < 0:
+            low = min(low, x)
+            if x - low > rise_mps:
+                if sides == 1:
+                    confirm(k)
+                    low = x
+                else:
+                    candidate = k
+        elif x > v[candidate]:
+            candidate = k
+        elif v[candidate] - x > rise_mps:
+            confirm(candidate)
+            candidate, low = -1, x
+        if sides == 1 and peaks and peaks[-1] != k and x > v[peaks[-1]] and (k - peaks[-1]) / fs < separation_s:
+            peaks[-1] = k  # still rising within the separation: the peak moves up
+    if candidate >= 0 and sides == 2 and v[candidate] - v[-1] > rise_mps:
+        confirm(candidate)
     return np.asarray(peaks, dtype=int)
 
 
 def n_velocity_peaks(speed: np.ndarray, fs: float, rise_mps: float = PEAK_RISE_MPS,
-                     separation_s: float = PEAK_SEPARATION_S) -> int:
+                     separation_s: float = PEAK_SEPARATION_S, sides: int = 2) -> int:
     """The number of velocity peaks (``velocity_peaks``) of one movement's speed."""
-    return int(velocity_peaks(speed, fs, rise_mps, separation_s).size)
+    return int(velocity_peaks(speed, fs, rise_mps, separation_s, sides).size)
 
 
 __all__ = ["sparc", "ldlj", "velocity_peaks", "n_velocity_peaks", "SPARC_CUTOFF_HZ", "SPARC_AMPLITUDE_THRESHOLD",

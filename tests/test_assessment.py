@@ -86,6 +86,16 @@ def test_velocity_peaks_rule():
     assert n_velocity_peaks(base, FS) == 2
     shallow = np.maximum(base, 0.5 * np.exp(-((t - 0.6) / 0.15) ** 2).max() * (t > 0.6) * (t < 1.2) - 0.01)
     assert n_velocity_peaks(shallow, FS) == 1
+    # a shoulder on the rising flank: up to 0.3, down by 10 mm/s, up to 0.5: the rule as written (one side)
+    # counts it, the two-sided default does not (it never falls back by 20 mm/s)
+    rise = np.concatenate([np.linspace(0.05, 0.3, 20), np.linspace(0.3, 0.29, 5), np.linspace(0.29, 0.5, 20),
+                           np.linspace(0.5, 0.05, 40)])
+    assert n_velocity_peaks(rise, FS, sides=1) == 2
+    assert n_velocity_peaks(rise, FS) == 1
+    dip = rise.copy()
+    dip[20:25] = np.linspace(0.3, 0.25, 5)  # a 50 mm/s dip: a sub-movement on both counts
+    dip[25:45] = np.linspace(0.25, 0.5, 20)
+    assert n_velocity_peaks(dip, FS, sides=1) == 2 and n_velocity_peaks(dip, FS) == 2
     # two clear peaks only 100 ms apart (< 150 ms) count once
     close = 0.5 * np.exp(-((t - 0.6) / 0.03) ** 2) + 0.5 * np.exp(-((t - 0.7) / 0.03) ** 2)
     assert n_velocity_peaks(close, FS) == 1

@@ -1,0 +1,263 @@
+"""Assessment benchmark: reference values, the issue-15 targets, speed, the metric spreads, and
+every harness estimator's movement metrics against the truth's.
+
+Run:  python benchmarks/assessment.py [--seeds 2] [--scenarios reach-return-bmi160 ...] [--broad-window 150]
+
+1. Reference values: SPARC of the Gaussian exp(-5 t²) (t in [-1, 1), 100 Hz; the SPARC authors'
+   -1.41403), of a minimum-jerk profile (≈ -1.40), of two equal minimum-jerk sub-movements 0.7 T
+   apart (the scale behind the harness's "usable" SPARC error of 0.1), LDLJ of minimum jerk against
+   -ln(720 / 1.875²).
+2. Targets on minimum-jerk reaches (0.3 m in 1.2 s, 1 mm white noise, 100 Hz), over ``--reach-seeds``
+   noise seeds: SPARC within 0.05 of -1.40, one velocity peak per reach, path ratio <= 1.02, peak
+   speed within 3 %.
+3. Speed: a 10-minute 100 Hz session (repeated reaches with 1 mm noise) assessed by
+   ``assess_track``, beside the anchor measured in the same run: the zero-phase 6 Hz low-pass and
+   the speed alone (the work no segmentation can skip); fastest of ``--repeats`` runs; target < 1 s.
+   The spread (``--draws`` draws) on the same session is timed too.
+4. Spread against the truth: for the fused track (``gated-kalman``) of each case with optical or
+   simulated truth, the share of matched movements whose error |metric - truth's| is within 2
+   stated sigma (95 % if the spread is calibrated and the error unbiased), and the 1/e time of the
+   estimator's normalised position error (the correlation time behind
+   ``assessment.uncertainty.DEFAULT_ERROR_CORRELATION_S``).
+5. Validation: every harness estimator (``evaluation.compare``) on the chosen scenarios and seeds,
+   each track's movements matched to the truth's, the harness's "assessment" plugin figures;
+   and semi-real BROAD cases with a ``--broad-window`` s window (real IMU, optical truth, simulated
+   Kinect v2), where the issue-15 targets are checked: >= 80 % of the truth's movements found on
+   the fused track, its median SPARC error and peak-speed error below the Kinect alone's, and its
+   peak-speed error <= 10 %.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from limbtrack.assessment import (assess_track, ldlj, match_by_overlap, metric_spread, n_velocity_peaks,  # noqa: E402
+                                  sparc, uniform_track)
+from limbtrack.assessment.movement_metrics import METRICS  # noqa: E402
+from limbtrack.assessment.segmentation import smoothed_track  # noqa: E402
+from limbtrack.assessment.uncertainty import DEFAULT_ERROR_CORRELATION_S  # noqa: E402
+from limbtrack.evaluation.assessment_scoring import assessment_error, assessment_table, truth_movements  # noqa: E402
+from limbtrack.evaluation.compare import compare  # noqa: E402
+from limbtrack.evaluation.estimator_runs import HARNESS_ESTIMATORS, run_estimator  # noqa: E402
+from limbtrack.evaluation.harness_scenarios import broad_case, build_case  # noqa: E402
+from limbtrack.evaluation.summary import aggregate, markdown_table  # noqa: E402
+
+FUSED = "gated-kalman"
+KINECT_ALONE = ("kinect-hold", "kinect-interp")
+
+
+def min_jerk_reaches(n: int, fs: float = 100.0, duration: float = 1.2, distance: float = 0.3, rest: float = 1.0):
+    direction = np.array([1.0, 0.3, 0.2]) / np.linalg.norm([1.0, 0.3, 0.2])
+    parts, p0 = [], np.zeros(3)
+    for i in range(n):
+        parts.append(np.tile(p0, (int(rest * fs), 1)))
+        tau = np.arange(int(duration * fs) + 1) / (duration * fs)
+        parts.append(p0 + (1 if i % 2 == 0 else -1) * distance * (10 * tau**3 - 15 * tau**4 + 6 * tau**5)[:, None] * direction)
+        p0 = parts[-1][-1]
+    parts.append(np.tile(p0, (int(rest * fs), 1)))
+    pos = np.concatenate(parts)
+    return np.arange(len(pos)) / fs, pos, 1.875 * distance / duration
+
+
+def reference_values() -> None:
+    print("1. reference values")
+    t = np.arange(-1.0, 1.0, 0.01)
+    print(f"   SPARC Gaussian exp(-5t^2), 100 Hz: {sparc(np.exp(-5 * t**2), 100.0):.5f}   (reference -1.41403)")
+    tau = np.linspace(0, 1, 121)
+    mj = 30 * tau**2 * (1 - tau) ** 2
+    print(f"   SPARC minimum jerk (121 samples):   {sparc(mj, 100.0):.4f}    (reference about -1.40)")
+    grid = np.arange(0, 2.5, 0.01)
+
+    def sub(t0):
+        x = np.clip(grid - t0, 0, 1)
+        return 30 * x**2 * (1 - x) ** 2
+
+    two = sub(0.0) + sub(0.7)
+    two = two[two > 0.02 * two.max()]
+    print(f"   SPARC two sub-movements 0.7 T apart: {sparc(two, 100.0):.3f} ({n_velocity_peaks(two, 100.0)} velocity peaks)")
+    closed = -np.log(720 / 1.875**2)
+    def min_jerk(n):
+        x = np.linspace(0, 1, n)
+        return 30 * x**2 * (1 - x) ** 2
+
+    print(f"   LDLJ minimum jerk: 101 samples {ldlj(min_jerk(101), 100.0):.4f}, 1001 samples "
+          f"{ldlj(min_jerk(1001), 1000.0):.4f}   (closed form {closed:.4f})")
+
+
+def targets(seeds: int) -> None:
+    print(f"2. minimum-jerk reaches, 1 mm noise, 100 Hz, {seeds} seeds x 5 reaches")
+    t, pos, v_peak = min_jerk_reaches(5)
+    rows = []
+    for seed in range(seeds):
+        noisy = pos + 0.001 * np.random.default_rng(seed).standard_normal(pos.shape)
+        rows.append(assess_track(t, noisy).movements)
+    table = pd.concat(rows)
+    err = 100 * np.abs(table.peak_speed_mps / v_peak - 1)
+    checks = [("movements found", f"{len(table)}/{5 * seeds}", len(table) == 5 * seeds),
+              ("max |SPARC + 1.40|", f"{np.max(np.abs(table.sparc + 1.40)):.4f} (target 0.05)",
+               np.all(np.abs(table.sparc + 1.40) <= 0.05)),
+              ("reaches with one velocity peak", f"{100 * np.mean(table.n_velocity_peaks == 1):.0f} %",
+               np.all(table.n_velocity_peaks == 1)),
+              ("max path ratio", f"{table.path_ratio.max():.4f} (target 1.02)", table.path_ratio.max() <= 1.02),
+              ("peak speed error: median / 95th pct / max", f"{np.median(err):.2f} / {np.percentile(err, 95):.2f} / "
+               f"{err.max():.2f} % (target 3 %)", np.median(err) <= 3.0)]
+    for name, value, ok in checks:
+        print(f"   {name:<42} {value:<40} {'PASS' if ok else 'FAIL'}")
+    print(f"   (share of reaches with a peak-speed error above 3 %: {100 * np.mean(err > 3):.0f} %; the speed noise after "
+          "the 6 Hz filter is about 8 mm/s = 1.8 % of the peak)")
+
+
+def speed(repeats: int, draws: int) -> None:
+    print("3. speed: a 10-minute 100 Hz session")
+    t, pos, _ = min_jerk_reaches(int(600 / 2.21))
+    pos = pos + 0.001 * np.random.default_rng(0).standard_normal(pos.shape)
+    anchor, full = [], []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        smoothed_track(t, pos)
+        anchor.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        result = assess_track(t, pos)
+        full.append(time.perf_counter() - start)
+    a, f = min(anchor), min(full)
+    print(f"   {t.size} samples ({t[-1] / 60:.1f} min), {len(result.movements)} movements")
+    print(f"   anchor (6 Hz zero-phase low-pass + speed): {1e3 * a:.1f} ms")
+    print(f"   assess_track:                               {1e3 * f:.1f} ms  ({f / a:.1f} x anchor)   "
+          f"{'PASS' if f < 1.0 else 'FAIL'} (target < 1 s)")
+    start = time.perf_counter()
+    assess_track(t, pos, sigma=np.full(pos.shape, 0.001), n_draws=draws)
+    s = time.perf_counter() - start
+    print(f"   with the spread ({draws} draws):             {s:.2f} s  ({s / f:.0f} x assess_track)")
+
+
+def correlation_time(case, result) -> float:
+    traj = result.trajectory
+    err = traj.pos - case.truth_at(traj.t)
+    sig = np.sqrt(np.einsum("kii->ki", traj.cov))
+    ok = np.all(np.isfinite(err), axis=1)
+    u = err[ok] / sig[ok]
+    u = u - u.mean(axis=0)
+    dt = float(np.median(np.diff(traj.t)))
+    taus = []
+    for a in range(3):
+        x = u[:, a]
+        acf = np.correlate(x, x, "full")[x.size - 1:] / (x.var() * x.size)
+        taus.append(dt * int(np.argmax(acf < np.exp(-1))))
+    return float(np.median(taus))
+
+
+def spread_check(cases, draws: int) -> None:
+    print(f"4. spread of the fused track ({FUSED}) against its error from the truth; correlation time "
+          f"{DEFAULT_ERROR_CORRELATION_S} s, {draws} draws")
+    within = {m: [] for m in ("peak_speed_mps", "duration_s", "sparc", "path_length_m")}
+    for case in cases:
+        truth = truth_movements(case)
+        result = run_estimator(FUSED, case)
+        tau = correlation_time(case, result)
+        traj = result.trajectory
+        t, pos, sig, _ = uniform_track(traj.t, traj.pos, np.sqrt(np.einsum("kii->ki", traj.cov)))
+        est = assess_track(t, pos, sigma=sig, n_draws=draws).movements
+        inside = truth[(truth.start_s >= t[0]) & (truth.end_s <= t[-1])].reset_index(drop=True)
+        pairs = match_by_overlap(inside[["start_s", "end_s"]].to_numpy(), est[["start_s", "end_s"]].to_numpy())
+        for i, j in pairs:
+            for m in within:
+                s = est.loc[j, f"{m}_std"]
+                if np.isfinite(s) and s > 0:
+                    within[m].append(abs(est.loc[j, m] - inside.loc[i, m]) <= 2 * s)
+        print(f"   {case.scenario} seed {case.seed}: {len(pairs)}/{len(inside)} movements matched; error 1/e time {tau:.2f} s")
+    for m, hits in within.items():
+        print(f"   {m:<16} |error| <= 2 sigma in {100 * np.mean(hits):.0f} % of {len(hits)} movements (95 % if calibrated)"
+              if hits else f"   {m}: no matched movement")
+
+
+def validation(scenarios, seeds: int, broad_window: float) -> None:
+    print(f"5. validation: every estimator's movement metrics against the truth's ({seeds} seed(s))")
+    table = compare(scenarios, seeds=seeds, workers=1)
+    agg = aggregate(table)
+    for scen in dict.fromkeys(table.scenario):
+        part = assessment_table(agg, scen)
+        if not part.empty:
+            print(f"\n   {scen}\n" + markdown_table(part))
+            if scen.startswith("broad-"):
+                broad_checks(agg, scen)
+    print(f"\n   semi-real BROAD, {broad_window:g} s windows (real IMU, optical truth, simulated Kinect v2)")
+    for number in (14, 16):
+        rows = []
+        for seed in range(seeds):
+            try:
+                case = broad_case(number, seed, window_s=broad_window)
+            except ValueError as err:
+                print(f"   broad-{number} seed {seed}: {err}")
+                continue
+            n_truth = len(truth_movements(case))
+            for name in HARNESS_ESTIMATORS:
+                try:
+                    out = assessment_error(case, run_estimator(name, case))
+                except ValueError:
+                    continue
+                rows += [(f"broad-{number}-{broad_window:g}s", seed, name, k, v) for k, v in out.items()]
+                rows.append((f"broad-{number}-{broad_window:g}s", seed, name, "truth_movements", n_truth))
+        if not rows:
+            continue
+        agg = aggregate(pd.DataFrame(rows, columns=["scenario", "seed", "estimator", "metric", "value"]))
+        scen = f"broad-{number}-{broad_window:g}s"
+        print(f"\n   {scen}: {agg[agg.metric == 'truth_movements']['mean'].iloc[0]:.1f} truth movements per window (mean)\n"
+              + markdown_table(assessment_table(agg, scen)))
+        broad_checks(agg, scen)
+
+
+def broad_checks(agg: pd.DataFrame, scen: str) -> None:
+    """The issue-15 semi-real targets for the fused track on ``scen`` (means over seeds)."""
+    means = agg[agg.scenario == scen].pivot(index="estimator", columns="metric", values="mean")
+    if FUSED not in means.index:
+        return
+    f = means.loc[FUSED]
+    k = means.loc[[e for e in KINECT_ALONE if e in means.index]]
+
+    def best(metric: str) -> float:
+        return float(np.nanmin(k[metric])) if metric in k and np.isfinite(k[metric]).any() else float("nan")
+
+    checks = [("fused: truth movements found", f"{f.get('assess_found_pct', np.nan):.0f} % (target 80 %)",
+               f.get("assess_found_pct", 0) >= 80),
+              ("fused SPARC error < Kinect alone's (in truth windows)",
+               f"{f.get('assess_window_sparc_abs_err', np.nan):.3f} vs {best('assess_window_sparc_abs_err'):.3f}",
+               f.get("assess_window_sparc_abs_err", np.inf) < best("assess_window_sparc_abs_err")),
+              ("fused peak-speed error < Kinect alone's (in truth windows)",
+               f"{f.get('assess_window_peak_speed_err_pct', np.nan):.1f} % vs {best('assess_window_peak_speed_err_pct'):.1f} %",
+               f.get("assess_window_peak_speed_err_pct", np.inf) < best("assess_window_peak_speed_err_pct")),
+              ("fused peak-speed error (matched movements)", f"{f.get('assess_peak_speed_err_pct', np.nan):.1f} % "
+               "(target 10 %)", f.get("assess_peak_speed_err_pct", np.inf) <= 10)]
+    print(f"   targets on {scen} ({FUSED} against {', '.join(KINECT_ALONE)}):")
+    for name, value, ok in checks:
+        print(f"   {name:<58} {value:<26} {'PASS' if ok else 'FAIL'}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--seeds", type=int, default=2, help="harness seeds per scenario (default 2)")
+    parser.add_argument("--reach-seeds", type=int, default=10, help="noise seeds of the minimum-jerk targets")
+    parser.add_argument("--scenarios", nargs="*", default=["reach-return-bmi160", "wrist-raise-bmi160", "broad-14", "broad-16"],
+                        help="harness scenarios of the validation (default: two synthetic, both BROAD)")
+    parser.add_argument("--broad-window", type=float, default=150.0, help="s, window of the long semi-real cases")
+    parser.add_argument("--repeats", type=int, default=5, help="timing repeats (fastest kept)")
+    parser.add_argument("--draws", type=int, default=40, help="draws of the spreads")
+    args = parser.parse_args()
+    reference_values()
+    targets(args.reach_seeds)
+    speed(args.repeats, args.draws)
+    spread_cases = [build_case("reach-return-bmi160", s) for s in range(args.seeds)] + \
+                   [broad_case(14, s, window_s=args.broad_window) for s in range(args.seeds)]
+    spread_check(spread_cases, args.draws)
+    validation(args.scenarios, args.seeds, args.broad_window)
+
+
+if __name__ == "__main__":
+    main()

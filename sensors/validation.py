@@ -232,7 +232,8 @@ def check_numeric_fields(spec: object, label: str, skip: tuple[str, ...] = (), n
         if f.name in skip:
             continue
         value = getattr(spec, f.name)
+        shown = repr(value.item() if isinstance(value, np.generic) else value)  # 0.5, not np.float64(0.5)
         if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or not np.isfinite(value):
-            raise ValueError(f"{label} {f.name}: must be a finite number, got {value!r}")
+            raise ValueError(f"{label} {f.name}: must be a finite number, got {shown}")
         if non_negative and value < 0:
-            raise ValueError(f"{label} {f.name}: expected a finite non-negative value, got {value!r}")
+            raise ValueError(f"{label} {f.name}: expected a finite non-negative value, got {shown}")

@@ -24,8 +24,9 @@ IMUs sample at 10 Hz and more, the Kinect at 30 Hz; such times are milliseconds 
 DEG_PER_S_SCALE_LIMIT = 0.13
 """Tilt-consistency scale below which an angular rate is deg/s: the geometric mean of 1 (rad/s)
 and pi/180 = 0.0175 (deg/s read as rad/s). On the shipped recordings in rad/s whose fit is
-determined (``TILT_MIN_CORRELATION``) the scale is 0.51-2.2 in magnitude, the same data in deg/s
-0.009-0.039: a factor of 4 or more from the limit either way."""
+determined (``TILT_MIN_CORRELATION``: 2 BROAD trials, 11 UTD-MHAD trials, the simulated wrist-raise
+and reach-return) the scale is 0.52-1.26 in magnitude, the same data in deg/s 0.009-0.022: a factor
+of 4 or more from the limit either way."""
 
 TILT_MIN_CORRELATION = 0.4
 """|r| from which the tilt-consistency fit is taken as determined. Fast motions (most UTD-MHAD
@@ -33,10 +34,10 @@ trials) give |r| of 0-0.4 because their linear acceleration hides the gravity di
 the peak test (``MAX_PLAUSIBLE_RATE``) applies."""
 
 TILT_WINDOW = 0.1
-"""s, moving-average window over which the accelerometer direction and the rate are smoothed."""
+"""s, the window over which the accelerometer direction and the rate are averaged."""
 
 TILT_NEAR_GRAVITY = 1.5
-"""m/s², samples whose smoothed specific force is within this of g are used (tilt dominates)."""
+"""m/s², windows whose mean specific force is within this of g are used (tilt dominates)."""
 
 MAX_ARM_REACH = 2.0
 """m. Farthest plausible displacement of a wrist from where a recording starts: an arm reaches
@@ -137,13 +138,16 @@ def check_time_units(t: np.ndarray, field: str = "t") -> None:
         )
 
 
-def moving_average(x: np.ndarray, width: int) -> np.ndarray:
-    """Centred moving average over ``width`` samples of ``x`` (N, ...) along axis 0 (edges: shorter windows)."""
-    n = x.shape[0]
-    c = np.concatenate([np.zeros((1, *x.shape[1:])), np.cumsum(x, axis=0)])
-    lo = np.clip(np.arange(n) - width // 2, 0, n)
-    hi = np.clip(np.arange(n) + width - width // 2, 0, n)
-    return (c[hi] - c[lo]) / (hi - lo).reshape(-1, *([1] * (x.ndim - 1)))
+TILT_RATE = 50.0
+"""Hz, the rate the smoothed signals are evaluated at by ``tilt_rate_scale`` (the window already
+removes what a lower rate would alias; a 286 Hz BROAD trial costs a fifth)."""
+
+
+def window_means(x: np.ndarray, width: int, step: int) -> np.ndarray:
+    """Means of ``x`` (N, ...) over the windows of ``width`` samples starting at 0, step, 2 step, ..."""
+    c = np.cumsum(np.concatenate([np.zeros((1, *x.shape[1:])), x]), axis=0)
+    starts = np.arange(0, x.shape[0] - width + 1, step)
+    return (c[starts + width] - c[starts]) / width
 
 
 def tilt_rate_scale(acc: np.ndarray, gyr: np.ndarray, t: np.ndarray, window: float = TILT_WINDOW,
@@ -151,27 +155,34 @@ def tilt_rate_scale(acc: np.ndarray, gyr: np.ndarray, t: np.ndarray, window: flo
     """How the gyroscope's rate compares with the turn of the accelerometer's gravity direction.
 
     The body-frame direction of gravity u turns as du/dt = u x ω (ω the body rate in rad/s).
-    With acc (N, 3) m/s², gyr (N, 3) and t (N,) s, both smoothed over ``window`` s, and only the
-    samples whose specific force is within ``TILT_NEAR_GRAVITY`` of g (where u is gravity's
-    direction), the least-squares scale k of du/dt ≈ k·(u x gyr) is about 1 for rates in rad/s
-    and pi/180 for rates in deg/s. Returns (k, r, n): the scale, the correlation of the fit (the
-    share of the direction change the rate explains) and the number of samples used; (nan, 0, n)
-    when fewer than 10 samples qualify or the rate never tilts the sensor.
+    With acc (N, 3) m/s², gyr (N, 3) and t (N,) s, all averaged over windows of ``window`` s
+    taken at ``TILT_RATE``, and only the windows whose mean specific force is within
+    ``TILT_NEAR_GRAVITY`` of g (where u is gravity's direction), the least-squares scale k of
+    du/dt ≈ k·(u x gyr) is about 1 for rates in rad/s and pi/180 for rates in deg/s. Returns
+    (k, r, n): the scale, the correlation of the fit (the share of the direction change the rate
+    explains) and the number of windows used; (nan, 0, n) when fewer than 10 windows qualify or
+    the rate never tilts the sensor.
     """
     fs = 1.0 / float(np.median(np.diff(t)))
     width = max(1, int(round(window * fs)))
-    acc_s = moving_average(acc, width)
-    gyr_s = moving_average(gyr, width)
-    norm = np.linalg.norm(acc_s, axis=1)
-    usable = np.abs(norm - gravity) < TILT_NEAR_GRAVITY
-    usable[:width] = usable[-width:] = False
+    step = max(1, int(fs // TILT_RATE))
+    if acc.shape[0] < width + 2 * step:
+        return float("nan"), 0.0, 0
+    a = window_means(acc, width, step)
+    g = window_means(gyr, width, step)
+    tc = window_means(t, width, step)
+    norm = np.sqrt((a * a).sum(axis=1))
+    u = a / np.where(norm > 0, norm, 1.0)[:, None]
+    du = (u[2:] - u[:-2]) / (tc[2:] - tc[:-2])[:, None]  # central differences at windows 1..M-2
+    u, g = u[1:-1], g[1:-1]
+    pred = np.stack([u[:, 1] * g[:, 2] - u[:, 2] * g[:, 1], u[:, 2] * g[:, 0] - u[:, 0] * g[:, 2],
+                     u[:, 0] * g[:, 1] - u[:, 1] * g[:, 0]], axis=1)  # u x gyr
+    usable = np.abs(norm[1:-1] - gravity) < TILT_NEAR_GRAVITY
     n = int(usable.sum())
     if n < 10:
         return float("nan"), 0.0, n
-    u = acc_s / np.where(norm > 0, norm, 1.0)[:, None]
-    du = np.gradient(u, t, axis=0)[usable].ravel()
-    pred = np.cross(u, gyr_s)[usable].ravel()
-    sxx, syy, sxy = float(pred @ pred), float(du @ du), float(pred @ du)
+    x, y = pred[usable].ravel(), du[usable].ravel()
+    sxx, syy, sxy = float(x @ x), float(y @ y), float(x @ y)
     if sxx == 0.0 or syy == 0.0:
         return float("nan"), 0.0, n
     return sxy / sxx, float(sxy / np.sqrt(sxx * syy)), n

@@ -123,6 +123,9 @@ def write_csv(obj: Recording, path: str | Path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".part")
-    obj.to_frame().to_csv(tmp, index=False, float_format="%.9g")
-    tmp.replace(path)
+    try:
+        obj.to_frame().to_csv(tmp, index=False, float_format="%.9g")
+        tmp.replace(path)
+    finally:  # an interrupted or failed write leaves no .part behind
+        tmp.unlink(missing_ok=True)
     return path

@@ -85,3 +85,39 @@ def test_scheduler_without_a_cluster_is_a_clean_error():
 def test_summary_names_the_command_that_repeats_the_run():
     args = cli.build_parser().parse_args(["compare", "--scenario", "x-move", "--seeds", "2", "--out", "o d"])
     assert command.command_line(args) == "limbtrack compare --scenario x-move --seeds 2 --out 'o d'"
+
+
+def test_an_interrupted_harness_carries_the_cases_it_finished(monkeypatch):
+    """In Python (e.g. Ctrl-C in Jupyter) the KeyboardInterrupt comes back with ``partial``."""
+    harness = importlib.import_module("limbtrack.evaluation.compare")
+    real, calls = harness.run_case, []
+
+    def stop_at_the_third_case(scenario, seed, estimators):
+        calls.append(seed)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(scenario, seed, estimators)
+
+    monkeypatch.setattr(harness, "run_case", stop_at_the_third_case)
+    with pytest.raises(KeyboardInterrupt) as info:
+        harness.compare("utd-a9_s1_t1", ["kinect-hold"], seeds=4, workers=1)
+    partial = info.value.partial
+    assert list(partial.columns) == ["scenario", "seed", "estimator", "metric", "value"]
+    assert sorted(partial.seed.unique()) == [0, 1] and calls == [0, 1, 2]  # the 4th case never started
+
+
+def test_local_pool_kills_its_workers_when_the_block_ends_in_an_exception():
+    import os
+    import time
+    from pathlib import Path
+
+    from limbtrack.evaluation.executors import local_pool
+
+    start = time.monotonic()
+    with pytest.raises(RuntimeError):
+        with local_pool(2) as pool:
+            pids = {pool.submit(os.getpid).result() for _ in range(4)}
+            pool.submit(time.sleep, 60)
+            raise RuntimeError("stop")
+    assert time.monotonic() - start < 10  # not the 60 s of the sleeping task
+    assert pids and not [p for p in pids if Path(f"/proc/{p}").exists()]  # killed and reaped

@@ -1,5 +1,7 @@
 """CSV conventions: the kind is told by the columns; bad files fail with the problem named."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -50,3 +52,16 @@ def test_reading_never_writes_the_input(tmp_path):
     before = (path.read_bytes(), path.stat().st_mtime_ns)
     read_csv(path)
     assert (path.read_bytes(), path.stat().st_mtime_ns) == before
+
+
+def test_a_failed_write_leaves_no_part_file(tmp_path, monkeypatch):
+    import pandas as pd
+
+    def fail(self, path, **kwargs):
+        Path(path).write_text("half")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(pd.DataFrame, "to_csv", fail)
+    with pytest.raises(KeyboardInterrupt):
+        write_csv(Trajectory(np.array([0.0, 1.0]), np.ones((2, 3))), tmp_path / "a.csv")
+    assert list(tmp_path.iterdir()) == []

@@ -43,6 +43,7 @@ from limbtrack.preprocessing.zupt import zupt_integrate
 from limbtrack.sensors.calibration_file import Calibration
 from limbtrack.sensors.model import NOT_TRACKED, JointStream, Trajectory
 from limbtrack.tracking import ESTIMATORS, FusedSample, LiveTracker
+from limbtrack.tracking.live_tracker import GivenImuFlags
 
 ESTIMATOR_NAMES = ESTIMATORS.names
 """The fusion estimators (``tracking.ESTIMATORS``), the paper's and the Kalman family."""
@@ -274,6 +275,8 @@ def replay(estimator: str | Any, inputs: FusionInputs, saver: Saver | None = Non
       readings driving the causal rest detector;
     - neither: ``push_imu_linear`` with the given ``rest`` flags (hand-built inputs).
 
+    ``inputs.imu_ok`` (when given) replaces the pipeline's own IMU fault detector, sample by sample.
+
     estimator : a ``tracking.ESTIMATORS`` name (built at the first fix by ``make_estimator``) or
         an estimator object already built. saver : a ``filterpy.common.Saver`` saved after every
         output. imu_track : ``"causal"`` (the pipeline's ZUPT track) or ``"given"``
@@ -286,9 +289,12 @@ def replay(estimator: str | Any, inputs: FusionInputs, saver: Saver | None = Non
     if imu_track not in ("causal", "given"):
         raise ValueError(f"imu_track: expected 'causal' or 'given', got {imu_track!r}")
     est = make_estimator(estimator, inputs, **params) if isinstance(estimator, str) else estimator
+    settings = dict(tracker_params or {})
+    if inputs.imu_ok is not None:  # flags computed beforehand replace the pipeline's own fault detector
+        settings.setdefault("fault_detector", GivenImuFlags(inputs.imu_ok))
     tracker = LiveTracker(replay_calibration(inputs), estimator=est, kinect_latency=inputs.kinect_latency,
                           record_kinect=True, on_output=None if saver is None else (lambda _s: saver.save()),
-                          **(tracker_params or {}))
+                          **settings)
     if observe is not None:
         observe(tracker)
     raw = inputs.imu_acc is not None

@@ -197,3 +197,34 @@ def test_the_written_out_rotation_is_the_scipy_one():
         v = rng.normal(size=3)
         # an unnormalised quaternion (imufusion's drift) is normalised first; 1e-15: rounding of the two formulas
         np.testing.assert_allclose(rotate_one(q, v), rotate(q / np.linalg.norm(q), v), atol=1e-15 * 10)
+
+
+def test_given_imu_flags_reach_an_estimator_that_accepts_faults():
+    # a stand-in estimator class with accepts_imu_faults records the imu_ok of every predict
+    from limbtrack.estimators import GatedKalman
+    from limbtrack.tracking import ESTIMATORS
+    from limbtrack.tracking.live_tracker import GivenImuFlags
+
+    class Recording(GatedKalman):
+        accepts_imu_faults = True
+
+        def predict(self, u=None, B=None, F=None, Q=None, dt=None, imu_ok=True):
+            self.seen.append(imu_ok)
+            return super().predict(u=u, dt=dt)
+
+    ESTIMATORS.register("test-recording", Recording, ESTIMATORS.kind("gated-kalman"))
+    try:
+        events = _stream(t_end=1.5)
+        n_imu = sum(1 for e in events if e[1] == 0)
+        counts = []
+        for flag in (False, True):
+            est = Recording(dt=0.01, x0=P0)
+            est.seen = []
+            tr = LiveTracker(Calibration.given(fs=100.0), estimator=est, fault_detector=GivenImuFlags([flag] * n_imu))
+            out = _run(tr, events)
+            counts.append((est.seen.count(False), len(out)))
+    finally:
+        ESTIMATORS._kinds.pop("test-recording")
+    # every IMU step's predict carries its flag (one output per step); a Kinect frame's predict is trusted
+    (false_untrusted, n_untrusted), (false_trusted, _) = counts
+    assert false_untrusted == n_untrusted > 50 and false_trusted == 0

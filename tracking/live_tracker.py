@@ -57,6 +57,20 @@ LATENCY_WINDOW = 4096
 """Kinect frames whose latency the status keeps (p50/p99 over them)."""
 
 
+class GivenImuFlags:
+    """A fault "detector" that replays flags computed beforehand (``FusionInputs.imu_ok``): the
+    i-th accepted IMU sample gets ``flags[i]``."""
+
+    def __init__(self, flags: Sequence[bool]) -> None:
+        self.flags = np.asarray(flags, dtype=bool)
+        self._next = 0
+
+    def push(self, t: float, acc: Any, gyr: Any) -> bool:
+        ok = bool(self.flags[self._next]) if self._next < self.flags.size else True
+        self._next += 1
+        return ok
+
+
 @dataclass(frozen=True, eq=False)
 class FusedSample:
     """One fused output: t (s, Kinect clock), position (3,) m camera frame, cov (3, 3) m², source."""
@@ -339,8 +353,9 @@ class LiveTracker:
         return z, state
 
     def _trusted(self, t: float, acc: np.ndarray | None, gyr: np.ndarray | None) -> bool:
-        """The IMU fault detector's verdict on one raw sample (True without a detector or raw sample)."""
-        if self.fault_detector is None or acc is None:
+        """The IMU fault detector's verdict on one sample (True without a detector; a detector that
+        needs the raw readings is not asked about a sample without them)."""
+        if self.fault_detector is None or (acc is None and not isinstance(self.fault_detector, GivenImuFlags)):
             return True
         return bool(self.fault_detector.push(t, acc, gyr))
 
@@ -475,4 +490,4 @@ class LiveTracker:
         return sample
 
 
-__all__ = ["FusedSample", "KinectRecord", "LATENCY_WINDOW", "LiveTracker", "SOURCES", "TrackerStats"]
+__all__ = ["FusedSample", "GivenImuFlags", "KinectRecord", "LATENCY_WINDOW", "LiveTracker", "SOURCES", "TrackerStats"]

@@ -46,8 +46,8 @@ def test_calibrate_writes_a_versioned_file_fuse_reuses(session, capsys):
     again = Calibration.from_dict(cal.to_dict())
     np.testing.assert_array_equal(again.rotation, cal.rotation)
     assert again.offset == cal.offset and np.array_equal(again.gyro_bias, cal.gyro_bias)
-    rc = main(["fuse", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--calibration",
-               str(d / "cal.json"), "--out", str(d / "fused.csv")])
+    rc = main(["fuse", "--estimator", "gated-kalman", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"),
+               "--calibration", str(d / "cal.json"), "--out", str(d / "fused.csv")])
     assert rc == 0 and "calibration offset" not in capsys.readouterr().out  # no re-estimation
 
 

@@ -53,7 +53,7 @@ def test_fuse_writes_t_x_y_z_near_the_truth(recorded, estimator, capsys):
 def test_gated_kalman_through_the_cli_is_accurate(recorded):
     d, truth, rotation = recorded
     out = d / "g.csv"
-    main(["fuse", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--calibrate", "none",
+    main(["fuse", "--estimator", "gated-kalman", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--calibrate", "none",
           "--rotation", rotation, "--kinect-latency", "0.06", "--out", str(out)])
     fused = read_csv(out)
     err = np.linalg.norm(fused.pos - truth.at(fused.t), axis=1)
@@ -80,7 +80,7 @@ def unsynchronised(tmp_path_factory):
 def test_calibrate_auto_recovers_clock_and_frame(unsynchronised, capsys):
     d, truth, latency = unsynchronised
     out = d / "auto.csv"
-    rc = main(["fuse", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--calibrate", "auto",
+    rc = main(["fuse", "--estimator", "gated-kalman", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--calibrate", "auto",
                "--out", str(out)])
     printed = capsys.readouterr().out
     assert rc == 0 and "calibration offset" in printed
@@ -159,22 +159,24 @@ def test_a_wrong_rotation_is_reported_with_its_likely_cause(wrist_raise, capsys)
     # issue 16: identity instead of the camera's rotation on a simulated wrist-raise (345 mm from
     # the truth, measured; its Kinect alone is within 10 mm): rc 0 but a warning naming the cause
     d = wrist_raise
+    # (gated-kalman: it follows the IMU between fixes; a fault-tolerant estimator may ride on the Kinect)
     rc = main(["fuse", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--calibrate", "none",
-               "--rotation", "identity", "--out", str(d / "wrong.csv")])
+               "--estimator", "gated-kalman", "--rotation", "identity", "--out", str(d / "wrong.csv")])
     err = capsys.readouterr().err
     assert rc == 0 and "from its own Kinect input" in err and "wrong IMU-to-camera rotation" in err
 
 
 def test_the_default_calibrates_and_does_not_warn(wrist_raise, capsys):
     d = wrist_raise
-    rc = main(["fuse", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--out", str(d / "auto.csv")])
+    rc = main(["fuse", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--estimator", "gated-kalman",
+               "--out", str(d / "auto.csv")])
     captured = capsys.readouterr()
     assert rc == 0 and "calibration offset" in captured.out and "warning" not in captured.err
 
 
 def test_a_right_rotation_gives_no_warning(recorded, capsys):
     d, _, rotation = recorded
-    rc = main(["fuse", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--calibrate", "none",
+    rc = main(["fuse", "--estimator", "gated-kalman", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--calibrate", "none",
                "--rotation", rotation, "--kinect-latency", "0.06", "--out", str(d / "right.csv")])
     assert rc == 0 and "warning" not in capsys.readouterr().err
 
@@ -183,7 +185,7 @@ def test_fuse_reads_the_shipped_utd_mhad_format(tmp_path, capsys):
     from limbtrack.sensors.loaders.utd_mhad import utd_mhad_paths
 
     paths = utd_mhad_paths("a9_s1_t1")
-    rc = main(["fuse", "--format", "utd-mhad", "--imu", str(paths.inertial), "--kinect", str(paths.skeleton),
+    rc = main(["fuse", "--estimator", "gated-kalman", "--format", "utd-mhad", "--imu", str(paths.inertial), "--kinect", str(paths.skeleton),
                "--calibrate", "none", "--rotation", "kinect-default", "--out", str(tmp_path / "utd.csv")])
     assert rc == 0
     fused = read_csv(tmp_path / "utd.csv")

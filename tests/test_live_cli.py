@@ -38,15 +38,17 @@ def session(tmp_path_factory):
     return d
 
 
-def _files(d):
-    return ["--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--calibration", str(d / "cal.json")]
+def _files(d, estimator="gated-kalman"):
+    """The replay options; the estimator pinned (a test of the pipeline, not of the default estimator)."""
+    return ["--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--calibration", str(d / "cal.json"),
+            "--estimator", estimator]
 
 
 @pytest.mark.parametrize("estimator", ["gated-kalman", "confidence"])
 def test_live_at_speed_0_writes_what_fuse_writes(session, estimator):
     d = session
-    assert main(["fuse", *_files(d), "--estimator", estimator, "--out", str(d / f"fuse-{estimator}.csv")]) == 0
-    assert main(["live", *_files(d), "--estimator", estimator, "--speed", "0", "--status-every", "0",
+    assert main(["fuse", *_files(d, estimator), "--out", str(d / f"fuse-{estimator}.csv")]) == 0
+    assert main(["live", *_files(d, estimator), "--speed", "0", "--status-every", "0",
                  "--out", str(d / f"live-{estimator}.csv")]) == 0
     fused = (d / f"fuse-{estimator}.csv").read_bytes()
     assert fused == (d / f"live-{estimator}.csv").read_bytes()
@@ -119,7 +121,7 @@ def test_a_stdin_line_stream_follows_the_replay(session):
     d = session
     cal = Calibration.load(d / "cal.json")
     proc = subprocess.run([sys.executable, "-m", "limbtrack.evaluation.cli", "live", "--stdin", "--calibration",
-                           str(d / "cal.json"), "--status-every", "0"],
+                           str(d / "cal.json"), "--status-every", "0", "--estimator", "gated-kalman"],
                           input=_stdin_lines(d, cal), capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     streamed = pd.read_csv(pd.io.common.StringIO(proc.stdout))

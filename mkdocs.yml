@@ -30,6 +30,9 @@ plugins:
               warn_unknown_params: false
               warn_missing_types: false
             show_source: false
+            separate_signature: true  # signatures and values in code blocks, headings stay short
+            line_length: 100
+            show_signature_annotations: true
             show_root_heading: false
             show_submodules: false
             members_order: source

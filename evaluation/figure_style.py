@@ -33,7 +33,7 @@ from matplotlib.axis import Axis
 from matplotlib.figure import Figure
 from matplotlib.legend import Legend
 from matplotlib.text import Text
-from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+from matplotlib.ticker import FixedLocator, FuncFormatter, LogLocator, NullFormatter
 
 SAVE_DPI = 300
 """Resolution of every saved PNG (dots per inch)."""
@@ -209,12 +209,29 @@ def _plain_number(value: float, _pos: int | None = None) -> str:
     return f"{value:g}" if 1e-3 <= abs(value) < 1e6 else f"{value:.0e}"
 
 
+LOG_TICK_STEPS = ((1.0, 2.0, 5.0), (1.0, 3.0), (1.0,))
+"""Major log ticks per decade, densest first; the densest that keeps ``MAX_LOG_TICKS`` is used."""
+MAX_LOG_TICKS = 8
+
+
+def log_ticks(low: float, high: float) -> np.ndarray:
+    """Plain major tick values for a log axis over ``low``-``high`` (> 0): 1-2-5 steps per
+    decade, or 1-3, or decades, or every second decade, whichever is densest within ``MAX_LOG_TICKS``."""
+    low, high = (low, high) if low > 0 and high > low else (1.0, 10.0)
+    first, last = int(np.floor(np.log10(low))), int(np.ceil(np.log10(high)))
+    for steps in LOG_TICK_STEPS:
+        ticks = np.array([m * 10.0 ** e for e in range(first, last + 1) for m in steps])
+        ticks = ticks[(ticks >= low * 0.999) & (ticks <= high * 1.001)]
+        if len(ticks) <= MAX_LOG_TICKS and len(ticks) >= 2:
+            return ticks
+    stride = int(np.ceil((last - first + 1) / MAX_LOG_TICKS))
+    return 10.0 ** np.arange(first, last + 1, stride)
+
+
 def readable_log_axis(axis: Axis, low: float, high: float) -> None:
-    """Log ticks on ``axis`` labelled as plain numbers for data spanning ``low``-``high`` (> 0):
-    1-2-5 steps over up to two decades, 1-3 up to four, decades beyond that; minor ticks unlabelled."""
-    decades = np.log10(max(high, low * 10.0) / low) if low > 0 else 6.0
-    subs = (1.0, 2.0, 5.0) if decades <= 2.5 else (1.0, 3.0) if decades <= 4.5 else (1.0,)
-    axis.set_major_locator(LogLocator(base=10.0, subs=subs))
+    """Log ticks on ``axis`` labelled as plain numbers (1, 2, 5, 10, 20, ... or 1, 3, 10, 30,
+    ...) for data spanning ``low``-``high`` (> 0); minor ticks at every integer multiple, unlabelled."""
+    axis.set_major_locator(FixedLocator(log_ticks(low, high)))
     axis.set_major_formatter(FuncFormatter(_plain_number))
     axis.set_minor_locator(LogLocator(base=10.0, subs=np.arange(2, 10) * 1.0))
     axis.set_minor_formatter(NullFormatter())
@@ -238,5 +255,5 @@ __all__ = [
     "SAVE_DPI", "PUBLICATION", "PAPER_SUFFIX", "TRUTH_COLOUR", "KINECT_COLOUR", "ESTIMATOR_COLOURS",
     "SMOOTHER_SUFFIX", "MIN_COLOUR_DISTANCE", "EstimatorStyle", "paper_methods", "colour_distance", "shade",
     "generated_colour", "estimator_colour", "estimator_style", "publication_style", "figure_legend", "figure_title",
-    "readable_log_axis", "save_figure",
+    "LOG_TICK_STEPS", "MAX_LOG_TICKS", "log_ticks", "readable_log_axis", "save_figure",
 ]

@@ -254,46 +254,71 @@ def _estimator_order(present: set[str]) -> list[str]:
     return known
 
 
+COMPARISON_WIDTH_IN = 7.0
+"""Width of the comparison figure: a double column; more scenarios go to more rows, not wider."""
+BAR_SLOT_IN = 0.045
+"""Width given to one bar (inches) when the scenarios are split into rows."""
+
+
+def _comparison_row(ax, stats: pd.DataFrame, scenarios: Sequence[str], names: Sequence[str]) -> int:
+    """Grouped bars of ``scenarios`` on ``ax``; returns the number of not-run cells marked."""
+    width = 0.8 / max(len(names), 1)
+    x = np.arange(len(scenarios))
+    at_foot = blended_transform_factory(ax.transData, ax.transAxes)
+    missing = 0
+    for k, name in enumerate(names):
+        style = estimator_style(name)
+        part = stats[stats.estimator == name].set_index("scenario").reindex(scenarios)
+        offsets = x + (k - (len(names) - 1) / 2) * width
+        ax.bar(offsets, part["mean"], width, yerr=part["std"].fillna(0.0), color=style.colour, label=style.label,
+               hatch=style.hatch, error_kw={"elinewidth": 0.6, "capsize": 1.2},
+               edgecolor="black" if style.paper else "none", linewidth=0.6)
+        absent = ~np.isfinite(part["mean"].to_numpy(dtype=float))
+        if absent.any():
+            missing += int(absent.sum())
+            ax.plot(offsets[absent], np.full(absent.sum(), 0.03), NOT_RUN_MARK, ms=3.5, mew=0.8,
+                    color=style.colour, transform=at_foot, clip_on=False, gid="not-run")
+    ax.set_xticks(x, scenarios, rotation=30, ha="right", rotation_mode="anchor")
+    ax.set_xlim(-0.6, len(scenarios) - 0.4)
+    return missing
+
+
 def comparison_figure(table: pd.DataFrame, metric: str = "rmse_mm", log: bool = True) -> Figure:
     """All estimators per scenario: mean of ``metric`` over seeds, error bars ±1 std (grouped
-    bars); a cross at the foot of a bar's place marks an estimator without a value there (not run)."""
+    bars); a cross at the foot of a bar's place marks an estimator without a value there (not run).
+
+    The figure is ``COMPARISON_WIDTH_IN`` wide; when the bars would be thinner than
+    ``BAR_SLOT_IN`` the scenarios are split over several rows sharing one value axis."""
     sel = table[table.metric == metric]
     if sel.empty:
         raise ValueError(f"metric: {metric!r} is not in the table; it has {', '.join(sorted(table.metric.unique()))}")
     stats = sel.groupby(["scenario", "estimator"], sort=False)["value"].agg(["mean", "std"]).reset_index()
     scenarios = list(dict.fromkeys(sel.scenario))
     names = _estimator_order(set(sel.estimator))
-    width = 0.8 / max(len(names), 1)
+    per_row = max(1, int((COMPARISON_WIDTH_IN - 1.0) / (BAR_SLOT_IN * (len(names) + 1))))
+    rows = -(-len(scenarios) // per_row)
+    per_row = -(-len(scenarios) // rows)  # the same number of scenarios in every row
     with publication_style():
-        fig, ax = plt.subplots(figsize=(round(max(5.0, 0.3 * len(scenarios) * max(len(names), 4) / 4 + 2.6), 1), 3.2))
-        x = np.arange(len(scenarios))
-        at_foot = blended_transform_factory(ax.transData, ax.transAxes)
+        fig, axes = plt.subplots(rows, 1, figsize=(COMPARISON_WIDTH_IN, 1.9 * rows + 1.3), sharey=True, squeeze=False)
+        axes = list(axes[:, 0])
         missing = 0
-        for k, name in enumerate(names):
-            style = estimator_style(name)
-            part = stats[stats.estimator == name].set_index("scenario").reindex(scenarios)
-            offsets = x + (k - (len(names) - 1) / 2) * width
-            ax.bar(offsets, part["mean"], width, yerr=part["std"].fillna(0.0), color=style.colour, label=style.label,
-                   hatch=style.hatch, error_kw={"elinewidth": 0.6, "capsize": 1.2},
-                   edgecolor="black" if style.paper else "none", linewidth=0.6)
-            absent = ~np.isfinite(part["mean"].to_numpy(dtype=float))
-            if absent.any():
-                missing += int(absent.sum())
-                ax.plot(offsets[absent], np.full(absent.sum(), 0.02), NOT_RUN_MARK, ms=3.5, mew=0.8,
-                        color=style.colour, transform=at_foot, clip_on=False, gid="not-run")
-        ax.set_xticks(x, scenarios, rotation=45, ha="right", rotation_mode="anchor")
-        ax.set_xlim(-0.6, len(scenarios) - 0.4)
+        for r, ax in enumerate(axes):
+            chunk = scenarios[r * per_row:(r + 1) * per_row]
+            missing += _comparison_row(ax, stats, chunk, names)
+            ax.set_xlim(-0.6, per_row - 0.4)  # every row on the same scale of bar widths
         if log:
-            ax.set_yscale("log")
+            axes[0].set_yscale("log")
             values = stats["mean"].to_numpy(dtype=float)
             values = values[np.isfinite(values) & (values > 0)]
             if values.size:
-                readable_log_axis(ax.yaxis, float(values.min()), float(values.max()))
+                for ax in axes:
+                    readable_log_axis(ax.yaxis, float(values.min()), float(values.max()))
         seeds = sel.seed.nunique()
-        ax.set_ylabel(metric.replace("_mm", " (mm)").replace("_", " ") + f"\nmean ± std, {seeds} seed(s)")
-        ax.set_title(f"{metric} per scenario", loc="left")  # within the axes' width, clear of the legend
+        fig.supylabel(metric.replace("_mm", " (mm)").replace("_", " ") + f", mean ± std over {seeds} seed(s)",
+                      fontsize=PUBLICATION["axes.labelsize"])
+        axes[0].set_title(f"{metric} per scenario", loc="left")
         cross = Line2D([], [], ls="none", marker=NOT_RUN_MARK, color="black", ms=3.5, mew=0.8)
-        figure_legend(fig, loc="outside right upper", extra=[(cross, "not run (no value)")] if missing else ())
+        figure_legend(fig, axes=axes[:1], extra=[(cross, "not run (no value)")] if missing else ())
     return fig
 
 

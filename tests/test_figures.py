@@ -274,7 +274,12 @@ def test_known_estimator_colours_are_distinct():
     for i, a in enumerate(names):
         for b in names[i + 1:]:
             assert figure_style.colour_distance(colours[a], colours[b]) >= figure_style.MIN_COLOUR_DISTANCE, (a, b)
-    assert set(HARNESS_ESTIMATORS) <= set(figure_style.ESTIMATOR_COLOURS)
+    bases = {n for n in HARNESS_ESTIMATORS if not n.endswith(figure_style.SMOOTHER_SUFFIX)}
+    assert bases <= set(figure_style.ESTIMATOR_COLOURS)  # every harness estimator has its fixed colour
+    for smoother in set(HARNESS_ESTIMATORS) - bases:  # and each smoother a shade of its base's
+        base = smoother[: -len(figure_style.SMOOTHER_SUFFIX)]
+        assert figure_style.estimator_colour(smoother) == figure_style.shade(
+            figure_style.estimator_colour(base), figure_style.SMOOTHER_SHADE)
 
 
 def test_smoother_colour_is_a_darker_shade_of_its_base():
@@ -356,3 +361,28 @@ def test_drift_correction_figures_are_whole_and_saved(tmp_path):
         assert_figure_whole(fig)
         assert_saved(fig, tmp_path, name)
         plt.close(fig)
+
+
+def test_many_scenarios_go_to_more_rows_not_a_wider_figure(tmp_path):
+    table, names = _wide_table()
+    many = pd.concat([table.assign(scenario=table.scenario + f"-{k}") for k in range(6)], ignore_index=True)
+    fig = figures.comparison_figure(many)
+    assert fig.get_figwidth() == pytest.approx(figures.COMPARISON_WIDTH_IN)
+    assert len(fig.axes) > 1
+    fig.canvas.draw()
+    ticks = [t.get_text() for ax in fig.axes for t in ax.get_xticklabels() if t.get_text()]
+    assert sorted(ticks) == sorted(many.scenario.unique())  # each scenario once, in one row
+    marks = [line for ax in fig.axes for line in ax.get_lines() if line.get_gid() == "not-run"]
+    assert sum(len(m.get_xdata()) for m in marks) == 2 * 6
+    assert_figure_whole(fig)
+    assert_saved(fig, tmp_path, "comparison_rows")
+    plt.close(fig)
+
+
+@pytest.mark.parametrize("low, high", [(3.0, 40.0), (0.3, 300.0), (2.0, 3e4), (1.0, 1e9)])
+def test_log_ticks_are_plain_steps_within_the_data_and_few(low, high):
+    ticks = figure_style.log_ticks(low, high)
+    assert 2 <= len(ticks) <= figure_style.MAX_LOG_TICKS
+    mantissas = ticks / 10.0 ** np.floor(np.log10(ticks) + 1e-9)
+    assert set(np.round(mantissas, 6)) <= {1.0, 2.0, 3.0, 5.0}
+    assert ticks.min() >= low * 0.999 or high / low > 1e8

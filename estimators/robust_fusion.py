@@ -23,8 +23,9 @@ accelerates: the Kinect positions then disagree with the integrated ``u`` along 
 is the online refinement of the calibration the issue asks for; the prior ``rotation_std0`` is
 the calibration's own uncertainty (a few degrees for a good fit, tens for a short real trial).
 
-Process noise: the control's white error ``σ_a`` per sample through ``B`` (``Q_a = σ_a² B Bᵀ``),
-bias and rotation random walks (``σ_b² dt``, ``σ_θ² dt``).
+Process noise: the control's white error per sample through ``B``,
+``Q_a = (σ_a² + σ_o² |u|²) B Bᵀ`` (sensor noise, and the AHRS's attitude jitter ``σ_o`` turning
+the acceleration), bias and rotation random walks (``σ_b² dt``, ``σ_θ² dt``).
 
 **IMU faults.** ``predict(u, dt, imu_ok=False)`` (a sample the IMU fault detector distrusts,
 ``preprocessing.imu_faults``) drops the IMU for that step: ``u`` is replaced by 0 and the model is
@@ -130,6 +131,9 @@ class RobustFusion(KalmanFilter):
         uncertainty; 0.1 rad ≈ 5.7 deg).
     rotation_walk : rad/√s, σ_θ, random-walk density of the rotation error (the AHRS's heading
         drift without a magnetometer).
+    orientation_std : rad, white part of the AHRS's attitude error: it adds ``orientation_std·|u|``
+        to the control error of a step (a 1° jitter at 40 m/s² is 0.7 m/s²; the slow part of the
+        attitude error is the rotation-error state).
     fault_accel_std : m/s², white acceleration per sample assumed where the IMU is distrusted.
     gate_probability : probability mass inside the chi-square gate (3 dof).
     reanchor_after : consecutive self-consistent rejected tracked frames that re-anchor the filter (>= 2).
@@ -148,14 +152,15 @@ class RobustFusion(KalmanFilter):
 
     def __init__(self, dt: float = 0.01, x0: np.ndarray | None = None, accel_std: float = 0.1,
                  meas_std: float = 0.006, bias_walk: float = 0.04, bias_std0: float = 0.2,
-                 rotation_std0: float = 0.05, rotation_walk: float = 0.002, fault_accel_std: float = 3.0,
+                 rotation_std0: float = 0.05, rotation_walk: float = 0.002, orientation_std: float = 0.02,
+                 fault_accel_std: float = 3.0,
                  gate_probability: float = 0.999, reanchor_after: int = 8, max_speed: float = 5.0,
                  inferred_scale: float = 9.0, zupt_std: float = 0.01, kinect_timeout: float = 0.15,
                  run_gap: float = 0.12, pos_std0: float = 0.05, vel_std0: float = 0.1) -> None:
         super().__init__(dim_x=12, dim_z=3, dim_u=3)
         for name, val in (("accel_std", accel_std), ("meas_std", meas_std), ("bias_walk", bias_walk),
                           ("bias_std0", bias_std0), ("rotation_std0", rotation_std0),
-                          ("rotation_walk", rotation_walk), ("fault_accel_std", fault_accel_std),
+                          ("rotation_walk", rotation_walk), ("orientation_std", orientation_std), ("fault_accel_std", fault_accel_std),
                           ("max_speed", max_speed), ("inferred_scale", inferred_scale), ("zupt_std", zupt_std),
                           ("kinect_timeout", kinect_timeout), ("run_gap", run_gap), ("pos_std0", pos_std0), ("vel_std0", vel_std0)):
             if not (np.isfinite(val) and val > 0):
@@ -166,7 +171,7 @@ class RobustFusion(KalmanFilter):
             raise ValueError(f"reanchor_after: must be >= 2 frames (a slope needs two), got {reanchor_after}")
         self.accel_std, self.meas_std = float(accel_std), float(meas_std)
         self.bias_walk, self.rotation_walk = float(bias_walk), float(rotation_walk)
-        self.fault_accel_std = float(fault_accel_std)
+        self.fault_accel_std, self.orientation_std = float(fault_accel_std), float(orientation_std)
         self.gate_probability = float(gate_probability)
         self.threshold = float(chi2.ppf(self.gate_probability, 3))
         self.reanchor_after, self.max_speed = int(reanchor_after), float(max_speed)
@@ -190,6 +195,7 @@ class RobustFusion(KalmanFilter):
         self.dt = check_dt(dt)
         self._poly = np.stack([self._model_polynomial(False), self._model_polynomial(True)])
         self._model_dt, self._model_ok = math.nan, True
+        self._bbt, self._bbt_dt = np.zeros((12, 12)), math.nan
         self.F, self.B, self.Q = self.transition(np.zeros(3), self.dt, True)
         self.time_ = 0.0
         self.imu_ok_ = True
@@ -216,13 +222,23 @@ class RobustFusion(KalmanFilter):
             self._model_dt, self._model_ok = dt, ok
         F0, B, Q = self._F0, self._B0, self._Q0
         F = F0.copy()
-        if imu_ok:
+        if ok:
+            uu = float(u[0]) ** 2 + float(u[1]) ** 2 + float(u[2]) ** 2
+            if uu > 0.0:  # the attitude error's white part turns |u| into a control error
+                Q = Q + (self.orientation_std**2 * uu) * self._BBt(dt)
+
             x, y, z = float(u[0]), float(u[1]), float(u[2])
             su = np.array(((0.0, -z, y), (z, 0.0, -x), (-y, x, 0.0)))  # [u]x
             h2 = 0.5 * dt * dt
             F[0:3, 9:12] = su * -h2
             F[3:6, 9:12] = su * -dt
         return F, B, Q
+
+    def _BBt(self, dt: float) -> np.ndarray:
+        """(12, 12) ``B Bᵀ`` of an interval ``dt`` (cached with the interval)."""
+        if dt != self._bbt_dt:
+            self._bbt, self._bbt_dt = self._B0 @ self._B0.T, dt
+        return self._bbt
 
     def _model_polynomial(self, imu_ok: bool) -> np.ndarray:
         """(5, 324): row k holds the coefficient of dt^k of [F without the rotation coupling, B, Q]

@@ -7,7 +7,7 @@ Three families (``SCENARIO_GROUPS``):
   scenario from ``evaluation.scenarios`` (the paper's experiments and reach-and-return), an IMU
   simulated with a datasheet preset (``sensors.imu_sim``) and a Kinect v2 skeleton stream with the
   scenario's occlusions (``sensors.kinect_sim``). Truth: the 1 kHz motion in the camera frame.
-- **semi-real** (``"broad-14"``, ``"broad-16"``): a real BROAD IMU (``sensors.load_broad_trial``,
+- **semi-real** (``"broad-14"``, ``"broad-16"``, ``"broad-21"``, ``"broad-24"``, ``"broad-27"``): a real BROAD IMU (``sensors.load_broad_trial``,
   a window of ``window_s`` seconds starting 2 s before a movement onset, block-averaged to
   ~95 Hz) with its optical truth; a Kinect v2 stream is simulated from that truth at 30 Hz (noise, an occlusion in
   every ~5 s of movement, spontaneous artefacts) and expressed in the optical frame.
@@ -239,8 +239,14 @@ def synthetic_case(scenario: str, preset: str, seed: int, imu_fs: float = SYNTHE
 
 # --- semi-real (BROAD) -------------------------------------------------------------------------
 
-BROAD_TRIALS = (14, 16)
-"""Shipped BROAD trial numbers."""
+BROAD_TRIALS = (14, 16, 21, 24, 27)
+"""Shipped BROAD trial numbers: 14 slow and 16 fast translations, 21 fast combined rotation and
+translation, 24 tapped IMU (shocks), 27 a phone vibrating on the IMU (``datasets/broad/SOURCE.md``)."""
+BROAD_ROBUST_PARAMS = {"accel_std": 1.0}
+"""``RobustFusion`` noise level for BROAD's real IMU through the pipeline's causal AHRS: 1 m/s²
+of white control error (the simulated-IMU default 0.1 made the filter reject 630 of 790 Kinect
+frames on the fast trial 21, 428 mm RMSE; 1.0 gave 20.5 mm; 0.5 gave 325 mm). Chosen on trial 21,
+seed 0, and checked on the other four trials (2 seeds)."""
 BROAD_DECIMATE = 3
 """Block-average factor for the 285.714 Hz BROAD IMU (to ~95 Hz, the rate of the synthetic IMUs)."""
 
@@ -334,7 +340,7 @@ def broad_case(number: int, seed: int, window_s: float = 30.0, occlusion_s: floa
         artefact=_artefact_of(kin_truth), alignment=how,
         description=(f"BROAD {trial.name}: real IMU ({imu.fs:.1f} Hz, {window_s:g} s window at {trial.t[win][0]:.1f} s), "
                      f"optical truth, simulated Kinect {kinect} in the optical frame"),
-        extras={"kinect_truth_t": np.asarray(kin_truth.t)},
+        extras={"kinect_truth_t": np.asarray(kin_truth.t), "robust_params": dict(BROAD_ROBUST_PARAMS)},
     )
 
 

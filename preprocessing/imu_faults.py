@@ -19,13 +19,14 @@ not the arm's motion. Four kinds of fault are told from the IMU stream alone, sa
   ``vibration_window_s``; shock samples and the ``RING_S`` after them left out) above ``vibration_rms``. BROAD, 0.25 s RMS in
   the movement phases: undisturbed trials' 99th percentiles 0.59, 0.99, 1.42 m/s²; the
   phone-vibration trial 27's median 3.6 m/s². Default 2.0 m/s². Vibration far above the motion
-  band integrates to almost no displacement, but it biases the orientation filter's
-  accelerometer correction and aliases at low rates, so its samples are flagged.
+  band integrates to almost no displacement (it can bias the orientation filter's accelerometer
+  correction and alias at low rates): it is reported, and distrusted only with
+  ``distrust_vibration`` (see the parameter for the measurement behind the default).
 - **gap**: an interval longer than ``gap_periods / fs`` (a lost sample or more), a clock that
   does not advance (a jump back, a repeated stamp), or a non-finite value. The sample after a
   gap is flagged (an integrator would stretch it over the gap) and the high-pass filter restarts.
 
-Every fault also flags the following ``hold_s`` seconds (a tap rings, a gap's first samples
+Every distrusted fault also flags the following ``hold_s`` seconds (a tap rings, a gap's first samples
 restart the filter). At rates ≤ 2·``motion_band_hz`` / 0.8 there is little band left above
 the motion (UTD-MHAD's 50 Hz gives a 20 Hz cut-off, which fast throws reach): there the
 shock and vibration tests lose their margin and mainly saturation and gaps are reliable.
@@ -63,6 +64,12 @@ class ImuFaultDetector:
     vibration_window_s : s, time constant of the RMS average.
     gap_periods : an interval longer than this many nominal periods is a gap.
     hold_s : s, samples after a fault that stay distrusted.
+    distrust_vibration : whether a vibrating sample is distrusted (``push`` False) or only reported
+        (``reason`` "vibration", ``push`` True). Default False, measured: on BROAD trial 27 (a phone
+        vibrating through 80 % of the movement) ``RobustFusion`` with those samples distrusted runs on
+        the Kinect alone for most of the trial and is 3x worse than ``gated-kalman`` integrating them
+        (``benchmarks/real_fusion.py``); vibration far above the motion band integrates to almost
+        no displacement.
 
     Attributes
     ----------
@@ -79,7 +86,7 @@ class ImuFaultDetector:
     def __init__(self, fs: float, acc_range: float | None = None, gyr_range: float | None = None,
                  clip_tolerance: float = 2e-3, motion_band_hz: float = 30.0, shock_acc: float = 20.0,
                  vibration_rms: float = 2.0, vibration_window_s: float = 0.25, gap_periods: float = 1.5,
-                 hold_s: float = 0.05) -> None:
+                 hold_s: float = 0.05, distrust_vibration: bool = False) -> None:
         if not (np.isfinite(fs) and fs > 0):
             raise ValueError(f"fs: sample rate must be a positive number of Hz, got {fs}")
         for name, val in (("acc_range", acc_range), ("gyr_range", gyr_range)):
@@ -104,6 +111,8 @@ class ImuFaultDetector:
         self._alpha = 1.0 - math.exp(-1.0 / (vibration_window_s * self.fs))
         self.max_dt = float(gap_periods) / self.fs
         self.hold_samples = int(math.ceil(hold_s * self.fs))
+        self.distrusted = frozenset(("saturation", "shock", "gap", "non-finite")) | (
+            {"vibration"} if distrust_vibration else set())
         self.reason = "ok"
         self.highpass_norm = math.nan
         self.vibration_level = 0.0
@@ -165,13 +174,13 @@ class ImuFaultDetector:
                     reason = "shock"
                 elif self.vibration_level > self.vibration_rms:
                     reason = "vibration"
-        if reason != "ok":
+        if reason in self.distrusted:
             self._hold = self.hold_samples
         elif self._hold > 0:
             self._hold -= 1
             reason = "hold"
         self.reason = reason
-        return reason == "ok"
+        return reason not in self.distrusted and reason != "hold"
 
 
 def imu_fault_reasons(t: np.ndarray, acc: np.ndarray, gyr: np.ndarray, fs: float | None = None,
@@ -216,11 +225,14 @@ def imu_fault_reasons(t: np.ndarray, acc: np.ndarray, gyr: np.ndarray, fs: float
 
 def imu_fault_flags(t: np.ndarray, acc: np.ndarray, gyr: np.ndarray, fs: float | None = None,
                     saturated: np.ndarray | None = None, **params: float) -> np.ndarray:
-    """(N,) bool, True where the IMU sample is trusted (``imu_fault_reasons`` == ``"ok"``).
+    """(N,) bool, True where the IMU sample is trusted (its reason is "ok", or "vibration" unless
+    ``distrust_vibration``).
 
     Causal: the flag of sample k depends on samples 0..k only. Inputs as ``imu_fault_reasons``.
     """
-    return imu_fault_reasons(t, acc, gyr, fs=fs, saturated=saturated, **params) == 0
+    codes = imu_fault_reasons(t, acc, gyr, fs=fs, saturated=saturated, **params)
+    trusted = [FAULT_REASONS.index("ok")] + ([] if params.get("distrust_vibration") else [FAULT_REASONS.index("vibration")])
+    return np.isin(codes, trusted)
 
 
 __all__ = ["FAULT_REASONS", "ImuFaultDetector", "imu_fault_flags", "imu_fault_reasons"]

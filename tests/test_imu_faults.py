@@ -43,7 +43,7 @@ def test_vibration_is_flagged_while_it_lasts():
     t, acc, gyr = arm_motion()
     on = (t >= 2.0) & (t < 4.0)
     acc[on, 0] += 5.0 * np.sin(2 * np.pi * 80.0 * t[on])  # a motor at 80 Hz, RMS 3.5 m/s² (> 2.0)
-    codes = imu_fault_reasons(t, acc, gyr, fs=FS)
+    codes = imu_fault_reasons(t, acc, gyr, fs=FS, distrust_vibration=True)
     # EMA of squares, tau 0.25 s, from 0 to 12.5 (m/s²)²: crosses 2.0² after 0.25 ln(1/(1-4/12.5)) = 0.10 s;
     # after the end it decays below 2.0² after 0.25 ln(12.5/4) = 0.28 s, then the 0.05 s hold
     inside = (t >= 2.15) & (t < 4.0)
@@ -51,6 +51,11 @@ def test_vibration_is_flagged_while_it_lasts():
     assert np.all(codes[t < 2.0] == 0)
     assert np.all(codes[t >= 4.4] == 0)
     assert FAULT_REASONS[codes[np.flatnonzero(inside)[0]]] == "vibration"
+    # by default vibration is reported but trusted (no hold after it)
+    flags = imu_fault_flags(t, acc, gyr, fs=FS)
+    assert flags.all()
+    assert np.array_equal(imu_fault_reasons(t, acc, gyr, fs=FS) == FAULT_REASONS.index("vibration"),
+                          codes == FAULT_REASONS.index("vibration"))
 
 
 def test_saturation_at_the_range_only():

@@ -51,6 +51,9 @@ from limbtrack.evaluation.harness_scenarios import broad_case, build_case  # noq
 from limbtrack.evaluation.summary import aggregate, markdown_table  # noqa: E402
 
 FUSED = "gated-kalman"
+FUSED_CHECKED = ("gated-kalman", "gated-kalman-rts")
+"""Fused tracks whose issue-15 targets are checked: the causal filter and, where the harness has
+it, its offline RTS-smoothed form (an assessment is made after the session, so offline is allowed)."""
 KINECT_ALONE = ("kinect-hold", "kinect-interp")
 
 
@@ -215,29 +218,29 @@ def validation(scenarios, seeds: int, broad_window: float) -> None:
 
 
 def broad_checks(agg: pd.DataFrame, scen: str) -> None:
-    """The issue-15 semi-real targets for the fused track on ``scen`` (means over seeds)."""
+    """The issue-15 semi-real targets for each fused track of ``FUSED_CHECKED`` on ``scen`` (means over seeds)."""
     means = agg[agg.scenario == scen].pivot(index="estimator", columns="metric", values="mean")
-    if FUSED not in means.index:
-        return
-    f = means.loc[FUSED]
     k = means.loc[[e for e in KINECT_ALONE if e in means.index]]
 
     def best(metric: str) -> float:
         return float(np.nanmin(k[metric])) if metric in k and np.isfinite(k[metric]).any() else float("nan")
 
-    checks = [("fused: truth movements found", f"{f.get('assess_found_pct', np.nan):.0f} % (target 80 %)",
-               f.get("assess_found_pct", 0) >= 80),
-              ("fused SPARC error < Kinect alone's (in truth windows)",
-               f"{f.get('assess_window_sparc_abs_err', np.nan):.3f} vs {best('assess_window_sparc_abs_err'):.3f}",
-               f.get("assess_window_sparc_abs_err", np.inf) < best("assess_window_sparc_abs_err")),
-              ("fused peak-speed error < Kinect alone's (in truth windows)",
-               f"{f.get('assess_window_peak_speed_err_pct', np.nan):.1f} % vs {best('assess_window_peak_speed_err_pct'):.1f} %",
-               f.get("assess_window_peak_speed_err_pct", np.inf) < best("assess_window_peak_speed_err_pct")),
-              ("fused peak-speed error (matched movements)", f"{f.get('assess_peak_speed_err_pct', np.nan):.1f} % "
-               "(target 10 %)", f.get("assess_peak_speed_err_pct", np.inf) <= 10)]
-    print(f"   targets on {scen} ({FUSED} against {', '.join(KINECT_ALONE)}):")
-    for name, value, ok in checks:
-        print(f"   {name:<58} {value:<26} {'PASS' if ok else 'FAIL'}")
+    for fused in [e for e in FUSED_CHECKED if e in means.index]:
+        f = means.loc[fused]
+        checks = [("truth movements found", f"{f.get('assess_found_pct', np.nan):.0f} % (target 80 %)",
+                   f.get("assess_found_pct", 0) >= 80),
+                  ("SPARC error < Kinect alone's (in truth windows)",
+                   f"{f.get('assess_window_sparc_abs_err', np.nan):.3f} vs {best('assess_window_sparc_abs_err'):.3f}",
+                   f.get("assess_window_sparc_abs_err", np.inf) < best("assess_window_sparc_abs_err")),
+                  ("peak-speed error < Kinect alone's (in truth windows)",
+                   f"{f.get('assess_window_peak_speed_err_pct', np.nan):.1f} % vs "
+                   f"{best('assess_window_peak_speed_err_pct'):.1f} %",
+                   f.get("assess_window_peak_speed_err_pct", np.inf) < best("assess_window_peak_speed_err_pct")),
+                  ("peak-speed error (matched movements)", f"{f.get('assess_peak_speed_err_pct', np.nan):.1f} % "
+                   "(target 10 %)", f.get("assess_peak_speed_err_pct", np.inf) <= 10)]
+        print(f"   targets on {scen}, {fused} against the best of {', '.join(KINECT_ALONE)}:")
+        for name, value, ok in checks:
+            print(f"     {name:<52} {value:<26} {'PASS' if ok else 'FAIL'}")
 
 
 def main() -> None:

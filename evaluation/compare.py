@@ -138,8 +138,8 @@ def compare(scenarios: Sequence[str] | str | None = None, estimators: Sequence[s
         bar = Progress(len(tasks), None if progress is True else progress)
     rows: list[tuple] = []
     problems: list[str] = []
-    try:
-        with make_executor(workers, scheduler) as executor:
+    with make_executor(workers, scheduler) as executor:
+        try:
             pending = []
             for s, seed in tasks:
                 future = executor.submit(run_case, s, seed, ests)
@@ -155,11 +155,11 @@ def compare(scenarios: Sequence[str] | str | None = None, estimators: Sequence[s
                 r, p = future.result()
                 rows += r
                 problems += p
-    except KeyboardInterrupt as stop:
-        if bar is not None:
-            bar.close()
-        stop.partial = tidy_table(rows, problems, names)
-        raise
+        except KeyboardInterrupt as stop:  # closed before the executor cancels the rest (their callbacks)
+            if bar is not None:
+                bar.close()
+            stop.partial = tidy_table(rows, problems, names)
+            raise
     return tidy_table(rows, problems, names)
 
 

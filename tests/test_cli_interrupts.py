@@ -149,3 +149,36 @@ def test_a_complete_run_removes_an_earlier_partial_table(tmp_path):
     assert cli.main(["compare", "--scenario", "utd-a9_s1_t1", "--seeds", "1", "--workers", "1", "--estimator",
                      "kinect-hold", "--out", str(out), "--quiet", "--no-figures"]) == 0
     assert not (out / "results.partial.csv").exists() and (out / "results.csv").exists()
+
+
+def free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_ctrl_c_on_a_dask_cluster_stops_compare_and_cancels_its_tasks(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    dask = str(Path(sys.executable).with_name("dask"))
+    address = f"tcp://127.0.0.1:{free_port()}"
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL, "start_new_session": True}
+    scheduler = subprocess.Popen([dask, "scheduler", "--port", address.rsplit(":", 1)[1], "--no-dashboard"], **quiet)
+    worker = subprocess.Popen([dask, "worker", address, "--nworkers", "1", "--nthreads", "1", "--no-dashboard"], **quiet)
+    try:
+        with distributed.Client(address, timeout="60s") as client:
+            client.wait_for_workers(1, timeout=60)
+            run = Run(tmp_path / "dask", "--scheduler", address)
+            run.wait_for_cases(1)
+            elapsed = run.stop([(signal.SIGINT, 0.0)])
+            assert run.proc.returncode == 130 and elapsed < STOP_WITHIN, run.err.decode()
+            lines = run.message_lines()
+            assert len(lines) == 1 and lines[0].startswith("limbtrack compare: interrupted (SIGINT); the ")
+            assert not re.search(rb"\] 12/12", run.err)  # the bar stopped with the run, cancelled tasks not counted
+            time.sleep(1.0)
+            assert all(not tasks for tasks in client.processing().values())  # nothing left running on the cluster
+    finally:
+        for proc in (worker, scheduler):
+            os.killpg(proc.pid, signal.SIGTERM)
+            proc.wait(30)

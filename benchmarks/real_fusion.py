@@ -1,0 +1,243 @@
+"""Diagnosis of fusion on real and semi-real recordings (issue 13): where the error comes from.
+
+Run:  python benchmarks/real_fusion.py [--seeds 5] [--broad-seeds 2] [--trials a9_s1_t1 ...]
+
+1. **Real (UTD-MHAD)**, every shipped right-wrist trial, the harness's own cases
+   (``evaluation.harness_scenarios.utd_case``: two held-out 0.4 s Kinect stretches per seed, the
+   held-out Kinect samples are the truth). Per estimator, the trial's held-out RMSE (mean over
+   seeds) as a multiple of ``kinect-hold`` (causal) or ``kinect-interp`` (offline): median over
+   trials and the share of trials below 1. Rotation decomposition for ``robust``:
+
+   - ``robust``: as the harness runs it (the calibration's rotation, or its Kabsch fall-back on
+     the kept samples, and the live pipeline's causal AHRS);
+   - ``robust [offline AHRS]``: the same rotation on the offline AHRS's earth frame
+     (``sensors.orientation.earth_frame_imu``);
+   - ``robust [whole-trial rotation]``: the Kabsch rotation fitted over the whole trial, held-out
+     samples included (it sees the truth: an upper bound on what a better rotation can give);
+   - ``bridge``: the issue's crude bridge, the whole-trial rotation and plain double integration
+     from the last Kinect position with a three-frame Kinect velocity.
+
+   Per held-out stretch: the error at its first truth sample (position), the velocity error at its
+   start (the estimate's mean velocity over the first 0.1 s against the slope of the first three
+   held-out samples), and the growth (error at the last truth sample minus the first); and the
+   gate's decisions around each failure (share of Kinect frames rejected in the 1 s after the
+   stretch, for the stretches the estimator bridged worse than ``kinect-hold`` and the others).
+2. **Semi-real (BROAD)**, trials 14, 16, 21, 24, 27 (``broad_case``: real IMU, optical truth, a
+   simulated Kinect v2): with the calibration's rotation and with BROAD's optical orientation
+   (``alignment="oracle-orientation"``). Clear view: IMU samples outside every occlusion and the
+   0.5 s after it, RMSE as a multiple of the Kinect's own error there (its clean frames at their
+   capture time). Occlusion: RMSE as a multiple of ``kinect-interp``'s.
+
+Targets (issue 13): real, robust median ≤ 0.6x kinect-hold and below it on ≥ 85 % of trials, best
+``-rts`` ≤ 0.9x kinect-interp; semi-real, clear view ≤ 0.9x the Kinect's, occlusion ≤ 0.3x
+kinect-interp. The figures printed are this run's, nothing is stored.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from limbtrack.evaluation.estimator_runs import EstimatorResult, run_estimator
+from limbtrack.evaluation.fusion_runner import replay
+from limbtrack.evaluation.harness_scenarios import (BROAD_TRIALS, JOINT, Case, broad_case,
+                                                    kinect_acceleration_rotation, utd_case)
+from limbtrack.evaluation.metrics import paired
+from limbtrack.sensors import Trajectory
+from limbtrack.sensors.kinect_sim import CLEAN
+from limbtrack.sensors.loaders import load_utd_mhad_trial, shipped_utd_mhad_trials
+from limbtrack.sensors.loaders.utd_mhad import WRIST_ACTIONS, parse_stem
+from limbtrack.sensors.orientation import earth_frame_imu
+
+REAL_ESTIMATORS = ("kinect-hold", "kinect-interp", "kalman", "gated-kalman", "robust",
+                   "kalman-rts", "gated-kalman-rts", "robust-rts")
+OFFLINE = ("kinect-interp", "kalman-rts", "gated-kalman-rts", "robust-rts")
+STRETCH_ESTIMATORS = ("kalman", "gated-kalman", "robust", "robust [whole-trial rotation]", "bridge")
+
+
+def rms(values: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(np.sum(np.atleast_2d(values) ** 2, axis=1))))
+
+
+def at(traj: Trajectory, t: np.ndarray) -> np.ndarray:
+    return np.stack([np.interp(t, traj.t, traj.pos[:, a]) for a in range(3)], axis=1)
+
+
+# -- real ------------------------------------------------------------------------------------------
+def variant_runs(case: Case, stem: str) -> dict[str, Trajectory]:
+    """robust with the offline AHRS, with the whole-trial rotation; the crude bridge."""
+    imu, joints = load_utd_mhad_trial(stem)
+    earth = earth_frame_imu(imu)
+    params = case.extras.get("robust_params", {})
+    offline = replace(case.inputs, earth_to_camera=None)  # lin_acc: the offline AHRS, the case's rotation
+    whole_R = kinect_acceleration_rotation(earth, joints, JOINT)  # sees the held-out samples
+    whole = replace(offline, lin_acc=np.asarray(earth.lin_acc) @ whole_R.T)
+    out = {"robust [offline AHRS]": replay("robust", offline, **params).trajectory,
+           "robust [whole-trial rotation]": replay("robust", whole, **params).trajectory}
+    out["bridge"] = crude_bridge(case, whole.lin_acc)
+    return out
+
+
+def crude_bridge(case: Case, lin_acc_cam: np.ndarray) -> Trajectory:
+    """Kinect where tracked; over each stretch, double integration of ``lin_acc_cam`` from the
+    last Kinect position with the slope of the last three Kinect frames (the issue's bridge)."""
+    inp = case.inputs
+    ok = np.all(np.isfinite(inp.kinect_pos), axis=1)
+    t_imu = inp.t_imu
+    pos = at(Trajectory(t=inp.t_kinect[ok], pos=inp.kinect_pos[ok]), t_imu)
+    for a, b in case.occlusions:
+        before = np.flatnonzero(ok & (inp.t_kinect < a))
+        if before.size < 3:
+            continue
+        j, tj = before[-3:], inp.t_kinect[before[-3:]]
+        ta, p0 = tj[-1], inp.kinect_pos[j[-1]]
+        v0 = np.polyfit(tj - ta, inp.kinect_pos[j], 1)[0]
+        m = (t_imu >= ta) & (t_imu <= b + 0.1)
+        t, acc = t_imu[m], lin_acc_cam[m]
+        dt = np.diff(t)[:, None]
+        vel = v0 + np.concatenate([[np.zeros(3)], np.cumsum(0.5 * (acc[1:] + acc[:-1]) * dt, axis=0)])
+        p = p0 + np.concatenate([[np.zeros(3)], np.cumsum(0.5 * (vel[1:] + vel[:-1]) * dt, axis=0)])
+        pos[m] = p
+    return Trajectory(t=t_imu, pos=pos, name="bridge")
+
+
+def stretch_rows(case: Case, trajs: dict[str, Trajectory], results: dict[str, EstimatorResult]) -> list[dict]:
+    """Per held-out stretch and estimator: error at start, velocity error at start, growth,
+    RMSE, the hold's RMSE, and the share of Kinect frames rejected in the 1 s after it."""
+    rows = []
+    inp = case.inputs
+    ok = np.all(np.isfinite(inp.kinect_pos), axis=1)
+    for a, b in case.occlusions:
+        sel = (case.truth_t >= a) & (case.truth_t < b)
+        tt, truth = case.truth_t[sel], case.truth_pos[sel]
+        if tt.size < 3:
+            continue
+        before = np.flatnonzero(ok & (inp.t_kinect < a))
+        hold = rms(truth - inp.kinect_pos[before[-1]])
+        v_true = np.polyfit(tt[:3] - tt[0], truth[:3], 1)[0]
+        for name, traj in trajs.items():
+            if name not in STRETCH_ESTIMATORS:
+                continue
+            est = at(traj, tt)
+            err = np.linalg.norm(est - truth, axis=1)
+            early = (traj.t >= tt[0] - 0.05) & (traj.t <= tt[0] + 0.1)
+            v_est = np.polyfit(traj.t[early] - tt[0], traj.pos[early], 1)[0] if early.sum() >= 2 else np.full(3, np.nan)
+            res = results.get(name)
+            rejected = np.nan
+            if res is not None and res.rejected is not None:
+                after = (inp.t_kinect >= b) & (inp.t_kinect < b + 1.0) & ok
+                rejected = float(np.mean(res.rejected[after])) if after.any() else np.nan
+            rows.append(dict(estimator=name, start_mm=1e3 * err[0], vel_err=float(np.linalg.norm(v_est - v_true)),
+                             growth_mm=1e3 * (err[-1] - err[0]), rmse_mm=1e3 * rms(est - truth), hold_mm=1e3 * hold,
+                             rejected_after=rejected))
+    return rows
+
+
+def real_part(trials: list[str], seeds: int) -> None:
+    per_trial: dict[str, dict[str, list[float]]] = {}
+    stretches: list[dict] = []
+    alignments: dict[str, int] = {}
+    t0 = time.time()
+    for stem in trials:
+        per_trial[stem] = {}
+        for seed in range(seeds):
+            case = utd_case(stem, seed)
+            key = case.alignment.split(" (")[0]
+            alignments[key] = alignments.get(key, 0) + 1
+            results = {n: run_estimator(n, case) for n in REAL_ESTIMATORS}
+            trajs = {n: r.trajectory for n, r in results.items()}
+            trajs.update(variant_runs(case, stem))
+            for name, traj in trajs.items():
+                err = paired(case, EstimatorResult(name, traj)).error
+                per_trial[stem].setdefault(name, []).append(1e3 * rms(err))
+            stretches += stretch_rows(case, trajs, results)
+    print(f"## Real: UTD-MHAD, {len(trials)} right-wrist trials x {seeds} seeds ({time.time() - t0:.0f} s); "
+          f"rotations used: {alignments}\n")
+    names = list(next(iter(per_trial.values())))
+    mean = {n: np.array([np.mean(per_trial[s][n]) for s in trials]) for n in names}
+    print("| estimator | median RMSE mm | median x kinect-hold | below kinect-hold | median x kinect-interp | below kinect-interp |")
+    print("|---|---|---|---|---|---|")
+    for n in names:
+        rh, ri = mean[n] / mean["kinect-hold"], mean[n] / mean["kinect-interp"]
+        print(f"| {n}{' (offline)' if n in OFFLINE else ''} | {np.median(mean[n]):.0f} | {np.median(rh):.2f} | "
+              f"{np.mean(rh < 1):.0%} | {np.median(ri):.2f} | {np.mean(ri < 1):.0%} |")
+    print("\nPer held-out stretch (medians; velocity error in m/s; 'rejected after' = share of Kinect "
+          "frames rejected in the 1 s after the stretch, for stretches bridged worse / better than kinect-hold):\n")
+    print("| estimator | error at start mm | velocity error at start | growth mm | RMSE mm | hold mm | worse than hold | rejected after (worse / better) |")
+    print("|---|---|---|---|---|---|---|---|")
+    for n in STRETCH_ESTIMATORS:
+        rows = [r for r in stretches if r["estimator"] == n]
+        if not rows:
+            continue
+        worse = np.array([r["rmse_mm"] > r["hold_mm"] for r in rows])
+        rej = np.array([r["rejected_after"] for r in rows])
+        med = lambda k: np.nanmedian([r[k] for r in rows])  # noqa: E731
+        rej_text = "–" if np.all(np.isnan(rej)) else f"{np.nanmean(rej[worse]) if worse.any() else np.nan:.0%} / {np.nanmean(rej[~worse]) if (~worse).any() else np.nan:.0%}"
+        print(f"| {n} | {med('start_mm'):.0f} | {med('vel_err'):.2f} | {med('growth_mm'):.0f} | {med('rmse_mm'):.0f} | "
+              f"{med('hold_mm'):.0f} | {np.mean(worse):.0%} of {len(rows)} | {rej_text} |")
+
+
+# -- semi-real -------------------------------------------------------------------------------------
+def clear_view(case: Case, t: np.ndarray, after_s: float = 0.5) -> np.ndarray:
+    mask = np.ones(t.shape, dtype=bool)
+    for a, b in case.occlusions:
+        mask &= ~((t >= a) & (t < b + after_s))
+    return mask
+
+
+def kinect_clear_error(case: Case) -> float:
+    """RMSE (m) of the Kinect's clean frames at their capture time, in clear view."""
+    inp = case.inputs
+    t_cap = inp.t_kinect - inp.kinect_latency
+    ok = (case.artefact == CLEAN) & np.all(np.isfinite(inp.kinect_pos), axis=1) & clear_view(case, t_cap)
+    truth = case.truth_at(t_cap[ok])
+    good = np.all(np.isfinite(truth), axis=1)
+    return rms(inp.kinect_pos[ok][good] - truth[good])
+
+
+def broad_part(seeds: int) -> None:
+    t0 = time.time()
+    names = ("gated-kalman", "robust", "robust-rts", "kinect-interp")
+    print(f"\n## Semi-real: BROAD trials {', '.join(map(str, BROAD_TRIALS))} x {seeds} seeds\n")
+    print("| trial | rotation | Kinect clear-view mm | " + " | ".join(f"{n} clear x Kinect" for n in names[:3])
+          + " | " + " | ".join(f"{n} occl. x interp" for n in names[:3]) + " |")
+    print("|---|---|---|" + "---|" * 6)
+    for number in BROAD_TRIALS:
+        for alignment in ("calibration", "oracle-orientation"):
+            clear = {n: [] for n in names}
+            occl = {n: [] for n in names}
+            kin, how = [], set()
+            for seed in range(seeds):
+                case = broad_case(number, seed, alignment=alignment)
+                how.add(case.alignment.split(" (")[0])
+                kin.append(kinect_clear_error(case))
+                for n in names:
+                    p = paired(case, run_estimator(n, case))
+                    cv, oc = clear_view(case, p.t), case.occluded(p.t)
+                    clear[n].append(rms(p.error[cv]))
+                    occl[n].append(rms(p.error[oc]) if oc.any() else np.nan)
+            k = np.mean(kin)
+            interp = np.nanmean(occl["kinect-interp"])
+            cells = [f"{np.mean(clear[n]) / k:.2f}" for n in names[:3]] + [f"{np.nanmean(occl[n]) / interp:.2f}" for n in names[:3]]
+            print(f"| {number} | {alignment} ({'/'.join(sorted(how))}) | {1e3 * k:.1f} | " + " | ".join(cells) + " |")
+    print(f"\n({time.time() - t0:.0f} s)")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--seeds", type=int, default=5, help="seeds per real trial (default 5)")
+    parser.add_argument("--broad-seeds", type=int, default=2, help="seeds per BROAD trial (default 2)")
+    parser.add_argument("--trials", nargs="+", default=None, help="UTD-MHAD stems (default every shipped right-wrist trial)")
+    parser.add_argument("--skip-broad", action="store_true")
+    args = parser.parse_args()
+    trials = args.trials or [s for s in shipped_utd_mhad_trials() if parse_stem(s)[0] in WRIST_ACTIONS]
+    real_part(trials, args.seeds)
+    if not args.skip_broad:
+        broad_part(args.broad_seeds)
+
+
+if __name__ == "__main__":
+    main()

@@ -79,3 +79,20 @@ def test_missing_input_and_all_zero_frame(tmp_path, capsys):
     src = write_png(tmp_path / "zero.png", np.zeros((8, 8), np.uint16))
     assert main(["repair-depth", str(src), "--out", str(tmp_path / "o.png")]) == 2
     assert "every pixel is 0" in capsys.readouterr().err
+
+
+def test_a_truncated_png_is_called_truncated_in_one_line(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    src = write_png(tmp_path / "in.png", frame())
+    cut = tmp_path / "cut.png"
+    cut.write_bytes(src.read_bytes()[:-20])
+    result = subprocess.run([str(Path(sys.executable).with_name("limbtrack")), "repair-depth", str(cut), "--out",
+                             str(tmp_path / "o.png")], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2
+    # one line: found before libpng is asked (it would print its own "libpng error" line)
+    assert result.stderr.strip().splitlines() == [
+        f"limbtrack repair-depth: error: {cut}: the PNG is truncated and cannot be decoded (its data stop before "
+        f"the closing IEND chunk, after {cut.stat().st_size} bytes); copy it again from its source"]

@@ -54,6 +54,19 @@ def nyu_disparity_to_mm(disparity: np.ndarray) -> np.ndarray:
     return mm
 
 
+PNG_END = b"\x00\x00\x00\x00IEND\xaeB`\x82"
+"""The last 12 bytes of every complete PNG: the empty IEND chunk and its CRC."""
+
+
+def png_is_complete(path: str | Path) -> bool:
+    """True when the PNG file at ``path`` ends with its IEND chunk (it was not cut short)."""
+    with open(path, "rb") as f:
+        f.seek(0, 2)
+        size = f.tell()
+        f.seek(max(0, size - len(PNG_END)))
+        return f.read() == PNG_END
+
+
 def read_png16(path: str | Path) -> np.ndarray:
     """The raw values of a single-channel 16-bit PNG, (H, W) uint16.
 
@@ -72,6 +85,9 @@ def read_png16(path: str | Path) -> np.ndarray:
         raise ValueError(f"{path}: is a text file, not a PNG image; pass a 16-bit single-channel depth PNG")
     if kind.startswith("a JPEG"):
         raise ValueError(f"{path}: is {kind}: 8-bit and lossy, it holds no depth; pass the 16-bit depth PNG")
+    if kind.startswith("a PNG") and not png_is_complete(path):  # told before libpng prints its own error
+        raise ValueError(f"{path}: the PNG is truncated and cannot be decoded (its data stop before the closing IEND chunk, after "
+                         f"{path.stat().st_size} bytes); copy it again from its source")
     image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
     if image is None:
         what = "a PNG whose data are cut short (truncated)" if kind.startswith("a PNG") else kind

@@ -293,7 +293,7 @@ def replay(estimator: str | Any, inputs: FusionInputs, saver: Saver | None = Non
     if inputs.imu_ok is not None:  # flags computed beforehand replace the pipeline's own fault detector
         settings.setdefault("fault_detector", GivenImuFlags(inputs.imu_ok))
     tracker = LiveTracker(replay_calibration(inputs), estimator=est, kinect_latency=inputs.kinect_latency,
-                          record_kinect=True, on_output=None if saver is None else (lambda _s: saver.save()),
+                          record_kinect=True, anchor_track=imu_track == "causal", on_output=None if saver is None else (lambda _s: saver.save()),
                           **settings)
     if observe is not None:
         observe(tracker)

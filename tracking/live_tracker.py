@@ -144,6 +144,8 @@ class LiveTracker:
         ``accepts_imu_faults`` (once that module exists), none otherwise.
     on_output : called with each ``FusedSample`` as it is made (the estimator then holds its state;
         e.g. a ``filterpy.common.Saver``'s ``save``).
+    anchor_track : the paper's fusion reads the IMU-only track shifted so that it starts at the
+        first Kinect fix (True); False when the track comes anchored from outside (``track=``).
     """
 
     def __init__(self, calibration: Calibration, estimator: str | Any = "gated-kalman", joint: str = "WristRight",
@@ -152,7 +154,7 @@ class LiveTracker:
                  imu_timeout: float = 0.25, kinect_fresh: float = 0.2, max_pending_kinect: int = 256,
                  record_kinect: bool = False, ahrs: AhrsParams = AhrsParams(), detector_params: dict | None = None,
                  intrinsics: Any = None, depth_method: str = "improved", bone_lengths: dict | None = None,
-                 fault_detector: Any = None, on_output: Any = None) -> None:
+                 fault_detector: Any = None, on_output: Any = None, anchor_track: bool = True) -> None:
         if not isinstance(calibration, Calibration):
             raise ValueError(f"calibration: expected a sensors.calibration_file.Calibration, got {type(calibration).__name__}")
         fs = calibration.fs if fs is None else fs
@@ -188,6 +190,7 @@ class LiveTracker:
         self.stage = self._new_stage()
         self.fault_detector = fault_detector if fault_detector is not None else self._default_fault_detector()
         self._on_output = on_output
+        self._anchor_track = bool(anchor_track)
         self.estimator: Any = None
         self.driver: Any = None
         self._pending: deque[tuple[float, np.ndarray, int, float]] = deque()
@@ -390,12 +393,12 @@ class LiveTracker:
             self._last_step = step
             if self.driver is None:
                 continue
-            if self._reanchor and isinstance(self.driver, AlignedDriver):  # a new IMU stage's track starts at 0
+            if self._reanchor and self._anchor_track and isinstance(self.driver, AlignedDriver):  # a new stage's track starts at 0
                 self.driver.anchor_track(step.track, self.driver.position)
             self._reanchor = False
             start = time.perf_counter()
             released = self.driver.imu(step)
-            self._note_decisions(step.t)
+            self._note_decisions(step.t, released or ())
             if released:
                 self._record(released, time.perf_counter() - start, self._raw_newest)
             out.append(self._output(step.t, self._source(step.t, step.ok)))
@@ -420,7 +423,7 @@ class LiveTracker:
             released = self.driver.kinect_without_imu(tk, z, state)
         else:
             released = self.driver.kinect(tk, z, state)
-        self._note_decisions(tk)
+        self._note_decisions(tk, released if isinstance(self.driver, AlignedDriver) else ())
         if valid:
             self._last_kinect_used = tk
         now = max(self._raw_newest, tk)
@@ -437,7 +440,12 @@ class LiveTracker:
         self.estimator = est
         self.driver = self.kind.driver(est, tk - self.kinect_latency, self.kinect_latency)
         if isinstance(self.driver, AlignedDriver):
-            self.driver.anchor_track(None if self._last_step is None else self._last_step.track, z)
+            if self._anchor_track:
+                self.driver.anchor_track(None if self._last_step is None else self._last_step.track, z)
+            else:
+                self.driver.anchor = np.zeros(3)
+            if self._last_step is not None:  # the IMU step at or before the fix brackets it (eq. 17)
+                self.driver.imu(self._last_step)
 
     def _check_imu_silence(self) -> list[FusedSample]:
         """Kinect frames beyond the IMU's silence limit: flush the stage, fuse them without the IMU."""
@@ -459,10 +467,15 @@ class LiveTracker:
             out += self._kinect_frame(tk, z, state, without_imu=True)
         return out
 
-    def _note_decisions(self, t: float) -> None:
+    def _note_decisions(self, t: float, released: list[KinectOutput] = ()) -> None:
+        """Stamp the estimator's new decision records: with the Kinect frames just fused (one record
+        each, eq. 17's releases), else with the time of the sample that led to them."""
         log = getattr(self.estimator, "decisions_", None)
-        if log is not None and self.record_kinect:
-            self.decision_times.extend([t] * (log.count - len(self.decision_times)))
+        if log is None or not self.record_kinect:
+            return
+        new = log.count - len(self.decision_times)
+        stamps = [k.t for k in released][:new]
+        self.decision_times.extend(stamps + [t] * (new - len(stamps)))
 
     def _record(self, released: list[KinectOutput], compute: float, now: float) -> None:
         for k in released:

@@ -398,7 +398,8 @@ def kinect_only(inputs: FusionInputs, method: str = "hold", t: np.ndarray | None
 
 
 def imu_only(inputs: FusionInputs, t: np.ndarray | None = None) -> Trajectory:
-    """IMU-alone baseline: the IMU-only track on the time grid ``t`` (default IMU times after the first fix)."""
+    """IMU-alone baseline: ``inputs.imu_pos`` on the time grid ``t`` (default IMU times after the first
+    fix); offline when that track is the default offline ZUPT one (``camera_frame_inputs``)."""
     _, t0 = _first_fix_time(inputs)
     keep = inputs.t_imu >= t0 if t is None else slice(None)
     if t is None:

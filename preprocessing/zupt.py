@@ -66,6 +66,9 @@ def zupt_integrate(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Velocity (N, 3) m/s and position (N, 3) m by ZUPT integration (see the module docstring).
 
+    Offline: each segment's drift removal and bias interpolation use the *next* rest, and a start
+    in motion is integrated backwards; the live pipeline uses ``ZuptIntegrator`` (causal) instead.
+
     Parameters
     ----------
     t : (N,) s.

@@ -228,3 +228,21 @@ def test_given_imu_flags_reach_an_estimator_that_accepts_faults():
     # every IMU step's predict carries its flag (one output per step); a Kinect frame's predict is trusted
     (false_untrusted, n_untrusted), (false_trusted, _) = counts
     assert false_untrusted == n_untrusted > 50 and false_trusted == 0
+
+
+def test_trajectory_sigma_and_source_are_validated_and_round_trip(tmp_path):
+    from limbtrack.sensors import Trajectory, read_csv, write_csv
+
+    t = np.arange(4) * 0.01
+    pos = np.zeros((4, 3))
+    traj = Trajectory(t=t, pos=pos, sigma=np.full((4, 3), 0.004), source=["both", "imu", "kinect", "none"])
+    write_csv(traj, tmp_path / "tr.csv")
+    back = read_csv(tmp_path / "tr.csv")
+    np.testing.assert_array_equal(back.sigma, traj.sigma)
+    assert list(back.source) == ["both", "imu", "kinect", "none"]
+    with pytest.raises(ValueError, match="sigma"):
+        Trajectory(t=t, pos=pos, sigma=np.full((4, 3), -1.0))
+    with pytest.raises(ValueError, match="source: unknown label"):
+        Trajectory(t=t, pos=pos, source=["both", "imu", "kinect", "camera"])
+    with pytest.raises(ValueError, match="source: expected 4 labels"):
+        Trajectory(t=t, pos=pos, source=["both"])

@@ -87,7 +87,8 @@ class KalmanDriver:
         if step.rest and self.zero_velocity:
             self.estimator.update_zero_velocity()
         self.u_last = a
-        self.history.append((self.t, u, self.estimator.x.copy(), self.estimator.P.copy(), step.rest, step.ok))
+        if self.kinect_latency > 0:  # the rollback history is only read for delayed Kinect frames
+            self.history.append((self.t, u, self.estimator.x.copy(), self.estimator.P.copy(), step.rest, step.ok))
 
     def _update(self, z: np.ndarray, state: int) -> None:
         if self.takes_state:

@@ -45,6 +45,8 @@ KINECT_LEFT_OUT_COLOUR = "#d62728"
 IMU_LEFT_OUT_COLOUR = "#1f77b4"
 NOT_RUN_MARK = "x"
 HOLE_COLOUR = "black"
+TRUTH_ON_TOP = {"lw": 0.9, "ls": (0, (4, 2)), "zorder": 5}
+"""The truth: thin, dashed and drawn above every estimate, so an estimate lying on it hides neither."""
 
 
 def _shade_intervals(ax, intervals, colour: str, label: str | None, alpha: float = 0.18) -> None:
@@ -82,8 +84,7 @@ def _plot_axis(ax, case: Case, results: Mapping[str, EstimatorResult], axis: str
             _plot_estimate(ax, name, r.t, r.pos[:, a])
     if case.dense_truth:  # dashed and drawn last, so an estimate lying on it does not hide it
         keep = _dense_truth(case)
-        ax.plot(case.truth_t[keep], case.truth_pos[keep, a], color=TRUTH_COLOUR, lw=0.9, ls=(0, (4, 2)),
-                label="truth", zorder=5)
+        ax.plot(case.truth_t[keep], case.truth_pos[keep, a], color=TRUTH_COLOUR, label="truth", **TRUTH_ON_TOP)
     else:
         ax.plot(case.truth_t, case.truth_pos[:, a], "o", ms=3, mfc="none", color=TRUTH_COLOUR,
                 label="held-out Kinect", zorder=5)
@@ -96,9 +97,9 @@ def fig4_velocity(t: np.ndarray, curves: Mapping[str, np.ndarray], truth_t: np.n
     ``curves`` maps a stage's label to its (N,) velocity at times ``t``; ``truth_vel`` is at ``truth_t``."""
     with publication_style():
         fig, ax = plt.subplots(figsize=(5.0, 3.2))
-        ax.plot(truth_t, truth_vel, color=TRUTH_COLOUR, lw=2.4, alpha=0.3, label="truth")
         for label, vel in curves.items():
             ax.plot(t, vel, label=label)
+        ax.plot(truth_t, truth_vel, color=TRUTH_COLOUR, label="truth", **TRUTH_ON_TOP)
         ax.set(xlabel="time (s)", ylabel=f"velocity along {axis_name} (m/s)",
                title="Velocity before and after drift correction (paper fig. 4)")
         figure_legend(fig)
@@ -113,9 +114,9 @@ def fig5_displacement(t: np.ndarray, curves: Mapping[str, np.ndarray], truth_t: 
     with publication_style():
         fig, (ax, zoom) = plt.subplots(1, 2, figsize=(7.0, 2.8), width_ratios=(2, 1))
         for a in (ax, zoom):
-            a.plot(truth_t, 1000 * truth_disp, color=TRUTH_COLOUR, lw=2.4, alpha=0.3, label="truth")
             for label, disp in curves.items():
                 a.plot(t, 1000 * disp, label=label)
+            a.plot(truth_t, 1000 * truth_disp, color=TRUTH_COLOUR, label="truth", **TRUTH_ON_TOP)
         ax.set(xlabel="time (s)", ylabel=f"displacement along {axis_name} (mm)", ylim=ylim_mm,
                title="Displacement before and after drift correction (paper fig. 5)")
         zoom.set(xlabel="time (s)", title="final rest, zoomed", xlim=(zoom_from, float(t[-1])), ylim=zoom_ylim_mm)
@@ -226,8 +227,8 @@ def fig11_wrist_3d(case: Case, results: Mapping[str, EstimatorResult],
                 _plot_estimate(ax2, name, p[:, 2], p[:, 1])
         if case.dense_truth:
             tp = case.truth_pos[_dense_truth(case)]
-            ax3.plot(tp[:, 0], tp[:, 2], tp[:, 1], color=TRUTH_COLOUR, lw=0.9, ls=(0, (4, 2)), label="truth")
-            ax2.plot(tp[:, 2], tp[:, 1], color=TRUTH_COLOUR, lw=0.9, ls=(0, (4, 2)), label="truth", zorder=5)
+            ax3.plot(tp[:, 0], tp[:, 2], tp[:, 1], color=TRUTH_COLOUR, label="truth", **TRUTH_ON_TOP)
+            ax2.plot(tp[:, 2], tp[:, 1], color=TRUTH_COLOUR, label="truth", **TRUTH_ON_TOP)
         ax3.set_xlabel("X (m)")
         ax3.set_ylabel("Z (m)")
         ax3.set_zlabel("Y, up (m)")

@@ -357,7 +357,9 @@ def test_drift_correction_figures_are_whole_and_saved(tmp_path):
                       ("fig5", figures.fig5_displacement(t, {k: np.cumsum(v) * 0.01 for k, v in stages.items()},
                                                          t, truth, zoom_from=2.8))]:
         labels = [text.get_text() for legend in fig.legends for text in legend.get_texts()]
-        assert labels == ["truth", *stages]
+        assert labels == [*stages, "truth"]
+        truth = _line(fig.axes[0], "truth")
+        assert truth.get_zorder() > max(line.get_zorder() for line in fig.axes[0].get_lines() if line is not truth)
         assert_figure_whole(fig)
         assert_saved(fig, tmp_path, name)
         plt.close(fig)

@@ -169,3 +169,23 @@ def test_building_the_command_line_imports_nothing_heavy():
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert result.stdout.strip() == ""
     assert "COMMAND" in run("--help").stdout
+
+
+def test_one_folder_rule_a_missing_output_folder_is_created(tmp_path, inputs, capsys):
+    """Every command creates a missing output folder (repair-depth used to refuse it)."""
+    png = tmp_path / "new" / "deeper" / "o.png"
+    assert cli.main(["repair-depth", inputs["png"], "--out", str(png)]) == 0 and png.is_file()
+    track = tmp_path / "other" / "t.csv"
+    assert cli.main(["imu-track", inputs["imu"], "--out", str(track)]) == 0 and track.is_file()
+    folder = tmp_path / "sim" / "run"
+    assert cli.main(["simulate", "--scenario", "x-move", "--out", str(folder)]) == 0 and (folder / "imu.csv").is_file()
+
+
+def test_a_folder_given_for_an_output_file_is_refused(tmp_path, inputs, capsys):
+    assert cli.main(["repair-depth", inputs["png"], "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "must end in .png" in err  # the suffix is checked first; with it, the folder test:
+    folder = tmp_path / "x.png"
+    folder.mkdir()
+    assert cli.main(["repair-depth", inputs["png"], "--out", str(folder)]) == 2
+    assert f"--out {folder}: is a folder; give a file name in it" in capsys.readouterr().err

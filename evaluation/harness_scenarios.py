@@ -1,7 +1,8 @@
 """The harness's scenarios: each builds, for one seed, a ``Case``: the fusion inputs in the camera
 frame and one truth to score every estimator against.
 
-Three families (``SCENARIO_GROUPS``):
+Four families (``SCENARIO_GROUPS``; the fourth, **faults**, ``"faults-<fault>"``, is one sensor
+fault injected into a simulated reach-and-return: ``evaluation.fault_scenarios``):
 
 - **synthetic** (``"<scenario>-<imu preset>"``, e.g. ``"z-line-occlusion-bmi160"``): a ground-truth
   scenario from ``evaluation.scenarios`` (the paper's experiments and reach-and-return), an IMU
@@ -419,6 +420,8 @@ def utd_case(stem: str, seed: int, n_holdouts: int = 2) -> Case:
 
 # --- the registry ------------------------------------------------------------------------------
 
+from .fault_scenarios import FAULTS, fault_case  # noqa: E402  (it builds on synthetic_case above)
+
 def _registry() -> dict[str, tuple[str, Callable[[int], Case]]]:
     reg: dict[str, tuple[str, Callable[[int], Case]]] = {}
     for name in SCENARIO_NAMES:
@@ -428,18 +431,20 @@ def _registry() -> dict[str, tuple[str, Callable[[int], Case]]]:
         reg[f"broad-{number}"] = ("semi-real", lambda seed, n=number: broad_case(n, seed))
     for stem in shipped_utd_mhad_trials():
         reg[f"utd-{stem}"] = ("real", lambda seed, s=stem: utd_case(s, seed))
+    for fault in FAULTS:
+        reg[f"faults-{fault}"] = ("faults", lambda seed, f=fault: fault_case(f, seed))
     return reg
 
 
 HARNESS_SCENARIOS = _registry()
 """Harness scenario name -> (group, builder(seed) -> Case)."""
 
-SCENARIO_GROUPS = ("synthetic", "semi-real", "real")
+SCENARIO_GROUPS = ("synthetic", "semi-real", "real", "faults")
 
 UTD_DEFAULT_TRIALS = ("a9_s1_t1", "a10_s1_t1", "a16_s1_t1", "a18_s1_t1")
 """Real trials run by default: circles (CW, CCW), an arm curl and a push, unclipped."""
 
-DEFAULT_SCENARIOS = tuple(n for n, (g, _) in HARNESS_SCENARIOS.items() if g != "real") + tuple(
+DEFAULT_SCENARIOS = tuple(n for n, (g, _) in HARNESS_SCENARIOS.items() if g not in ("real", "faults")) + tuple(
     f"utd-{s}" for s in UTD_DEFAULT_TRIALS if f"utd-{s}" in HARNESS_SCENARIOS)
 """Scenarios of ``limbtrack compare`` without ``--scenario``."""
 

@@ -196,4 +196,4 @@ __all__ = ["METRICS", "Paired", "paired", "register_metric", "score", "nees_boun
 
 # plugins kept in their own modules register themselves on import (after register_metric exists)
 from . import assessment_scoring  # noqa: E402,F401  the "assessment" plugin: clinical movement-metric errors
-
+from . import fault_metrics  # noqa: E402,F401  the "faults" plugin: recovery after sensor faults

@@ -182,3 +182,24 @@ def test_ctrl_c_on_a_dask_cluster_stops_compare_and_cancels_its_tasks(tmp_path):
         for proc in (worker, scheduler):
             os.killpg(proc.pid, signal.SIGTERM)
             proc.wait(30)
+
+
+@pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_any_command_interrupted_says_so_in_one_line(tmp_path, signum, code):
+    """Not only compare: a signal during another command's work (here imu-track integrating a
+    3-minute BROAD trial) ends it with one line and 128 + signal, and writes no output."""
+    from limbtrack.sensors import broad_trial_path
+
+    out = tmp_path / "t.csv"
+    proc = subprocess.Popen([str(Path(sys.executable).with_name("limbtrack")), "imu-track", str(broad_trial_path(14)),
+                             "--out", str(out), "--max-reach", "1000"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            start_new_session=True)
+    time.sleep(4.0)  # past the imports, inside the loader or the integration
+    if proc.poll() is not None:
+        pytest.skip("imu-track ended before the signal")
+    os.kill(proc.pid, signum)
+    sent = time.monotonic()
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == code and time.monotonic() - sent < STOP_WITHIN, err.decode()
+    assert err.decode().strip().splitlines() == [f"limbtrack imu-track: interrupted ({signal.Signals(signum).name})"]
+    assert not out.exists() and not list(tmp_path.iterdir())

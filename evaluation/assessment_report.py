@@ -113,16 +113,14 @@ def report_markdown(result: Assessment, source: str, params: SegmentationParams,
 def speed_figure(result: Assessment, path: Path, panel_s: float = 60.0) -> Path:
     """Speed profiles with the movements shaded and onsets (▲), peaks (●) and offsets (▼) marked;
     one panel per ``panel_s`` s of the session (at most 6 panels; longer sessions show the first 6)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure  # no pyplot: the caller's backend (a notebook's) is left alone
 
     seg = result.segmentation
     t0, t1 = float(seg.t[0]), float(seg.t[-1])
     n = int(min(6, max(1, np.ceil((t1 - t0) / panel_s))))
     span = (t1 - t0) / n if n > 1 else t1 - t0
-    fig, axes = plt.subplots(n, 1, figsize=(10, 2.2 * n + 0.6), squeeze=False)
+    fig = Figure(figsize=(10, 2.2 * n + 0.6))
+    axes = fig.subplots(n, 1, squeeze=False)
     for k, ax in enumerate(axes[:, 0]):
         lo, hi = t0 + k * span, t0 + (k + 1) * span
         sel = (seg.t >= lo) & (seg.t <= hi)
@@ -154,7 +152,6 @@ def speed_figure(result: Assessment, path: Path, panel_s: float = 60.0) -> Path:
     fig.tight_layout(rect=(0, 0, 1, 0.93))
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return path
 
 
@@ -164,15 +161,12 @@ PLOTTED = (("peak_speed_mps", "peak speed (m/s)"), ("duration_s", "duration (s)"
 
 def metrics_figure(result: Assessment, path: Path) -> Path:
     """The main metrics per movement, with 1-sigma bars when the track carried its uncertainty."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    from matplotlib.figure import Figure
     from matplotlib.ticker import MaxNLocator
 
     table = result.movements
-    fig, axes = plt.subplots(2, 3, figsize=(10, 5.2), sharex=True)
+    fig = Figure(figsize=(10, 5.2))
+    axes = fig.subplots(2, 3, sharex=True)
     for ax, (name, label) in zip(axes.ravel(), PLOTTED):
         x = table.movement.to_numpy()
         y = table[name].to_numpy(dtype=float)
@@ -187,6 +181,8 @@ def metrics_figure(result: Assessment, path: Path) -> Path:
         ax.set_title(label, fontsize=9)
         ax.ticklabel_format(axis="y", useOffset=False)
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        if name == "n_velocity_peaks":  # a count: whole-number ticks
+            ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     for ax in axes[-1]:
         ax.set_xlabel("movement")
     note = "bars: 1-sigma from the track's uncertainty; dashed: session median" if any(
@@ -195,7 +191,6 @@ def metrics_figure(result: Assessment, path: Path) -> Path:
     fig.tight_layout(rect=(0, 0, 1, 0.95))
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return path
 
 

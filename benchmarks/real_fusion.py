@@ -42,12 +42,12 @@ from dataclasses import replace
 import numpy as np
 
 from limbtrack.evaluation.estimator_runs import EstimatorResult, run_estimator
+from limbtrack.evaluation.fault_metrics import clear_view, kinect_clear_error
 from limbtrack.evaluation.fusion_runner import replay
 from limbtrack.evaluation.harness_scenarios import (BROAD_TRIALS, JOINT, Case, broad_case,
                                                     kinect_acceleration_rotation, utd_case)
 from limbtrack.evaluation.metrics import paired
 from limbtrack.sensors import Trajectory
-from limbtrack.sensors.kinect_sim import CLEAN
 from limbtrack.sensors.loaders import load_utd_mhad_trial, shipped_utd_mhad_trials
 from limbtrack.sensors.loaders.utd_mhad import WRIST_ACTIONS, parse_stem
 from limbtrack.sensors.orientation import earth_frame_imu
@@ -181,23 +181,6 @@ def real_part(trials: list[str], seeds: int) -> None:
 
 
 # -- semi-real -------------------------------------------------------------------------------------
-def clear_view(case: Case, t: np.ndarray, after_s: float = 0.5) -> np.ndarray:
-    mask = np.ones(t.shape, dtype=bool)
-    for a, b in case.occlusions:
-        mask &= ~((t >= a) & (t < b + after_s))
-    return mask
-
-
-def kinect_clear_error(case: Case) -> float:
-    """RMSE (m) of the Kinect's clean frames at their capture time, in clear view."""
-    inp = case.inputs
-    t_cap = inp.t_kinect - inp.kinect_latency
-    ok = (case.artefact == CLEAN) & np.all(np.isfinite(inp.kinect_pos), axis=1) & clear_view(case, t_cap)
-    truth = case.truth_at(t_cap[ok])
-    good = np.all(np.isfinite(truth), axis=1)
-    return rms(inp.kinect_pos[ok][good] - truth[good])
-
-
 def broad_part(seeds: int) -> None:
     t0 = time.time()
     names = ("gated-kalman", "robust", "robust-rts", "kinect-interp")
@@ -216,7 +199,7 @@ def broad_part(seeds: int) -> None:
                 kin.append(kinect_clear_error(case))
                 for n in names:
                     p = paired(case, run_estimator(n, case))
-                    cv, oc = clear_view(case, p.t), case.occluded(p.t)
+                    cv, oc = clear_view(case.occlusions, p.t), case.occluded(p.t)
                     clear[n].append(rms(p.error[cv]))
                     occl[n].append(rms(p.error[oc]) if oc.any() else np.nan)
             k = np.mean(kin)

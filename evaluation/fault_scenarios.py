@@ -44,8 +44,9 @@ FAULT_WINDOW = (5.0, 6.5)
 """s, where the fault is (reach-return moves from about 2 s to 14 s)."""
 LOSS_S = 3.0
 """s, length of the Kinect loss."""
-CLIP_RANGE = 12.0
-"""m/s², the accelerometer range of ``imu-clip``: gravity plus 2.2 m/s² on the vertical axis."""
+CLIP_RANGE = 10.2
+"""m/s², the accelerometer range of ``imu-clip``: gravity plus 0.4 m/s² (the window's reading
+peaks at 10.7 m/s² on the vertical axis: the clip removes up to 0.5 m/s² of the motion)."""
 BASE = ("reach-return", "bmi160")
 
 

@@ -114,12 +114,14 @@ def test_kinect_acceleration_rotation_recovers_the_camera_rotation():
 def test_resolve_groups_base_names_and_defaults():
     assert resolve_scenarios(None) == DEFAULT_SCENARIOS
     assert resolve_scenarios(["x-move"]) == ("x-move-mpu6050", "x-move-bmi160")
-    assert set(resolve_scenarios("semi-real")) == {"broad-14", "broad-16"}
+    assert set(resolve_scenarios("semi-real")) == {"broad-14", "broad-16", "broad-21", "broad-24", "broad-27"}
+    faults = resolve_scenarios("faults")
+    assert len(faults) == 10 and not set(faults) & set(DEFAULT_SCENARIOS)  # faults run on demand only
     real = resolve_scenarios("real")
     assert len(real) == 31 and all(HARNESS_SCENARIOS[n][0] == "real" for n in real)
     assert resolve_scenarios(["x-move-bmi160", "x-move"]) == ("x-move-bmi160", "x-move-mpu6050")
     assert {HARNESS_SCENARIOS[n][0] for n in DEFAULT_SCENARIOS} == {"synthetic", "semi-real", "real"}
-    with pytest.raises(ValueError, match="valid names are the groups synthetic, semi-real, real, all"):
+    with pytest.raises(ValueError, match="valid names are the groups synthetic, semi-real, real, faults, all"):
         resolve_scenarios(["walking"])
 
 

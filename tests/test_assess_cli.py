@@ -147,3 +147,41 @@ def test_bad_input_is_one_clear_line(tmp_path, capsys, case, message):
     assert rc == 2
     assert cap.err.startswith("limbtrack assess: error:") and message in cap.err
     assert len(cap.err.strip().splitlines()) == 1
+
+
+def test_a_real_fuse_output_is_assessed_against_the_truth(tmp_path, capsys):
+    # end to end: simulated IMU and Kinect of eight reaches -> limbtrack fuse -> limbtrack assess
+    from limbtrack.assessment import assess_track
+    from limbtrack.evaluation.scenarios import make_scenario
+    from limbtrack.preprocessing.rotations import to_rotation
+    from limbtrack.sensors import read_csv
+    from limbtrack.sensors.imu_sim import simulate_imu
+    from limbtrack.sensors.kinect_sim import default_camera_pose, simulate_kinect
+    from limbtrack.sensors.orientation import earth_frame_imu
+
+    scenario = make_scenario("reach-return", 0)
+    imu, imu_truth = simulate_imu(scenario.motion, preset="bmi160", seed=0)
+    joints, _ = simulate_kinect(scenario.motion, seed=0)
+    write_csv(imu, tmp_path / "imu.csv")
+    write_csv(joints, tmp_path / "kinect.csv")
+    pose = default_camera_pose()
+    q0 = np.array(earth_frame_imu(read_csv(tmp_path / "imu.csv")).quat[0])  # as in tests/test_fuse_cli.py
+    align = (to_rotation(np.array(imu_truth.quat[0])) * to_rotation(q0).inv()).as_matrix()
+    rotation = ",".join(f"{v:.12g}" for v in (np.array(pose.rotation) @ align).ravel())
+    assert main(["fuse", "--imu", str(tmp_path / "imu.csv"), "--kinect", str(tmp_path / "kinect.csv"),
+                 "--estimator", "gated-kalman", "--calibrate", "none", f"--rotation={rotation}",
+                 "--kinect-latency", "0.06", "--out", str(tmp_path / "fused.csv")]) == 0
+    rc, _ = run(capsys, tmp_path / "fused.csv", "--out", tmp_path / "out", "--draws", 10, "--no-figures")
+    assert rc == 0
+    table = pd.read_csv(tmp_path / "out" / "movements.csv")
+    assert {"peak_speed_mps_std", "sparc_std"} <= set(table.columns)  # the fuse output's sx, sy, sz were read
+    grid = np.arange(0.0, scenario.motion.t[-1], 0.01)
+    truth_pos = pose.to_camera(np.stack([np.interp(grid, scenario.motion.t, scenario.motion.pos[:, a]) for a in range(3)], 1))
+    truth = assess_track(grid, truth_pos).movements
+    assert len(truth) == 8 and len(table) == len(truth)
+    # onsets: the fused track's wobble at rest moves the 10 % crossing (46 mm/s) by up to 0.09 s here
+    assert np.allclose(table.start_s, truth.start_s, atol=0.15)
+    # measured here: peak speed 6.9 % off in the median (the Kinect's noise lifts the fused peak), SPARC 0.012;
+    # the harness gives 4.8 % and 0.075 over two seeds (benchmarks/assessment.py): bounds 10 % and 0.15
+    assert np.median(np.abs(table.peak_speed_mps / truth.peak_speed_mps - 1)) < 0.10
+    assert np.median(np.abs(table.sparc - truth.sparc)) < 0.15

@@ -39,9 +39,8 @@ import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from limbtrack.assessment import (assess_track, ldlj, match_by_overlap, metric_spread, n_velocity_peaks,  # noqa: E402
+from limbtrack.assessment import (assess_track, ldlj, match_by_overlap, n_velocity_peaks,  # noqa: E402
                                   sparc, uniform_track)
-from limbtrack.assessment.movement_metrics import METRICS  # noqa: E402
 from limbtrack.assessment.segmentation import smoothed_track  # noqa: E402
 from limbtrack.assessment.uncertainty import DEFAULT_ERROR_CORRELATION_S  # noqa: E402
 from limbtrack.evaluation.assessment_scoring import assessment_error, assessment_table, truth_movements  # noqa: E402

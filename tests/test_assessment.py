@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from limbtrack.assessment import (DRINKING_TASK, SegmentationParams, assess_track, elbow_flexion_deg, ldlj,
-                                  match_by_overlap, n_velocity_peaks, segment_movements, shoulder_angles_deg,
+                                  match_by_overlap, n_velocity_peaks, shoulder_angles_deg,
                                   skeleton_angles, sparc, trunk_axes, uniform_track)
 from limbtrack.assessment.joint_angles import movement_angles
 

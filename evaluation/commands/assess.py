@@ -45,17 +45,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.set_defaults(func=run)
 
 
-def _pick_joint(joints, name: str | None) -> str:
-    if name is not None:
-        joints.index(name)
-        return name
-    if "WristRight" in joints.joints:
-        return "WristRight"
-    if len(joints.joints) == 1:
-        return joints.joints[0]
-    raise ValueError(f"--joint: the file holds joints {', '.join(joints.joints)}; say which one to assess")
-
-
 def load_track(path: Path, joint: str | None = None):
     """(t, pos, sigma or None, description, notes, joint name or None) of the track in ``path``."""
     import numpy as np
@@ -63,11 +52,13 @@ def load_track(path: Path, joint: str | None = None):
     from limbtrack.sensors import ImuRecording, JointStream, read_csv
     from limbtrack.sensors.model import TRACKED
 
+    from .recordings import pick_joint
+
     data = read_csv(path)
     if isinstance(data, ImuRecording):
         raise ValueError(f"{path}: an IMU recording, not a track; make one with `limbtrack fuse` or `limbtrack imu-track`")
     if isinstance(data, JointStream):
-        name = _pick_joint(data, joint)
+        name = pick_joint(data, joint)
         j = data.index(name)
         tracked = data.state[:, j] == TRACKED
         if not tracked.any():

@@ -212,16 +212,19 @@ def _plain_number(value: float, _pos: int | None = None) -> str:
 LOG_TICK_STEPS = ((1.0, 2.0, 5.0), (1.0, 3.0), (1.0,))
 """Major log ticks per decade, densest first; the densest that keeps ``MAX_LOG_TICKS`` is used."""
 MAX_LOG_TICKS = 8
+LOG_TICK_REACH = 2.0
+"""Ticks up to this factor beyond the data are kept: a log axis's margins usually show them."""
 
 
 def log_ticks(low: float, high: float) -> np.ndarray:
-    """Plain major tick values for a log axis over ``low``-``high`` (> 0): 1-2-5 steps per
-    decade, or 1-3, or decades, or every second decade, whichever is densest within ``MAX_LOG_TICKS``."""
+    """Plain major tick values for a log axis over ``low``-``high`` (> 0, reaching ``LOG_TICK_REACH``
+    beyond): 1-2-5 steps per decade, or 1-3, or decades, or every n-th decade, whichever is
+    densest within ``MAX_LOG_TICKS``."""
     low, high = (low, high) if low > 0 and high > low else (1.0, 10.0)
     first, last = int(np.floor(np.log10(low))), int(np.ceil(np.log10(high)))
     for steps in LOG_TICK_STEPS:
         ticks = np.array([m * 10.0 ** e for e in range(first, last + 1) for m in steps])
-        ticks = ticks[(ticks >= low * 0.999) & (ticks <= high * 1.001)]
+        ticks = ticks[(ticks >= low / LOG_TICK_REACH) & (ticks <= high * LOG_TICK_REACH)]
         if len(ticks) <= MAX_LOG_TICKS and len(ticks) >= 2:
             return ticks
     stride = int(np.ceil((last - first + 1) / MAX_LOG_TICKS))

@@ -387,4 +387,4 @@ def test_log_ticks_are_plain_steps_within_the_data_and_few(low, high):
     assert 2 <= len(ticks) <= figure_style.MAX_LOG_TICKS
     mantissas = ticks / 10.0 ** np.floor(np.log10(ticks) + 1e-9)
     assert set(np.round(mantissas, 6)) <= {1.0, 2.0, 3.0, 5.0}
-    assert ticks.min() >= low * 0.999 or high / low > 1e8
+    assert ticks.min() >= low / figure_style.LOG_TICK_REACH and ticks.max() <= high * figure_style.LOG_TICK_REACH

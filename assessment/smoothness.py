@@ -57,7 +57,10 @@ def sparc(speed: np.ndarray, fs: float, cutoff_hz: float = SPARC_CUTOFF_HZ,
 
     Sampling effects: the zero padding sets the frequency resolution (fs / 2^(ceil(log2 N)+4)),
     so the value depends slightly on N; a Gaussian profile exp(-5 t²) on t in [-1, 1) at 100 Hz
-    gives -1.41403 (the reference value of the SPARC authors' code).
+    gives -1.41403 (the reference value of the SPARC authors' code). The adaptive band makes SPARC
+    jump where a sidelobe of the spectrum crosses the amplitude threshold: a minimum-jerk profile
+    cut at 10 % of its peak, or one noise realisation in a hundred at 1 mm (``benchmarks/assessment.py``),
+    gives about -1.51 instead of -1.40.
     """
     v = _speed(speed, fs)
     n_fft = int(2 ** (np.ceil(np.log2(v.size)) + padding))

@@ -47,6 +47,7 @@ from limbtrack.evaluation.assessment_scoring import assessment_error, assessment
 from limbtrack.evaluation.compare import compare  # noqa: E402
 from limbtrack.evaluation.estimator_runs import HARNESS_ESTIMATORS, run_estimator  # noqa: E402
 from limbtrack.evaluation.harness_scenarios import broad_case, build_case  # noqa: E402
+from limbtrack.evaluation.motion_profiles import piecewise_minimum_jerk  # noqa: E402
 from limbtrack.evaluation.summary import aggregate, markdown_table  # noqa: E402
 
 FUSED = "gated-kalman"
@@ -57,16 +58,15 @@ KINECT_ALONE = ("kinect-hold", "kinect-interp")
 
 
 def min_jerk_reaches(n: int, fs: float = 100.0, duration: float = 1.2, distance: float = 0.3, rest: float = 1.0):
+    """(t, pos (K, 3) m, true peak speed 1.875 D / T) of ``n`` minimum-jerk reaches back and forth along
+    one direction, each after ``rest`` s of rest (``evaluation.motion_profiles.piecewise_minimum_jerk``)."""
+    period = rest + duration
+    t = np.arange(0.0, n * period + rest, 1.0 / fs)
+    starts = rest + period * np.arange(n)
+    steps = distance * np.where(np.arange(n) % 2 == 0, 1.0, -1.0)
+    path = piecewise_minimum_jerk(t, list(starts), [duration] * n, list(steps)).value
     direction = np.array([1.0, 0.3, 0.2]) / np.linalg.norm([1.0, 0.3, 0.2])
-    parts, p0 = [], np.zeros(3)
-    for i in range(n):
-        parts.append(np.tile(p0, (int(rest * fs), 1)))
-        tau = np.arange(int(duration * fs) + 1) / (duration * fs)
-        parts.append(p0 + (1 if i % 2 == 0 else -1) * distance * (10 * tau**3 - 15 * tau**4 + 6 * tau**5)[:, None] * direction)
-        p0 = parts[-1][-1]
-    parts.append(np.tile(p0, (int(rest * fs), 1)))
-    pos = np.concatenate(parts)
-    return np.arange(len(pos)) / fs, pos, 1.875 * distance / duration
+    return t, path[:, None] * direction, 1.875 * distance / duration
 
 
 def reference_values() -> None:
@@ -97,15 +97,19 @@ def reference_values() -> None:
 def targets(seeds: int) -> None:
     print(f"2. minimum-jerk reaches, 1 mm noise, 100 Hz, {seeds} seeds x 5 reaches")
     t, pos, v_peak = min_jerk_reaches(5)
-    rows = []
+    rows, one_sided = [], []
     for seed in range(seeds):
         noisy = pos + 0.001 * np.random.default_rng(seed).standard_normal(pos.shape)
-        rows.append(assess_track(t, noisy).movements)
+        result = assess_track(t, noisy)
+        rows.append(result.movements)
+        seg = result.segmentation
+        one_sided += [n_velocity_peaks(seg.speed[m.start: m.end + 1], seg.fs, sides=1) for m in seg.movements]
     table = pd.concat(rows)
     err = 100 * np.abs(table.peak_speed_mps / v_peak - 1)
     checks = [("movements found", f"{len(table)}/{5 * seeds}", len(table) == 5 * seeds),
-              ("max |SPARC + 1.40|", f"{np.max(np.abs(table.sparc + 1.40)):.4f} (target 0.05)",
-               np.all(np.abs(table.sparc + 1.40) <= 0.05)),
+              ("|SPARC + 1.40| <= 0.05: share, median, max",
+               f"{100 * np.mean(np.abs(table.sparc + 1.40) <= 0.05):.1f} %, {np.median(np.abs(table.sparc + 1.40)):.4f}, "
+               f"{np.max(np.abs(table.sparc + 1.40)):.3f}", np.all(np.abs(table.sparc + 1.40) <= 0.05)),
               ("reaches with one velocity peak", f"{100 * np.mean(table.n_velocity_peaks == 1):.0f} %",
                np.all(table.n_velocity_peaks == 1)),
               ("max path ratio", f"{table.path_ratio.max():.4f} (target 1.02)", table.path_ratio.max() <= 1.02),
@@ -113,13 +117,15 @@ def targets(seeds: int) -> None:
                f"{err.max():.2f} % (target 3 %)", np.median(err) <= 3.0)]
     for name, value, ok in checks:
         print(f"   {name:<42} {value:<40} {'PASS' if ok else 'FAIL'}")
+    print(f"   (Murphy et al.'s one-sided peak rule, sides=1: {sum(n != 1 for n in one_sided)} of {len(one_sided)} "
+          "reaches with more than one peak)")
     print(f"   (share of reaches with a peak-speed error above 3 %: {100 * np.mean(err > 3):.0f} %; the speed noise after "
           "the 6 Hz filter is about 8 mm/s = 1.8 % of the peak)")
 
 
 def speed(repeats: int, draws: int) -> None:
     print("3. speed: a 10-minute 100 Hz session")
-    t, pos, _ = min_jerk_reaches(int(600 / 2.21))
+    t, pos, _ = min_jerk_reaches(int(600 / 2.2))
     pos = pos + 0.001 * np.random.default_rng(0).standard_normal(pos.shape)
     anchor, full = [], []
     for _ in range(repeats):
@@ -245,7 +251,7 @@ def broad_checks(agg: pd.DataFrame, scen: str) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--seeds", type=int, default=2, help="harness seeds per scenario (default 2)")
-    parser.add_argument("--reach-seeds", type=int, default=10, help="noise seeds of the minimum-jerk targets")
+    parser.add_argument("--reach-seeds", type=int, default=40, help="noise seeds of the minimum-jerk targets (5 reaches each)")
     parser.add_argument("--scenarios", nargs="*", default=["reach-return-bmi160", "wrist-raise-bmi160", "broad-14", "broad-16"],
                         help="harness scenarios of the validation (default: two synthetic, both BROAD)")
     parser.add_argument("--broad-window", type=float, default=150.0, help="s, window of the long semi-real cases")

@@ -26,6 +26,7 @@ from limbtrack.assessment.segmentation import SegmentationParams
 from limbtrack.assessment.session import Assessment
 
 from .cli_io import write_atomic
+from .summary import markdown_table
 
 UNITS = {"duration_s": "s", "path_length_m": "m", "path_ratio": "", "peak_speed_mps": "m/s", "time_to_peak_pct": "%",
          "n_velocity_peaks": "", "sparc": "", "ldlj": "", "elbow_flexion_rom_deg": "deg",
@@ -79,12 +80,6 @@ def summary_table(table: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _markdown(frame: pd.DataFrame) -> str:
-    head = "| " + " | ".join(map(str, frame.columns)) + " |"
-    rule = "|" + "|".join("---" for _ in frame.columns) + "|"
-    return "\n".join([head, rule] + ["| " + " | ".join(map(str, r)) + " |" for r in frame.itertuples(index=False)])
-
-
 def report_markdown(result: Assessment, source: str, params: SegmentationParams, input_notes: Sequence[str] = (),
                     figures: Sequence[str] = ()) -> str:
     """The text of ``report.md``; ``figures`` are paths relative to it."""
@@ -100,7 +95,7 @@ def report_markdown(result: Assessment, source: str, params: SegmentationParams,
         lines += ["## Movements", "",
                   f"{len(table)} movement(s), {moving:.1f} s moving; medians over the movements "
                   "(IQR: 25th to 75th percentile; 1-sigma: the median of the per-movement spreads, when the track "
-                  "carried its uncertainty):", "", _markdown(summary_table(table)), ""]
+                  "carried its uncertainty):", "", markdown_table(summary_table(table)), ""]
     notes = [*input_notes, *result.notes]
     if notes:
         lines += ["## Notes", ""] + [f"- {n}" for n in notes] + [""]

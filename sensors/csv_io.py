@@ -14,6 +14,7 @@ import pandas as pd
 
 from .file_kinds import binary_kind, is_mat_file
 from .model import ImuRecording, JointStream, Trajectory
+from .validation import MAX_TRACK_INTERVAL, check_time_units
 
 Recording = ImuRecording | JointStream | Trajectory
 
@@ -57,7 +58,9 @@ def read_csv(path: str | Path) -> Recording:
             return ImuRecording.from_frame(frame, name=name)
         if "joint" in columns or "state" in columns:
             return JointStream.from_frame(frame, name=name)
-        return Trajectory.from_frame(frame, name=name)
+        track = Trajectory.from_frame(frame, name=name)
+        check_time_units(track.t, max_interval=MAX_TRACK_INTERVAL, what="recorded track")
+        return track
     except ValueError as err:
         raise ValueError(f"{path}: {err}") from None
 

@@ -121,19 +121,25 @@ def check_acceleration_units(acc: np.ndarray, field: str = "acc") -> None:
         )
 
 
-def check_time_units(t: np.ndarray, field: str = "t") -> None:
-    """Reject timestamps ``t`` (N,) whose median interval exceeds ``MAX_PLAUSIBLE_INTERVAL``.
+MAX_TRACK_INTERVAL = 5.0
+"""s. A track read from a file (any sampling, e.g. a sparse reference) with a median interval
+beyond this is in ms or µs: 100 Hz in ms is 10, 30 Hz 33."""
 
-    Such a stream would be sampled below 2 Hz, which no IMU or Kinect is; the message gives the
-    rates the times imply read as milliseconds and as microseconds, and the fix.
+
+def check_time_units(t: np.ndarray, field: str = "t", max_interval: float = MAX_PLAUSIBLE_INTERVAL,
+                     what: str = "IMU or Kinect") -> None:
+    """Reject timestamps ``t`` (N,) whose median interval exceeds ``max_interval`` s.
+
+    Such a stream would be sampled more slowly than any ``what`` is; the message gives the rates
+    the times imply read as milliseconds and as microseconds, and the fix.
     """
     if t.size < 2:
         return
     dt = float(np.median(np.diff(t)))
-    if dt > MAX_PLAUSIBLE_INTERVAL:
+    if dt > max_interval:
         raise ValueError(
             f"{field}: the median sample interval is {dt:.6g}, i.e. {1.0 / dt:.3g} Hz if these were seconds, "
-            f"which no IMU or Kinect samples at; read as milliseconds it is {1e3 / dt:.4g} Hz, as microseconds "
+            f"which no {what} samples at; read as milliseconds it is {1e3 / dt:.4g} Hz, as microseconds "
             f"{1e6 / dt:.4g} Hz. Convert the times to seconds (divide by 1000 for ms, by 1e6 for µs)"
         )
 

@@ -215,3 +215,15 @@ def test_imu_track_names_the_shipped_files_that_hold_no_imu(tmp_path, capsys):
     for path, what in cases.items():
         assert main(["imu-track", str(path), "--out", out]) == 2
         assert f"is {what}" in capsys.readouterr().err
+
+
+def test_a_track_file_in_milliseconds_is_refused(tmp_path):
+    track = tmp_path / "track.csv"
+    t = np.arange(50) * 10.0  # 100 Hz in ms
+    track.write_text("t,x,y,z\n" + "".join(f"{v:g},0.1,0.2,0.3\n" for v in t))
+    with pytest.raises(ValueError, match=r"track.csv: t: the median sample interval is 10.*recorded track.*"
+                                         r"as milliseconds it is 100 Hz"):
+        read_csv(track)
+    sparse = tmp_path / "sparse.csv"  # a 1 Hz reference track in seconds is fine
+    sparse.write_text("t,x,y,z\n0,0,0,0\n1,0,0,0\n2,0,0,0\n")
+    assert len(read_csv(sparse)) == 3

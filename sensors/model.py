@@ -247,7 +247,8 @@ class JointStream:
         frame["joint"] = pd.Categorical(frame["joint"].astype(str), categories=joints)
         if frame.duplicated(["t", "joint"]).any():
             row = frame.loc[frame.duplicated(["t", "joint"])].iloc[0]
-            raise ValueError(f"t: duplicated timestamp {row['t']!r} for joint {row['joint']!r}; drop the duplicate rows")
+            raise ValueError(f"t: duplicated timestamp {float(row['t']):.9g} for joint {str(row['joint'])!r}; "
+                             "drop the duplicate rows")
         wide = frame.pivot(index="t", columns="joint", values=["x", "y", "z", "state"])
         # pivot sorts by t; refuse unsorted input rather than reorder it silently
         t_in = pd.unique(frame["t"].to_numpy())

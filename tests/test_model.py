@@ -159,3 +159,11 @@ def test_a_drifting_estimate_far_from_the_origin_is_a_valid_trajectory():
     t = np.arange(3.0)
     traj = Trajectory(t, np.c_[t * 500, t, t])
     assert traj.pos[-1, 0] == 1000.0
+
+
+def test_a_duplicated_joint_timestamp_is_shown_as_a_plain_number():
+    import pandas as pd
+
+    frame = pd.DataFrame({"t": [0.5, 0.54, 0.54], "joint": ["A"] * 3, "x": 0.0, "y": 0.0, "z": 2.0, "state": 2})
+    with pytest.raises(ValueError, match=r"^t: duplicated timestamp 0.54 for joint 'A'; drop the duplicate rows$"):
+        JointStream.from_frame(frame)

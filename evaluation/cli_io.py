@@ -44,6 +44,7 @@ import os
 import re
 import signal
 import sys
+import threading
 import uuid
 from contextlib import contextmanager
 from pathlib import Path
@@ -82,6 +83,9 @@ def interrupt_signals() -> Iterator[None]:
     ignored after the block (the process is about to end). Without a signal the previous
     handlers are restored on exit.
     """
+    if threading.current_thread() is not threading.main_thread():  # signals reach the main thread only
+        yield
+        return
     watched = (signal.SIGINT, signal.SIGTERM)
     previous = {s: signal.getsignal(s) for s in watched}
     stopped = []

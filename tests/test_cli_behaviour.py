@@ -189,3 +189,14 @@ def test_a_folder_given_for_an_output_file_is_refused(tmp_path, inputs, capsys):
     folder.mkdir()
     assert cli.main(["repair-depth", inputs["png"], "--out", str(folder)]) == 2
     assert f"--out {folder}: is a folder; give a file name in it" in capsys.readouterr().err
+
+
+def test_main_works_off_the_main_thread(capsys):
+    """A notebook or a GUI may call cli.main from a worker thread, where signals cannot be handled."""
+    import threading
+
+    codes = []
+    worker = threading.Thread(target=lambda: codes.append(cli.main(["repair-depth", "none.png", "--out", "o.png"])))
+    worker.start()
+    worker.join()
+    assert codes == [2] and "none.png: no such file" in capsys.readouterr().err

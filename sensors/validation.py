@@ -26,7 +26,8 @@ DEG_PER_S_SCALE_LIMIT = 0.13
 and pi/180 = 0.0175 (deg/s read as rad/s). On the shipped recordings in rad/s whose fit is
 determined (``TILT_MIN_CORRELATION``: 2 BROAD trials, 11 UTD-MHAD trials, the simulated wrist-raise
 and reach-return) the scale is 0.52-1.26 in magnitude, the same data in deg/s 0.009-0.022: a factor
-of 4 or more from the limit either way."""
+of 4 or more from the limit either way. On the 215 UTD-MHAD trials of the larger shared set, 89
+fits are determined, at 0.51-2.43."""
 
 TILT_MIN_CORRELATION = 0.4
 """|r| from which the tilt-consistency fit is taken as determined. Fast motions (most UTD-MHAD

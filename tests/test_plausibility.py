@@ -92,7 +92,8 @@ def test_gyro_in_deg_per_s_is_caught_on_a_slow_motion_the_peak_test_misses():
     deg = np.rad2deg(imu.gyr)
     assert np.abs(deg).max() < MAX_PLAUSIBLE_RATE  # 22 deg/s at the peak: the old peak test would pass it
     k, r, _ = tilt_rate_scale(imu.acc, imu.gyr, imu.t)
-    # the simulated rad/s rate explains the tilt change of the gravity direction: k within 15 % of 1
+    # the simulated rad/s rate explains the tilt change of the gravity direction: k near 1, within 15 %
+    # (the unslowed wrist-raise gives 0.93: the 0.1 s averaging and the linear acceleration bias k low)
     assert abs(k - 1.0) < 0.15 and r > 0.9
     with pytest.raises(ValueError, match=r"gyr: the rates are 5\d times the turn of gravity.*deg/s.*deg2rad"):
         ImuRecording(t=imu.t, acc=imu.acc, gyr=deg)
@@ -108,7 +109,7 @@ def test_every_shipped_recording_in_rad_per_s_passes_and_determined_fits_read_ra
         if abs(r) >= 0.4:
             determined += 1
             assert abs(k) > 3 * DEG_PER_S_SCALE_LIMIT, (rec.name, k, r)  # rad/s sits well above the limit
-    assert determined >= 10  # the test is informative on a good share of the real recordings
+    assert determined >= 10  # informative on a good share of them (17 of 37 when written)
 
 
 # --- beyond an arm's reach -------------------------------------------------------------------------

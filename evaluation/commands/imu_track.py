@@ -17,8 +17,14 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..cli_io import check_output_file
+
+if TYPE_CHECKING:  # annotations only: the command module imports no numpy at load time
+    import numpy as np
+
+    from limbtrack.sensors import ImuRecording
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -59,14 +65,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.set_defaults(func=run)
 
 
-def rest_mask(recording, threshold: float, min_rest: float):
+def rest_mask(recording: ImuRecording, threshold: float, min_rest: float) -> np.ndarray:
     """(N,) bool: the rests ``imu_trajectory`` finds with these detector settings (its earth-frame pass)."""
     from limbtrack.sensors.orientation import earth_frame_imu
 
     return earth_frame_imu(recording, threshold=threshold, min_rest=min_rest).rest
 
 
-def rest_problem(rest, duration: float, method: str, threshold: float, min_rest: float) -> str | None:
+def rest_problem(rest: np.ndarray, duration: float, method: str, threshold: float, min_rest: float) -> str | None:
     """Why ``method`` cannot run on a recording of ``duration`` s with rests ``rest`` (N,) bool,
     in command-line terms, or None when the rests are not the problem."""
     settings = f"--rest-threshold {threshold:g}, --min-rest {min_rest:g}"

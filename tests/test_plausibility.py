@@ -109,7 +109,7 @@ def test_every_shipped_recording_in_rad_per_s_passes_and_determined_fits_read_ra
         if abs(r) >= 0.4:
             determined += 1
             assert abs(k) > 3 * DEG_PER_S_SCALE_LIMIT, (rec.name, k, r)  # rad/s sits well above the limit
-    assert determined >= 10  # informative on a good share of them (17 of 37 when written)
+    assert determined >= 10  # informative on a good share of them (14 of 37 when written)
 
 
 # --- beyond an arm's reach -------------------------------------------------------------------------

@@ -228,3 +228,19 @@ def test_a_track_file_in_milliseconds_is_refused(tmp_path):
     sparse = tmp_path / "sparse.csv"  # a 1 Hz reference track in seconds is fine
     sparse.write_text("t,x,y,z\n0,0,0,0\n1,0,0,0\n2,0,0,0\n")
     assert len(read_csv(sparse)) == 3
+
+
+def test_zupt_drift_on_broad_14_is_blamed_on_its_longest_motion(tmp_path):
+    """SOURCE.md: trial 14 rests at 0-42.1, 72.6-81.6, 103.4-113.6, 133.5-144.3 and 165.3-193.9 s, so its
+    longest motion is 42.1-72.6 s = 30.5 s; the detector trims its margins (0.05 s) off each rest."""
+    line = one_error_line(run("imu-track", str(broad_trial_path(14)), "--out", str(tmp_path / "z.csv")), "imu-track")
+    assert "beyond an arm's reach" in line and "the longest motion between them lasts 31 s" in line
+
+
+def test_rest_runs_counts_rests_and_the_longest_motion():
+    from limbtrack.evaluation.commands.imu_track import rest_runs
+
+    t = np.arange(10) * 0.5
+    rest = np.array([1, 1, 0, 0, 0, 1, 0, 1, 1, 0], dtype=bool)  # motions 1.0-2.0 s (3 samples), 3.0, 4.5 s
+    assert rest_runs(rest, t) == (3, 1.0)
+    assert rest_runs(np.zeros(4, dtype=bool), t[:4]) == (0, 1.5)

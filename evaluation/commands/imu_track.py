@@ -92,7 +92,18 @@ def rest_problem(rest: np.ndarray, duration: float, method: str, threshold: floa
     return None
 
 
-def drift_reason(method: str, duration: float, n_rests: int) -> str:
+def rest_runs(rest: np.ndarray, t: np.ndarray) -> tuple[int, float]:
+    """(number of rests, longest motion in s) of the rest mask ``rest`` (N,) bool at times ``t`` (N,) s."""
+    import numpy as np
+
+    edges = np.diff(np.concatenate([[0], (~rest).astype(np.int8), [0]]))
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1  # motion runs, inclusive
+    longest = float(max((t[e] - t[s] for s, e in zip(starts, ends)), default=0.0))
+    n_rests = int(np.count_nonzero(np.diff(rest.astype(np.int8)) == 1) + rest[0])
+    return n_rests, longest
+
+
+def drift_reason(method: str, duration: float, n_rests: int, longest_motion: float) -> str:
     """The likely reason an integrated track of ``method`` ran away, and what to do."""
     if method == "naive":
         return ("--method naive corrects nothing, so an accelerometer bias of only 0.01 m/s² alone moves the track "
@@ -102,9 +113,10 @@ def drift_reason(method: str, duration: float, n_rests: int) -> str:
         return ("--method paper anchors the velocity only at the recording's two ends (one correction over all "
                 f"{duration:.0f} s), so the drift between them stays"
                 + (f"; this recording has {n_rests} rests, which --method zupt uses" if n_rests > 1 else ""))
-    return ("--method zupt anchors the velocity at every rest, so the drift comes from long motions between "
-            "rests or from wrong units or a large sensor bias; check the recording's rests (--rest-threshold, "
-            "--min-rest) and its units")
+    return (f"--method zupt anchors the velocity at each of the {n_rests} rest(s), but the longest motion between "
+            f"them lasts {longest_motion:.0f} s, over which the drift grows unchecked (or the units or a large "
+            "sensor bias are wrong); record shorter motions between still moments, or check the detector "
+            "(--rest-threshold, --min-rest) and the units")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -133,11 +145,11 @@ def run(args: argparse.Namespace) -> int:
     i, reach = farthest_displacement(track.pos)
     if not np.isfinite(reach) or reach > args.max_reach:
         rest = rest_mask(recording, *settings)
-        n_rests = int(np.count_nonzero(np.diff(rest.astype(np.int8)) == 1) + rest[0])
+        n_rests, longest = rest_runs(rest, recording.t)
         raise ValueError(
             f"{args.input}: the {args.method} track reaches {reach:.3g} m from its start (at t = {track.t[i]:.1f} s), "
             f"beyond an arm's reach (--max-reach {args.max_reach:g} m), so it has drifted and nothing was written: "
-            f"{drift_reason(args.method, recording.duration, n_rests)}. Pass a larger --max-reach to write it anyway"
+            f"{drift_reason(args.method, recording.duration, n_rests, longest)}. Pass a larger --max-reach to write it anyway"
         )
     write_csv(Trajectory(t=track.t, pos=track.pos, name=track.name), out)
     print(f"{out}: {len(track)} samples, method {args.method}, "

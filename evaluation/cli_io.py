@@ -68,11 +68,6 @@ class Interrupted(KeyboardInterrupt):
         super().__init__(signal.Signals(signum).name)
         self.signum = int(signum)
 
-    @property
-    def exit_code(self) -> int:
-        """128 + the signal number, the shell's convention (130 for SIGINT, 143 for SIGTERM)."""
-        return 128 + self.signum
-
 
 @contextmanager
 def interrupt_signals() -> Iterator[None]:
@@ -120,8 +115,10 @@ def error_message(err: BaseException) -> str:
         return plain_numbers(str(err.args[0]))
     if isinstance(err, OSError) and err.strerror and err.filename is not None:
         where = str(err.filename)
-        if err.errno in (errno.EROFS, errno.EACCES, errno.EPERM):
+        if err.errno == errno.EROFS:
             return f"{where}: cannot write there ({err.strerror}); pick a folder you can write to"
+        if err.errno in (errno.EACCES, errno.EPERM):
+            return f"{where}: {err.strerror}; check its permissions or pick another path"
         if err.errno == errno.ENOSPC:
             return f"{where}: {err.strerror}; free some space or pick another folder"
         return f"{where}: {err.strerror}"

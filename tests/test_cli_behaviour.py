@@ -200,3 +200,11 @@ def test_main_works_off_the_main_thread(capsys):
     worker.start()
     worker.join()
     assert codes == [2] and "none.png: no such file" in capsys.readouterr().err
+
+
+def test_os_errors_read_as_the_file_and_the_fix():
+    assert error_message(OSError(errno.EACCES, "Permission denied", "/data/in.csv")) == (
+        "/data/in.csv: Permission denied; check its permissions or pick another path")
+    assert error_message(OSError(errno.ENOSPC, "No space left on device", "/out/r.csv")) == (
+        "/out/r.csv: No space left on device; free some space or pick another folder")
+    assert error_message(FileNotFoundError("x.csv: no such file")) == "x.csv: no such file"

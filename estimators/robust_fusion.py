@@ -46,7 +46,10 @@ faster than ``max_speed``: the arm cannot jump), the Kinect, not the filter, is 
 the position is reset to the last frame, the velocity to the run's least-squares slope, and
 their covariances to the Kinect's (``R`` and ``2 R / T²`` over the run's span ``T``), with the
 cross-covariances to the bias and rotation cleared. A run broken by a jump restarts at the jump.
-So a filter whose prediction left the gate is back on the Kinect at the ``reanchor_after``-th
+After a re-anchoring the next ``soft_after_reanchor`` frames outside the gate are taken with ``R``
+inflated by ``m²/γ`` (a soft gate) rather than rejected: the re-anchoring showed the model too
+confident (harness broad-16 seeds 2 and 4: 690 and 964 mm without, 102 and 87 mm with 30 frames;
+broad-21 seed 2: 414 -> 38 mm). So a filter whose prediction left the gate is back on the Kinect at the ``reanchor_after``-th
 consecutive self-consistent frame, never later: default 8, 0.27 s at 30 fps and 0.42 s at 19 fps,
 inside the issue's 0.5 s recovery bound. Fewer re-anchor on the simulated Kinect v2's sustained
 artefacts (harness broad-16, 2 seeds, mean RMSE: 6 frames 133 mm, 8 frames 11.3 mm against
@@ -79,7 +82,7 @@ from .smoothing import rts_smooth
 TRACKED, INFERRED, NOT_TRACKED = 2, 1, 0
 _ZERO_U = np.zeros((3, 1))  # read only
 
-ACTIONS = ("accept", "reject", "reanchor", "skip-state", "zero-velocity", "stale")
+ACTIONS = ("accept", "reject", "reanchor", "soft", "skip-state", "zero-velocity", "stale")
 """Codes of ``GateDecision.action`` for this filter."""
 
 SOURCES = ("both", "imu", "kinect", "none")
@@ -142,6 +145,8 @@ class RobustFusion(KalmanFilter):
     inferred_scale : R multiplier for an inferred joint (state 1).
     zupt_std : m/s, σ of the zero-velocity pseudo-measurement.
     kinect_timeout : s, how long an accepted Kinect frame counts as current for ``source_``.
+    soft_after_reanchor : tracked frames after a re-anchoring that are taken softly (R inflated to
+        the gate) instead of rejected: the re-anchoring showed the model too confident.
     run_gap : s, longest gap between two frames of one run (0.12 s: two missed frames at 19 fps;
         a re-anchoring run is of consecutive frames).
     pos_std0, vel_std0 : m, m/s, initial σ of position and velocity.
@@ -156,7 +161,7 @@ class RobustFusion(KalmanFilter):
                  fault_accel_std: float = 3.0,
                  gate_probability: float = 0.999, reanchor_after: int = 8, max_speed: float = 5.0,
                  inferred_scale: float = 9.0, zupt_std: float = 0.01, kinect_timeout: float = 0.15,
-                 run_gap: float = 0.12, pos_std0: float = 0.05, vel_std0: float = 0.1) -> None:
+                 run_gap: float = 0.12, soft_after_reanchor: int = 30, pos_std0: float = 0.05, vel_std0: float = 0.1) -> None:
         super().__init__(dim_x=12, dim_z=3, dim_u=3)
         for name, val in (("accel_std", accel_std), ("meas_std", meas_std), ("bias_walk", bias_walk),
                           ("bias_std0", bias_std0), ("rotation_std0", rotation_std0),
@@ -178,6 +183,7 @@ class RobustFusion(KalmanFilter):
         self.inferred_scale, self.zupt_std = float(inferred_scale), float(zupt_std)
         self.kinect_timeout, self.run_gap = float(kinect_timeout), float(run_gap)
         self.vel_reset_var = float(vel_std0) ** 2
+        self.soft_after_reanchor = int(soft_after_reanchor)
         self.pos_index, self.vel_index = np.arange(0, 3), np.arange(3, 6)
         self.bias_index, self.rot_index = np.arange(6, 9), np.arange(9, 12)
         self.H = np.zeros((3, 12))
@@ -203,6 +209,7 @@ class RobustFusion(KalmanFilter):
         self._t_kinect = -math.inf
         self._last_z = [math.nan] * 3
         self._run = FrameRun(self.reanchor_after)
+        self._soft_left = 0
         self._steps = 0
         self.decisions_ = DecisionLog()
 
@@ -364,12 +371,26 @@ class RobustFusion(KalmanFilter):
             self._kalman(y, S, R0, Hm, zc, SI)
             self._accepted(m2, st)
             return
+        if self._soft_left > 0 and st != INFERRED:
+            # just re-anchored: the model has just been shown too confident, so a frame outside
+            # the gate is taken with R inflated to put it on the gate (soft), not rejected
+            self._soft_left -= 1
+            scale = m2 / self.threshold
+            R1 = R0 * scale
+            S1 = (self.P[0:3, 0:3] if H is None else Hm @ self.P @ Hm.T) + R1
+            self._run.clear()
+            self._kalman(y, S1, R1, Hm, zc)
+            self._record("soft", m2, scale, st)
+            self._t_kinect = self.time_
+            self._set_source()
+            return
         if st == INFERRED:  # the Kinect's own guess: rejected, and never a reason to re-anchor
             self._record("reject", m2, math.inf, st)
             return
         self._extend_run(zc.ravel())
         if len(self._run) >= self.reanchor_after:
             self._reanchor(R0)
+            self._soft_left = self.soft_after_reanchor
             self._record("reanchor", m2, 1.0, st)
             self._t_kinect = self.time_
             self._set_source()

@@ -126,7 +126,7 @@ class _NisRecorder:
         est = self.est
         if isinstance(est, GATE_LOGGING):
             rec = est.decisions_.last() if est.decisions_.count > n_before else None
-            if rec is not None and rec.action in ("accept", "inflate", "reacquire", "reanchor"):
+            if rec is not None and rec.action in ("accept", "inflate", "reacquire", "reanchor", "soft"):
                 self.values.append(rec.m2)
                 self.dof.append(3)
             return

@@ -444,7 +444,12 @@ SCENARIO_GROUPS = ("synthetic", "semi-real", "real", "faults")
 UTD_DEFAULT_TRIALS = ("a9_s1_t1", "a10_s1_t1", "a16_s1_t1", "a18_s1_t1")
 """Real trials run by default: circles (CW, CCW), an arm curl and a push, unclipped."""
 
-DEFAULT_SCENARIOS = tuple(n for n, (g, _) in HARNESS_SCENARIOS.items() if g not in ("real", "faults")) + tuple(
+BROAD_DEFAULT_TRIALS = (14, 16, 24)
+"""BROAD trials of the default run (slow, fast, tapped); 21 and 27 run with ``--scenario semi-real``
+(each 30 s case costs as much as a whole synthetic scenario, and CI runs the default)."""
+
+DEFAULT_SCENARIOS = tuple(n for n, (g, _) in HARNESS_SCENARIOS.items() if g == "synthetic") + tuple(
+    f"broad-{n}" for n in BROAD_DEFAULT_TRIALS) + tuple(
     f"utd-{s}" for s in UTD_DEFAULT_TRIALS if f"utd-{s}" in HARNESS_SCENARIOS)
 """Scenarios of ``limbtrack compare`` without ``--scenario``."""
 

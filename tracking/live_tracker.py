@@ -103,6 +103,7 @@ class TrackerStats:
     imu: StreamCounts
     kinect: StreamCounts
     depth_rejected: int = 0
+    unreadable: int = 0
     kinect_overflow: int = 0
     outputs: int = 0
     imu_silences: int = 0
@@ -111,8 +112,9 @@ class TrackerStats:
 
     @property
     def dropped(self) -> int:
-        """Samples not used: rejected by the guards, bad depth frames, Kinect queue overflow."""
-        return self.imu.rejected + self.kinect.rejected + self.depth_rejected + self.kinect_overflow
+        """Samples not used: rejected by the guards, bad depth frames, unreadable input (e.g. a
+        malformed stream line, counted by the source), Kinect queue overflow."""
+        return self.imu.rejected + self.kinect.rejected + self.depth_rejected + self.unreadable + self.kinect_overflow
 
     def latency_percentiles(self, q: Sequence[float] = (50, 99)) -> np.ndarray:
         """Kinect frame latency (stream wait + compute) percentiles, s (NaN before any frame)."""

@@ -10,8 +10,12 @@ Sources:
   rad/s, body frame, IMU clock) or ``kinect,t,x,y,z,state`` (s, m, camera frame, Kinect clock);
   it needs ``--calibration`` (with its IMU rate). Malformed lines are counted, never fatal.
 
+- Lab Streaming Layer inlets (``--lsl-imu NAME --lsl-kinect NAME``, extra ``lsl``:
+  ``evaluation.lsl_io``), read until both fall silent for ``--lsl-timeout`` s; needs ``--calibration``.
+
 Sinks: ``--out FILE`` (CSV, t,x,y,z,sx,sy,sz,source: ``evaluation.track_sinks``; without it,
-stdout), and ``--udp HOST:PORT`` (one datagram per sample, the same row). Ctrl-C (or SIGTERM)
+stdout), ``--udp HOST:PORT`` (one datagram per sample, the same row) and ``--lsl-out NAME``
+(an LSL outlet). Ctrl-C (or SIGTERM)
 flushes the pipeline into the sinks and closes them: ``--out`` then holds every sample released
 before the interrupt and is never half-written. A status line goes to stderr every
 ``--status-every`` s and at the end: samples/s, Kinect-frame latency p50/p99 (stream wait,
@@ -51,6 +55,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=None, metavar="FILE.csv", help="write the fused samples here (default stdout)")
     parser.add_argument("--udp", default=None, metavar="HOST:PORT", help="also send each sample as a UDP datagram")
     parser.add_argument("--status-every", type=float, default=1.0, metavar="S", help="status line period, s (0: only at the end)")
+    parser.add_argument("--lsl-imu", default=None, metavar="NAME", help="LSL IMU stream (6 channels) to read (extra lsl)")
+    parser.add_argument("--lsl-kinect", default=None, metavar="NAME", help="LSL Kinect stream (x, y, z, state) to read")
+    parser.add_argument("--lsl-out", default=None, metavar="NAME", help="also publish the fused samples as an LSL outlet")
+    parser.add_argument("--lsl-timeout", type=float, default=5.0, metavar="S",
+                        help="LSL: seconds to find the streams, and of silence after which the run ends (default 5)")
     parser.add_argument("--reorder-window", type=float, default=0.0, metavar="S",
                         help="hold samples this long to reorder late packets (default 0: no reordering)")
     add_fusion_arguments(parser)
@@ -116,6 +125,10 @@ def open_sinks(args: argparse.Namespace) -> list:
     sinks: list = []
     if args.udp is not None:
         sinks.append(UdpSink(args.udp))
+    if args.lsl_out is not None:
+        from limbtrack.evaluation.lsl_io import LslSink
+
+        sinks.append(LslSink(args.lsl_out))
     if args.out is not None:
         inputs = [p for p in (args.imu, args.kinect) if p is not None]
         sinks.append(CsvFileSink(check_output_file(args.out, inputs=inputs, suffix=".csv")))
@@ -139,24 +152,49 @@ def parse_line(line: str):
     return None
 
 
-def run_stdin(args: argparse.Namespace, sinks: list, status: Status) -> None:
-    """The line-stream source: every line pushed into one ``LiveTracker``."""
+def stream_tracker(args: argparse.Namespace, source: str):
+    """The ``LiveTracker`` of a stream source (stdin or LSL): it needs a calibration file."""
     from limbtrack.sensors.calibration_file import Calibration
     from limbtrack.tracking import LiveTracker
 
     if args.calibration is None:
-        raise ValueError("--stdin: a line stream cannot be calibrated on the fly; give --calibration CAL.json "
+        raise ValueError(f"{source}: a live stream cannot be calibrated on the fly; give --calibration CAL.json "
                          "(write it with limbtrack calibrate on a recording of this session)")
     cal = Calibration.load(args.calibration)
-    tracker = LiveTracker(cal, estimator=args.estimator, joint=args.joint or cal.joint,
-                          kinect_latency=args.kinect_latency, reorder_window=args.reorder_window)
-    status.tracker = tracker
+    return LiveTracker(cal, estimator=args.estimator, joint=args.joint or cal.joint,
+                       kinect_latency=args.kinect_latency, reorder_window=args.reorder_window)
 
+
+def emitter(sinks: list, status: Status):
+    """A function writing released samples to every sink and counting them."""
     def emit(samples):
         if samples:
             for sink in sinks:
                 sink.write(samples)
             status.count(samples)
+    return emit
+
+
+def run_lsl(args: argparse.Namespace, sinks: list, status: Status) -> None:
+    """The LSL source: both inlets pulled into one ``LiveTracker`` until they fall silent."""
+    from limbtrack.evaluation.lsl_io import IMU_CHANNELS, KINECT_CHANNELS, open_inlet, stream_lsl
+
+    tracker = stream_tracker(args, "--lsl-imu/--lsl-kinect")
+    status.tracker = tracker
+    emit = emitter(sinks, status)
+    imu = open_inlet(args.lsl_imu, IMU_CHANNELS, args.lsl_timeout)
+    kinect = open_inlet(args.lsl_kinect, KINECT_CHANNELS, args.lsl_timeout)
+    try:
+        stream_lsl(tracker, imu, kinect, emit, args.lsl_timeout)
+    finally:
+        emit(tracker.flush())
+
+
+def run_stdin(args: argparse.Namespace, sinks: list, status: Status) -> None:
+    """The line-stream source: every line pushed into one ``LiveTracker``."""
+    tracker = stream_tracker(args, "--stdin")
+    status.tracker = tracker
+    emit = emitter(sinks, status)
 
     malformed = 0
     try:
@@ -171,7 +209,7 @@ def run_stdin(args: argparse.Namespace, sinks: list, status: Status) -> None:
             emit(tracker.push_imu(t, a, b) if kind == "imu" else tracker.push_kinect(t, a, b))
     finally:
         emit(tracker.flush())
-        tracker.stats.depth_rejected += malformed  # counted with the dropped samples
+        tracker.stats.unreadable += malformed  # counted with the dropped samples
 
 
 def run(args: argparse.Namespace) -> int:
@@ -181,16 +219,22 @@ def run(args: argparse.Namespace) -> int:
     if not args.reorder_window >= 0:
         raise ValueError(f"--reorder-window: must be >= 0 s, got {args.reorder_window}")
     pacer = Pacer(args.speed)
-    if args.stdin == (args.imu is not None or args.kinect is not None):
-        raise ValueError("live: give either --stdin or both --imu and --kinect")
-    if not args.stdin and (args.imu is None or args.kinect is None):
+    lsl = args.lsl_imu is not None or args.lsl_kinect is not None
+    files = args.imu is not None or args.kinect is not None
+    if sum((args.stdin, lsl, files)) != 1:
+        raise ValueError("live: give one source: --stdin, --lsl-imu and --lsl-kinect, or --imu and --kinect")
+    if files and (args.imu is None or args.kinect is None):
         raise ValueError("live: a replay needs both --imu and --kinect")
+    if lsl and (args.lsl_imu is None or args.lsl_kinect is None):
+        raise ValueError("live: an LSL source needs both --lsl-imu and --lsl-kinect")
+    if not args.lsl_timeout > 0:
+        raise ValueError(f"--lsl-timeout: must be a positive number of seconds, got {args.lsl_timeout}")
     if args.out is not None:  # checked before any work (cli_io); open_sinks opens it once the inputs are read
         from ..cli_io import check_output_file
 
         check_output_file(args.out, inputs=[p for p in (args.imu, args.kinect) if p is not None], suffix=".csv")
     status = Status(args.status_every)
-    if args.stdin:
+    if not files:
         sinks = open_sinks(args)
         inputs = None
     else:
@@ -205,7 +249,9 @@ def run(args: argparse.Namespace) -> int:
         status.count(samples)
 
     try:
-        if inputs is None:
+        if lsl:
+            run_lsl(args, sinks, status)
+        elif inputs is None:
             run_stdin(args, sinks, status)
         else:
             replay(args.estimator, inputs, before_push=pacer, sink=sink,

@@ -358,8 +358,11 @@ class ZeroVelocityDetector:
         self._m1, self._m2, self._m3 = self.params.run_lengths(fs)
         self._settings = _settings(fs, self.params)
         self.delay = self.params.delay(fs)
-        self._acc: deque[np.ndarray] = deque(maxlen=2 * self._h + 1)
-        self._rate: deque[np.ndarray] = deque(maxlen=2 * self._h + 1)
+        # the last W = 2h + 1 samples, each written twice (at i and i + W of a 2W ring) so that they
+        # are always one contiguous slice, oldest first (no list or array built per sample)
+        self._w = 2 * self._h + 1
+        self._acc_ring = np.zeros((2 * self._w, 3))
+        self._rate_ring = np.zeros((2 * self._w, 3))
         self._received = 0
         self._state = np.zeros(11)
         # stage 1 (fill short motion)
@@ -377,12 +380,19 @@ class ZeroVelocityDetector:
         self._out: deque[bool] = deque()
         self._emitted = 0
 
+    def _window(self) -> tuple[np.ndarray, np.ndarray]:
+        """Views of the buffered samples (acc, rate), oldest first: the last min(received, W)."""
+        size = min(self._received, self._w)
+        end = (self._received - 1) % self._w + 1 + self._w
+        return self._acc_ring[end - size:end], self._rate_ring[end - size:end]
+
     def _decide(self, lo: int, centre: int) -> None:
         """Hysteresis step for the window of buffered samples [lo, end) centred on buffer index ``centre``."""
-        a = np.array(list(self._acc)[lo:])
-        w = np.array(list(self._rate)[lo:])
+        acc_window, rate_window = self._window()
+        a = acc_window[lo:]
+        w = rate_window[lo:]
         rest = _step(self._state, a.sum(axis=0), float(np.einsum("ij,ij->", a, a)), float(np.einsum("ij,ij->", w, w)),
-                     float(a.shape[0]), list(self._rate)[centre], 1.0 / self.fs, *self._settings)
+                     float(a.shape[0]), rate_window[centre], 1.0 / self.fs, *self._settings)
         self._stage1(bool(rest))
 
     def _stage1(self, rest: bool) -> None:
@@ -450,8 +460,9 @@ class ZeroVelocityDetector:
             raise ValueError(f"acc, gyr: expected one sample of shape (3,) each, got {acc.shape} and {gyr.shape}")
         if not (np.all(np.isfinite(acc)) and np.all(np.isfinite(gyr))):
             raise ValueError("acc, gyr: NaN or inf sample; drop or interpolate it first")
-        self._acc.append(acc.copy())
-        self._rate.append(gyr - self.gyro_bias)
+        slot = self._received % self._w
+        self._acc_ring[slot] = self._acc_ring[slot + self._w] = acc
+        self._rate_ring[slot] = self._rate_ring[slot + self._w] = gyr - self.gyro_bias
         self._received += 1
         centre = self._received - 1 - self._h
         if centre >= 0:
@@ -459,7 +470,7 @@ class ZeroVelocityDetector:
         return self._pop()
 
     def _decide_centre(self, centre: int, end: int) -> None:
-        size = len(self._acc)
+        size = min(self._received, self._w)
         first = end - size  # sample index of the oldest buffered sample
         lo = max(0, centre - self._h) - first
         self._decide(lo, centre - first)

@@ -136,37 +136,39 @@ def compare(scenarios: Sequence[str] | str | None = None, estimators: Sequence[s
     bar = None
     if progress:
         bar = Progress(len(tasks), None if progress is True else progress)
-    rows: list[tuple] = []
-    problems: list[str] = []
+    pending: list = []  # every submitted future
+    results: dict = {}  # future -> (rows, problems); one store per case, so an interrupt never half-adds one
     with make_executor(workers, scheduler) as executor:
         try:
-            pending = []
             for s, seed in tasks:
                 future = executor.submit(run_case, s, seed, ests)
+                pending.append(future)
                 if bar is not None:  # called when the task ends (at once for the serial executor)
                     future.add_done_callback(lambda f, what=f"{s} seed {seed}": bar.step(what))
                 if future.done():  # the serial executor ran it: keep its rows should the run stop later
-                    r, p = future.result()
-                    rows += r
-                    problems += p
-                else:
-                    pending.append(future)
+                    results[future] = future.result()
             for future in as_completed(pending):
-                r, p = future.result()
-                rows += r
-                problems += p
+                results[future] = future.result()
         except KeyboardInterrupt as stop:  # closed before the executor cancels the rest (their callbacks)
             if bar is not None:
                 bar.close()
-            stop.partial = tidy_table(rows, problems, names)
+            for future in pending:  # finished before the interrupt but not yet collected: theirs too
+                if future not in results and future.done() and not future.cancelled() \
+                        and future.exception() is None:
+                    results[future] = future.result()
+            stop.partial = tidy_table(results.values(), names)
             raise
-    return tidy_table(rows, problems, names)
+    return tidy_table(results.values(), names)
 
 
-def tidy_table(rows: Sequence[tuple], problems: Sequence[str], names: Sequence[str]) -> pd.DataFrame:
-    """The result table (``COLUMNS``) of ``rows``, sorted by scenario (in ``names`` order), seed,
-    estimator (``HARNESS_ESTIMATORS`` order) and metric; ``attrs["problems"]`` the sorted ``problems``."""
-    table = pd.DataFrame(list(rows), columns=list(COLUMNS))
+def tidy_table(case_results: Iterable[tuple[list[tuple], list[str]]], names: Sequence[str]) -> pd.DataFrame:
+    """The result table (``COLUMNS``) of ``run_case`` results (rows, problems), sorted by scenario
+    (in ``names`` order), seed, estimator (``HARNESS_ESTIMATORS`` order) and metric;
+    ``attrs["problems"]`` the sorted problems."""
+    case_results = list(case_results)
+    rows = [row for case_rows, _ in case_results for row in case_rows]
+    problems = [p for _, case_problems in case_results for p in case_problems]
+    table = pd.DataFrame(rows, columns=list(COLUMNS))
     order = {n: i for i, n in enumerate(names)}
     est_order = {n: i for i, n in enumerate(HARNESS_ESTIMATORS)}
     table = table.sort_values(["scenario", "seed", "estimator", "metric"],

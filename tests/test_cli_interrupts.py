@@ -9,6 +9,7 @@ and the finished cases in ``results.partial.csv``.
 
 from __future__ import annotations
 
+import functools
 import os
 import re
 import signal
@@ -93,6 +94,16 @@ class Run:
                 and not line.split("\r")[-1].startswith("compare [")]
 
 
+@functools.lru_cache(maxsize=None)
+def whole_case(scenario: str, seed: int) -> set[tuple[str, str]]:
+    """The (estimator, metric) pairs of one case run to its end in this process."""
+    from limbtrack.evaluation.compare import run_case
+    from limbtrack.evaluation.estimator_runs import HARNESS_ESTIMATORS
+
+    rows, _ = run_case(scenario, seed, HARNESS_ESTIMATORS)
+    return {(r[2], r[3]) for r in rows}
+
+
 CASES = {
     "ctrl-c": ([(signal.SIGINT, 0.0)], False, 130, "SIGINT"),
     "two ctrl-c 0.3 s apart": ([(signal.SIGINT, 0.3), (signal.SIGINT, 0.0)], False, 130, "SIGINT"),
@@ -124,9 +135,10 @@ def test_signal_stops_compare_cleanly_and_keeps_the_finished_cases(tmp_path, cas
     cases = partial[["scenario", "seed"]].drop_duplicates()
     assert 1 <= len(cases) < len(SCENARIOS) * int(SEEDS)
     assert f"the {len(cases)} of {len(SCENARIOS) * int(SEEDS)} case(s) finished" in lines[0]
-    # a finished case is whole: every estimator that ran on it has all its metrics
-    per_case = partial.groupby(["scenario", "seed"]).size()
-    assert (per_case.groupby(level="scenario").nunique() == 1).all(), per_case  # every seed of a scenario alike
+    # a finished case is whole: the same (estimator, metric) pairs as the case run here in full
+    scenario, seed = cases.iloc[0]
+    saved = partial[(partial.scenario == scenario) & (partial.seed == seed)]
+    assert set(zip(saved.estimator, saved.metric)) == whole_case(scenario, int(seed))
     assert not list(out.glob(".*tmp*"))  # no temporary file left behind
 
 

@@ -109,6 +109,8 @@ def estimator_alone(evs, imu_fs: float) -> float:
 def cost_and_rtf(seconds: float) -> None:
     print(f"\n### 1. Cost and real-time factor, skeleton path ({seconds:g} s of stream, Kinect 30 Hz, CPU time)")
     print(f"{'IMU Hz':>7}{'us/IMU sample':>15}{'RTF':>9}{'anchor us':>11}{'x anchor':>10}")
+    warm = LiveTracker(Calibration.given(fs=100.0))  # compile the detector's numba step before timing
+    push_all(warm, events(0.0, 2.0, 100.0, 30.0, np.random.default_rng(0)))
     for fs in (100.0, 200.0, 1000.0):
         evs = events(0.0, seconds, fs, 30.0, np.random.default_rng(1))
         n_imu = sum(1 for e in evs if e[1] == 0)

@@ -49,6 +49,11 @@ class DecisionLog:
             raise TypeError("DecisionLog.append_fields: the log was made without a build function")
         self._pending.append(values)
 
+    def keep_last(self, n: int) -> None:
+        """Drop all but the latest ``n`` records (a live run's bounded memory; ``count`` restarts from n)."""
+        records = self.records
+        del records[: max(len(records) - int(n), 0)]
+
     @property
     def count(self) -> int:
         """Number of records."""

@@ -246,3 +246,13 @@ def test_trajectory_sigma_and_source_are_validated_and_round_trip(tmp_path):
         Trajectory(t=t, pos=pos, source=["both", "imu", "kinect", "camera"])
     with pytest.raises(ValueError, match="source: expected 4 labels"):
         Trajectory(t=t, pos=pos, source=["both"])
+
+
+def test_the_estimators_decision_log_is_bounded_live_and_complete_in_a_replay():
+    live = _tracker(max_decisions=10)
+    _run(live, _stream(t_end=3.0))
+    replayed = _tracker(max_decisions=10, record_kinect=True)
+    _run(replayed, _stream(t_end=3.0))
+    # GatedKalman logs every Kinect update and zero-velocity update (about 300 in 3 s here)
+    assert replayed.estimator.decisions_.count > 200
+    assert 10 <= live.estimator.decisions_.count <= 20

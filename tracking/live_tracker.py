@@ -33,7 +33,8 @@ Latency of a Kinect frame (``TrackerStats``): the stream time it waited for the 
 release the sample after it (the rest detector's delay, ``delay_s``, plus eq. 17's bracket for
 the paper's fusion) and the wall-clock time of its own processing. Memory is bounded: the IMU
 stage holds ``delay`` samples, the Kinect queue at most ``max_pending_kinect`` frames (the
-oldest dropped and counted beyond), the latency record the last ``LATENCY_WINDOW`` frames.
+oldest dropped and counted beyond), the latency record the last ``LATENCY_WINDOW`` frames, the
+estimator's decision log the last ``MAX_DECISIONS`` to ``2 MAX_DECISIONS`` records.
 """
 
 from __future__ import annotations
@@ -55,6 +56,8 @@ from .stream_guard import StreamCounts, StreamGuard
 SOURCES = ("both", "imu", "kinect", "none")
 LATENCY_WINDOW = 4096
 """Kinect frames whose latency the status keeps (p50/p99 over them)."""
+MAX_DECISIONS = 4096
+"""Estimator decision records a live tracker keeps (``LiveTracker(max_decisions=...)``)."""
 
 
 class GivenImuFlags:
@@ -146,6 +149,8 @@ class LiveTracker:
         ``accepts_imu_faults`` (once that module exists), none otherwise.
     on_output : called with each ``FusedSample`` as it is made (the estimator then holds its state;
         e.g. a ``filterpy.common.Saver``'s ``save``).
+    max_decisions : without ``record_kinect``, the estimator's decision log (``decisions_``) keeps
+        the latest this many records (bounded memory; a replay keeps them all for its figures).
     anchor_track : the paper's fusion reads the IMU-only track shifted so that it starts at the
         first Kinect fix (True); False when the track comes anchored from outside (``track=``).
     """
@@ -156,7 +161,8 @@ class LiveTracker:
                  imu_timeout: float = 0.25, kinect_fresh: float = 0.2, max_pending_kinect: int = 256,
                  record_kinect: bool = False, ahrs: AhrsParams = AhrsParams(), detector_params: dict | None = None,
                  intrinsics: Any = None, depth_method: str = "improved", bone_lengths: dict | None = None,
-                 fault_detector: Any = None, on_output: Any = None, anchor_track: bool = True) -> None:
+                 fault_detector: Any = None, on_output: Any = None, anchor_track: bool = True,
+                 max_decisions: int = MAX_DECISIONS) -> None:
         if not isinstance(calibration, Calibration):
             raise ValueError(f"calibration: expected a sensors.calibration_file.Calibration, got {type(calibration).__name__}")
         fs = calibration.fs if fs is None else fs
@@ -193,6 +199,7 @@ class LiveTracker:
         self.fault_detector = fault_detector if fault_detector is not None else self._default_fault_detector()
         self._on_output = on_output
         self._anchor_track = bool(anchor_track)
+        self._max_decisions = int(max_decisions)
         self.estimator: Any = None
         self.driver: Any = None
         self._pending: deque[tuple[float, np.ndarray, int, float]] = deque()
@@ -502,6 +509,9 @@ class LiveTracker:
                              cov=np.asarray(self.driver.position_cov, dtype=float), source=source)
         if self._on_output is not None:
             self._on_output(sample)
+        log = getattr(self.estimator, "decisions_", None)
+        if log is not None and not self.record_kinect and log.count > 2 * self._max_decisions:
+            log.keep_last(self._max_decisions)  # amortised: trimmed once per max_decisions records
         return sample
 
 

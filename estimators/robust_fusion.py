@@ -47,7 +47,8 @@ the position is reset to the last frame, the velocity to the run's least-squares
 their covariances to the Kinect's (``R`` and ``2 R / T²`` over the run's span ``T``), with the
 cross-covariances to the bias and rotation cleared. A run broken by a jump restarts at the jump.
 After a re-anchoring the next ``soft_after_reanchor`` frames outside the gate are taken with ``R``
-inflated by ``m²/γ`` (a soft gate) rather than rejected: the re-anchoring showed the model too
+inflated by ``m²/γ`` (a soft gate) rather than rejected, moving position and velocity only (a
+Schmidt "consider" update: a wrong wrist must not teach the bias or rotation error): the re-anchoring showed the model too
 confident (harness broad-16 seeds 2 and 4: 690 and 964 mm without, 102 and 87 mm with 30 frames;
 broad-21 seed 2: 414 -> 38 mm). So a filter whose prediction left the gate is back on the Kinect at the ``reanchor_after``-th
 consecutive self-consistent frame, never later: default 8, 0.27 s at 30 fps and 0.42 s at 19 fps,
@@ -311,13 +312,17 @@ class RobustFusion(KalmanFilter):
         self.decisions_.append(GateDecision(self._steps, action, float(m2), self.threshold, float(r_scale), int(state)))
 
     def _kalman(self, y: np.ndarray, S: np.ndarray, R: np.ndarray, H: np.ndarray, z: np.ndarray,
-                SI: np.ndarray | None = None) -> None:
-        """``K = P Hᵀ S⁻¹``, ``x += K y``, Joseph-form ``P``."""
+                SI: np.ndarray | None = None, kinematics_only: bool = False) -> None:
+        """``K = P Hᵀ S⁻¹``, ``x += K y``, Joseph-form ``P`` (exact for any gain). With
+        ``kinematics_only`` the gain's bias and rotation rows are zeroed (a Schmidt "consider"
+        update): the frame moves position and velocity only."""
         self._log_likelihood = self._likelihood = self._mahalanobis = None
         self.y, self.S = y, S
         self.SI = np.linalg.inv(S) if SI is None else SI
         position_only = H is self.H
         self.K = (self.P[:, 0:3] if position_only else self.P @ H.T) @ self.SI
+        if kinematics_only:
+            self.K[6:12] = 0.0
         self.x = self.x + self.K @ y
         if position_only:
             I_KH = self._I.copy()
@@ -371,21 +376,22 @@ class RobustFusion(KalmanFilter):
             self._kalman(y, S, R0, Hm, zc, SI)
             self._accepted(m2, st)
             return
-        if self._soft_left > 0 and st != INFERRED:
+        if st == INFERRED:  # the Kinect's own guess: rejected, and never a reason to re-anchor
+            self._record("reject", m2, math.inf, st)
+            return
+        if self._soft_left > 0:
             # just re-anchored: the model has just been shown too confident, so a frame outside
-            # the gate is taken with R inflated to put it on the gate (soft), not rejected
+            # the gate is taken with R inflated to put it on the gate (soft), not rejected; it
+            # moves position and velocity only (a wrong wrist must not teach the bias or rotation)
             self._soft_left -= 1
             scale = m2 / self.threshold
             R1 = R0 * scale
             S1 = (self.P[0:3, 0:3] if H is None else Hm @ self.P @ Hm.T) + R1
             self._run.clear()
-            self._kalman(y, S1, R1, Hm, zc)
+            self._kalman(y, S1, R1, Hm, zc, kinematics_only=True)
             self._record("soft", m2, scale, st)
             self._t_kinect = self.time_
             self._set_source()
-            return
-        if st == INFERRED:  # the Kinect's own guess: rejected, and never a reason to re-anchor
-            self._record("reject", m2, math.inf, st)
             return
         self._extend_run(zc.ravel())
         if len(self._run) >= self.reanchor_after:

@@ -217,3 +217,24 @@ def test_bad_parameters_are_named():
         RobustFusion().update([0, 0, 1.0], state=5)
     with pytest.raises(ValueError, match="z"):
         RobustFusion().update([0, np.nan, 1.0], state=2)
+
+
+def test_after_a_reanchor_frames_outside_the_gate_are_soft_and_leave_bias_and_rotation():
+    p, a = still_target()
+    f = RobustFusion(dt=DT, x0=p[0], soft_after_reanchor=3)
+    run(f, p[:150], a[:150], noise=0.002, seed=9)
+    moved = p[0] + [0.25, 0.0, 0.0]
+    for _ in range(f.reanchor_after):
+        for _ in range(KINECT_EVERY):
+            f.predict(u=np.zeros(3), dt=DT)
+        f.update(moved, state=2)
+        moved = moved + [0.0, 1e-4, 0.0]
+    assert f.decisions_.last().action == "reanchor"
+    bias_rot = f.x[6:12].copy()
+    actions = []
+    for k in range(5):  # a frame 0.2 m off each time: outside the gate, a jump each time
+        f.predict(u=np.zeros(3), dt=DT)
+        f.update(moved + [0.0, 0.0, 0.2 * (-1) ** k], state=2)
+        actions.append(f.decisions_.last().action)
+    assert actions == ["soft"] * 3 + ["reject"] * 2  # soft_after_reanchor frames, then the gate again
+    np.testing.assert_array_equal(f.x[6:12], bias_rot)  # a soft frame moves position and velocity only

@@ -69,36 +69,62 @@ class Interrupted(KeyboardInterrupt):
         self.signum = int(signum)
 
 
+RESEND_DELAY = 0.02
+"""s after which a signal whose ``Interrupted`` was swallowed by a C callback is sent again."""
+
+
 @contextmanager
 def interrupt_signals() -> Iterator[None]:
     """Within the block, SIGINT and SIGTERM raise ``Interrupted`` in the main thread, once.
 
-    After the first signal both are ignored, so that a second Ctrl-C (or a process-group signal
-    arriving twice) can interrupt neither the clean-up nor the exit that follows; they stay
-    ignored after the block (the process is about to end). Without a signal the previous
-    handlers are restored on exit.
+    After the first signal the later ones are ignored, so that a second Ctrl-C (or a
+    process-group signal arriving twice) can interrupt neither the clean-up nor the exit that
+    follows; they stay ignored after the block (the process is about to end). Without a signal
+    the previous handlers are restored on exit.
+
+    A handler's exception raised while the main thread is inside a C callback into Python (e.g.
+    llvmlite's while numba compiles) cannot propagate: Python hands it to ``sys.unraisablehook``
+    and goes on. The hook installed here takes such an ``Interrupted`` back (nothing printed) and
+    has the signal sent again from a helper thread, so that it is handled at the main thread's
+    next Python step and the stop is not lost.
     """
     if threading.current_thread() is not threading.main_thread():  # signals reach the main thread only
         yield
         return
     watched = (signal.SIGINT, signal.SIGTERM)
     previous = {s: signal.getsignal(s) for s in watched}
-    stopped = []
+    previous_hook = sys.unraisablehook
+    state = {"signum": None, "delivered": False}
 
     def stop(signum: int, frame: object) -> None:
-        for s in watched:
-            signal.signal(s, signal.SIG_IGN)
-        stopped.append(signum)
-        raise Interrupted(signum)
+        if state["delivered"]:
+            return  # the stop is under way: a later signal must not cut its clean-up short
+        state["signum"] = state["signum"] or signum
+        state["delivered"] = True
+        raise Interrupted(state["signum"])
+
+    def swallowed(unraisable) -> None:
+        if isinstance(unraisable.exc_value, Interrupted):
+            state["delivered"] = False  # sent again once this hook and its C caller have returned
+            resend = threading.Timer(RESEND_DELAY, os.kill, args=(os.getpid(), state["signum"]))
+            resend.daemon = True
+            resend.start()
+        else:
+            previous_hook(unraisable)
 
     for s in watched:
         signal.signal(s, stop)
+    sys.unraisablehook = swallowed
     try:
         yield
     finally:
-        if not stopped:
+        sys.unraisablehook = previous_hook
+        if state["signum"] is None:
             for s, handler in previous.items():
                 signal.signal(s, handler)
+        else:
+            for s in watched:
+                signal.signal(s, signal.SIG_IGN)
 
 
 _NUMPY_SCALAR = re.compile(r"np\.(?:float|int|uint|bool|str|complex)\w*\(([^()]*)\)")

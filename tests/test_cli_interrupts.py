@@ -200,15 +200,26 @@ def test_ctrl_c_on_a_dask_cluster_stops_compare_and_cancels_its_tasks(tmp_path):
 
 @pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_any_command_interrupted_says_so_in_one_line(tmp_path, signum, code):
-    """Not only compare: a signal during another command's work (here imu-track integrating a
-    3-minute BROAD trial) ends it with one line and 128 + signal, and writes no output."""
-    from limbtrack.sensors import broad_trial_path
+    """Not only compare: a signal during another command's work (here imu-track integrating BROAD
+    trial 14 four times over, 13 minutes at 286 Hz) ends it with one line and 128 + signal, and
+    writes no output."""
+    from limbtrack.sensors import broad_trial_path, load_broad, write_csv
 
-    out = tmp_path / "t.csv"
-    proc = subprocess.Popen([str(Path(sys.executable).with_name("limbtrack")), "imu-track", str(broad_trial_path(14)),
-                             "--out", str(out), "--max-reach", "1000"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+    imu = load_broad(broad_trial_path(14))[0]
+    frame = imu.to_frame()
+    span = float(imu.t[-1] - imu.t[0]) + 1.0 / imu.fs
+    long = pd.concat([frame.assign(t=frame.t + k * span) for k in range(4)], ignore_index=True)
+    src = tmp_path / "long_imu.csv"
+    long.to_csv(src, index=False)
+    work = tmp_path / "out"
+    out = work / "t.csv"
+    proc = subprocess.Popen([str(Path(sys.executable).with_name("limbtrack")), "imu-track", str(src),
+                             "--out", str(out), "--max-reach", "1e6"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             start_new_session=True)
-    time.sleep(4.0)  # past the imports, inside the loader or the integration
+    deadline = time.monotonic() + START_TIMEOUT
+    while not work.is_dir() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)  # the output folder is made by the check that precedes the work
+    time.sleep(1.0)  # inside the reading or the integration (about 10 s of work)
     if proc.poll() is not None:
         pytest.skip("imu-track ended before the signal")
     os.kill(proc.pid, signum)
@@ -219,4 +230,28 @@ def test_any_command_interrupted_says_so_in_one_line(tmp_path, signum, code):
     # the issue's 2 s bound is compare's (tested above), whose main process only waits on its workers
     assert proc.returncode == code and time.monotonic() - sent < ANY_COMMAND_STOP_WITHIN, err.decode()
     assert err.decode().strip().splitlines() == [f"limbtrack imu-track: interrupted ({signal.Signals(signum).name})"]
-    assert not out.exists() and not list(tmp_path.iterdir())
+    assert not out.exists() and not list(work.iterdir())
+
+
+def test_an_interrupt_swallowed_by_a_c_callback_is_delivered_again(capsys):
+    """A signal handled while the main thread runs a C callback into Python (numba compiling
+    through llvmlite's) raises where Python cannot propagate it; it must not be lost or printed."""
+    import ctypes
+
+    from limbtrack.evaluation.cli_io import Interrupted, interrupt_signals
+
+    callback = ctypes.CFUNCTYPE(None)(lambda: signal.raise_signal(signal.SIGINT))
+    reached = []
+    try:
+        with pytest.raises(Interrupted) as info:
+            with interrupt_signals():
+                callback()  # the handler's Interrupted dies inside the callback (an unraisable exception)
+                reached.append("after the callback")
+                for _ in range(1000):  # delivered again at the next Python step
+                    time.sleep(0.001)
+                reached.append("never")
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)  # the block leaves both ignored
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    assert info.value.signum == signal.SIGINT and "never" not in reached
+    assert capsys.readouterr().err == ""  # no "Exception ignored ... Traceback" on stderr

@@ -37,7 +37,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``live`` parser (its options are added on first use: ``cli_io.CommandParser``)."""
     subparsers.add_parser(
         "live",
-        help="run the causal pipeline on a replayed recording or a stdin line stream; fused samples out live",
+        help="run the causal pipeline on a replayed recording, a stdin line stream or LSL inlets; fused samples out live",
         description=__doc__.split("\n\n")[0],
         arguments=add_arguments,
     )

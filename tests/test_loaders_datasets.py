@@ -35,7 +35,9 @@ def test_source_md_lists_exactly_the_shipped_files(folder):
 
 def test_total_size_small():
     total = sum(p.stat().st_size for p in sensors.datasets_root().rglob("*") if p.is_file())
-    assert total < 12e6  # the shipped data stay small (about 11 MB)
+    # the shipped data stay small: about 22.5 MB, of which 17.8 MB are the five BROAD trials the
+    # semi-real and fault cases need (3.3-3.9 MB each); a sixth trial or a larger file fails this
+    assert total < 25e6
 
 
 def test_environment_override(tmp_path, monkeypatch):

@@ -35,7 +35,9 @@ starts or ends in motion keeps that motion, and one with no still stretch has no
 
 ``detect_zero_velocity`` is the batch form; ``ZeroVelocityDetector`` makes the same decisions one
 sample at a time with a fixed delay of ``delay`` samples (half the window, plus
-``min_motion - 1``, ``min_rest - 1`` and ``margin`` samples).
+``min_motion - 1``, ``min_rest - 1`` and ``margin`` samples). ``ZeroLagRestDetector`` is the
+zero-delay form for live outputs: the same test over a trailing window, with causal run-length
+rules (its docstring says what it gives up).
 """
 
 from __future__ import annotations
@@ -501,3 +503,75 @@ class ZeroVelocityDetector:
         self._out.clear()
         self._emitted = n
         return rest
+
+
+class ZeroLagRestDetector:
+    """Zero-delay streaming rest detector: each sample's decision from that sample and the ones before it.
+
+    The live pipeline's detector, for outputs that must not wait: ``update(acc, gyr)`` returns
+    the decision for the sample just given (``delay`` = 0). The statistic and the hysteresis are
+    ``ZeroVelocityDetector``'s (the reference-carrying SHOE test, module docstring, step 1), over
+    the *trailing* window of the last W samples instead of the centred one; the run-length rules
+    become their causal forms:
+
+    - a rest is declared only after ``min_rest`` of uninterrupted quiet (steps 3 and 4: the first
+      ``min_rest`` s of every rest, which cover its ``margin``, stay motion);
+    - motion is declared at the first non-quiet sample (no look-ahead can undo it); a motion run
+      shorter than ``min_motion`` does not restart the ``min_rest`` count of the rest it
+      interrupts (step 2's flicker rule, applied to the samples after the flicker only).
+
+    Compared with the centred form it gives up the first ``min_rest`` s of every rest and the
+    trimming of the rest's end (a motion's gentle start is zeroed for up to half a window); it
+    never decides a sample from samples after it. ``flush()`` returns nothing (every decision is out).
+
+    Parameters: as ``ZeroVelocityDetector`` (fs Hz, gyro_bias (3,) rad/s, ``ZeroVelocityParams`` fields).
+    """
+
+    delay = 0
+
+    def __init__(self, fs: float, gyro_bias: np.ndarray | None = None, **params: float):
+        if not (np.isfinite(fs) and fs > 0):
+            raise ValueError(f"fs: sample rate must be a positive number of Hz, got {fs}")
+        self.fs = float(fs)
+        self.params = ZeroVelocityParams(**params)
+        self.gyro_bias = np.zeros(3) if gyro_bias is None else np.asarray(gyro_bias, dtype=float).copy()
+        self._w = 2 * self.params.half_window(fs) + 1
+        self._m1, self._m2, _ = self.params.run_lengths(fs)
+        self._settings = _settings(fs, self.params)
+        # the last W samples, each written twice (at i and i + W of a 2W ring): one contiguous slice
+        self._acc_ring = np.zeros((2 * self._w, 3))
+        self._rate_ring = np.zeros((2 * self._w, 3))
+        self._received = 0
+        self._state = np.zeros(11)
+        self._quiet_run = 0  # samples of the current quiet run (flickers shorter than min_motion kept)
+        self._gap = 0  # non-quiet samples since the last quiet one
+
+    def update(self, acc: np.ndarray, gyr: np.ndarray) -> bool:
+        """Feed one sample ((3,) m/s², (3,) rad/s, finite); return its decision (True = rest)."""
+        acc = np.asarray(acc, dtype=float)
+        gyr = np.asarray(gyr, dtype=float)
+        if acc.shape != (3,) or gyr.shape != (3,):
+            raise ValueError(f"acc, gyr: expected one sample of shape (3,) each, got {acc.shape} and {gyr.shape}")
+        if not (np.all(np.isfinite(acc)) and np.all(np.isfinite(gyr))):
+            raise ValueError("acc, gyr: NaN or inf sample; drop or interpolate it first")
+        slot = self._received % self._w
+        rate = gyr - self.gyro_bias
+        self._acc_ring[slot] = self._acc_ring[slot + self._w] = acc
+        self._rate_ring[slot] = self._rate_ring[slot + self._w] = rate
+        self._received += 1
+        size = min(self._received, self._w)
+        end = (self._received - 1) % self._w + 1 + self._w
+        a = self._acc_ring[end - size:end]
+        w = self._rate_ring[end - size:end]
+        quiet = bool(_step(self._state, a.sum(axis=0), float(np.einsum("ij,ij->", a, a)),
+                           float(np.einsum("ij,ij->", w, w)), float(size), rate, 1.0 / self.fs, *self._settings))
+        if quiet:
+            self._quiet_run = self._quiet_run + 1 if self._gap < max(self._m1, 1) else 1
+            self._gap = 0
+            return self._quiet_run >= max(self._m2, 1)
+        self._gap += 1
+        return False
+
+    def flush(self) -> list[bool]:
+        """No decision is ever pending: an empty list (the interface of ``ZeroVelocityDetector``)."""
+        return []

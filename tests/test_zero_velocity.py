@@ -87,3 +87,31 @@ def test_bad_shapes_raise():
         detect_zero_velocity(np.zeros((10, 2)), np.zeros((10, 2)), FS)
     with pytest.raises(ValueError, match="gyr"):
         detect_zero_velocity(np.zeros((10, 3)), np.zeros((9, 3)), FS)
+
+
+def test_zero_lag_detector_decides_each_sample_from_the_past_only():
+    """The live pipeline's detector: a decision per sample at once, never changed by later samples,
+    rest only after ``min_rest`` of quiet, and no rest inside a move but at its gentle start."""
+    from limbtrack.preprocessing.zero_velocity import ZeroLagRestDetector
+
+    acc, gyr, moves = _recording(seed=5)
+    _, bias = estimate_rest_reference(acc, gyr, FS)
+    det = ZeroLagRestDetector(FS, gyro_bias=bias)
+    assert det.delay == 0
+    live = np.array([det.update(a, w) for a, w in zip(acc, gyr)])
+    assert det.flush() == []
+    cut = ZeroLagRestDetector(FS, gyro_bias=bias)
+    np.testing.assert_array_equal([cut.update(a, w) for a, w in zip(acc[:640], gyr[:640])], live[:640])
+    runs = rest_intervals(live)
+    assert runs.shape[0] == 3
+    # each rest begins min_rest (40 samples) after the batch rest's quiet begins, within 10 samples
+    batch = rest_intervals(detect_zero_velocity(acc, gyr, FS, gyro_bias=bias))
+    for (a_live, _), (a_batch, _) in zip(runs, batch):
+        start = 0 if a_batch == 0 else a_batch - 5  # the batch form trims 5 margin samples off a rest's start
+        assert start + 40 - 10 <= a_live <= start + 40 + 10
+    for a, b in moves:
+        # the rest ends within 15 samples of the move's start: the trailing window fills with motion
+        # while the bump rises from 0 (|a| = 0.5 sin(2 pi 15/200) = 0.23 m/s² there; the velocity
+        # zeroed is at most A w t²/2 = 0.018 m/s), which the batch form trims with its look-ahead
+        assert not live[a + 15: b].any()
+        assert live[a - 20: a].all()  # still samples just before a move are rest

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import imufusion
 import numpy as np
 
-from limbtrack.preprocessing.zero_velocity import ZeroVelocityDetector
+from limbtrack.preprocessing.zero_velocity import ZeroLagRestDetector, ZeroVelocityDetector
 from limbtrack.preprocessing.zupt import ZuptIntegrator
 from limbtrack.sensors.orientation import UP, ahrs_settings, tilt_quaternion
 
@@ -84,16 +84,20 @@ class CausalImuStage:
     rotation : (3, 3) ``R_cam←earth``. offset : s added to IMU timestamps (Kinect clock).
     gyro_bias : (3,) rad/s, the detector's and the AHRS's gyro bias before the first rest.
     ahrs : ``AhrsParams``. **detector_params : fields of ``ZeroVelocityParams``.
+    rest_lookahead : True: ``ZeroVelocityDetector`` (the batch decisions, ``delay`` samples late);
+        False: ``ZeroLagRestDetector`` (``delay`` 0: each sample leaves the stage as it arrives,
+        but for the first ``init_window`` s of the stream, which wait for the initial tilt).
     """
 
     def __init__(self, fs: float, rotation: np.ndarray | None = None, offset: float = 0.0,
                  gyro_bias: np.ndarray | None = None, ahrs: AhrsParams = AhrsParams(),
-                 **detector_params: float) -> None:
+                 rest_lookahead: bool = True, **detector_params: float) -> None:
         self.fs = float(fs)
         self.rotation = np.eye(3) if rotation is None else np.array(rotation, dtype=float)
         self.offset = float(offset)
         bias = np.zeros(3) if gyro_bias is None else np.array(gyro_bias, dtype=float)
-        self.detector = ZeroVelocityDetector(fs, gyro_bias=bias, **detector_params)
+        detector = ZeroVelocityDetector if rest_lookahead else ZeroLagRestDetector
+        self.detector = detector(fs, gyro_bias=bias, **detector_params)
         self.delay = self.detector.delay
         self.ahrs_params = ahrs
         self._settings = {
@@ -102,7 +106,8 @@ class CausalImuStage:
                                   ahrs.gyroscope_range),
         }
         self._init_n = max(2, int(round(ahrs.init_window * fs)))
-        self._pending: deque[tuple] = deque()  # (t, acc, gyr, lin_acc | None, ok, track | None)
+        self._pending: deque[tuple] = deque()  # (t, acc, gyr, lin_acc | None, ok, track | None), undecided
+        self._decided: deque[tuple] = deque()  # the same + rest, decided, waiting for the initial tilt
         self._ahrs: imufusion.Ahrs | None = None
         self._mode = ""
         self._bias = bias
@@ -150,9 +155,11 @@ class CausalImuStage:
     def flush(self) -> list[ImuStep]:
         """The samples still pending, decided with the detector's end-of-recording rules."""
         decisions = self.detector.flush()
-        out = []
         while self._pending:
-            out.append(self._process(*self._pending.popleft(), decisions.pop(0)))
+            self._decided.append((*self._pending.popleft(), decisions.pop(0)))
+        out = []
+        while self._decided:
+            out.append(self._process(*self._decided.popleft()))
         return out
 
     def _push(self, t, acc, gyr, lin_acc, ok, track=None) -> list[ImuStep]:
@@ -161,9 +168,14 @@ class CausalImuStage:
         gyr = np.array(gyr, dtype=float)
         self._pending.append((float(t), acc, gyr, lin_acc, bool(ok), track))
         decision = self.detector.update(acc, gyr)
-        if decision is None:
-            return []
-        return [self._process(*self._pending.popleft(), decision)]
+        if decision is not None:
+            self._decided.append((*self._pending.popleft(), decision))
+        if self._ahrs is None and lin_acc is None and len(self._decided) + len(self._pending) < self._init_n:
+            return []  # start-up only: the initial tilt needs the first init_window s of samples
+        out = []
+        while self._decided:
+            out.append(self._process(*self._decided.popleft()))
+        return out
 
     def _process(self, t: float, acc: np.ndarray, gyr: np.ndarray, lin_acc: np.ndarray | None, ok: bool,
                  given_track: np.ndarray | None, rest: bool) -> ImuStep:
@@ -177,7 +189,8 @@ class CausalImuStage:
     def _orientation_step(self, t: float, acc: np.ndarray, gyr: np.ndarray, rest: bool) -> np.ndarray:
         """AHRS update for one decided sample; returns the earth-frame linear acceleration (3,) m/s²."""
         if self._ahrs is None:
-            window = [acc] + [p[1] for p in list(self._pending)[: self._init_n - 1]]
+            waiting = [d[1] for d in self._decided] + [p[1] for p in self._pending]
+            window = [acc] + waiting[: self._init_n - 1]
             mean = np.mean(window, axis=0)
             self._ahrs = imufusion.Ahrs()
             self._ahrs.set_settings(self._settings["pull"])

@@ -46,6 +46,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from limbtrack.preprocessing.imu_faults import ImuFaultDetector
 from limbtrack.sensors.calibration_file import Calibration
 from limbtrack.sensors.model import NOT_TRACKED
 
@@ -146,7 +147,11 @@ class LiveTracker:
         bone lengths for the lift's plausibility test. fault_detector : an object with
         ``push(t, acc, gyr) -> bool`` (True = trusted) called on every raw IMU sample; by default
         ``preprocessing.imu_faults.ImuFaultDetector(fs)`` for estimators whose class sets
-        ``accepts_imu_faults`` (once that module exists), none otherwise.
+        ``accepts_imu_faults``, none otherwise.
+    rest_lookahead : True: the rest detector with look-ahead (``ZeroVelocityDetector``, the batch
+        decisions, each sample released ``delay_s`` = 0.53 s late at the defaults); False: the
+        zero-delay detector (``ZeroLagRestDetector``: each sample released at once, rests found
+        ``min_rest`` later). See ``CausalImuStage``.
     on_output : called with each ``FusedSample`` as it is made (the estimator then holds its state;
         e.g. a ``filterpy.common.Saver``'s ``save``).
     max_decisions : without ``record_kinect``, the estimator's decision log (``decisions_``) keeps
@@ -162,7 +167,7 @@ class LiveTracker:
                  record_kinect: bool = False, ahrs: AhrsParams = AhrsParams(), detector_params: dict | None = None,
                  intrinsics: Any = None, depth_method: str = "improved", bone_lengths: dict | None = None,
                  fault_detector: Any = None, on_output: Any = None, anchor_track: bool = True,
-                 max_decisions: int = MAX_DECISIONS) -> None:
+                 max_decisions: int = MAX_DECISIONS, rest_lookahead: bool = True) -> None:
         if not isinstance(calibration, Calibration):
             raise ValueError(f"calibration: expected a sensors.calibration_file.Calibration, got {type(calibration).__name__}")
         fs = calibration.fs if fs is None else fs
@@ -192,6 +197,7 @@ class LiveTracker:
         self._prebuilt = None if isinstance(estimator, str) else estimator
         self._ahrs = ahrs
         self._detector_params = dict(detector_params or {})
+        self.rest_lookahead = bool(rest_lookahead)
         self._imu_guard = StreamGuard(reorder_window, clock_jump)
         self._kinect_guard = StreamGuard(reorder_window, clock_jump)
         self.stats = TrackerStats(imu=self._imu_guard.counts, kinect=self._kinect_guard.counts)
@@ -316,16 +322,12 @@ class LiveTracker:
         est_cls = type(self._prebuilt) if self._prebuilt is not None else ESTIMATORS.cls(self.estimator_name)
         if not getattr(est_cls, "accepts_imu_faults", False):
             return None
-        try:
-            from limbtrack.preprocessing.imu_faults import ImuFaultDetector
-        except ImportError:
-            return None
         return ImuFaultDetector(self.fs)
 
     def _new_stage(self) -> CausalImuStage:
         cal = self.calibration
         return CausalImuStage(self.fs, rotation=cal.rotation, offset=cal.offset, gyro_bias=cal.gyro_bias,
-                              ahrs=self._ahrs, **self._detector_params)
+                              ahrs=self._ahrs, rest_lookahead=self.rest_lookahead, **self._detector_params)
 
     @staticmethod
     def _imu_sample(acc: Any, gyr: Any) -> tuple[np.ndarray, np.ndarray] | None:

@@ -11,6 +11,8 @@ Outlet: the fused samples as 7 channels (x, y, z, sx, sy, sz m and the source as
 from __future__ import annotations
 
 import time
+
+import numpy as np
 from typing import Any, Callable
 
 SOURCE_CODES = {"both": 0, "imu": 1, "kinect": 2, "none": 3}
@@ -67,24 +69,45 @@ class LslSink:
     abort = close
 
 
-def stream_lsl(tracker: Any, imu_inlet: Any, kinect_inlet: Any, emit: Callable, idle_timeout: float) -> None:
-    """Pull both inlets into ``tracker`` until neither delivers for ``idle_timeout`` s (or Ctrl-C);
-    each pull's samples are pushed merged in time order; ``emit`` gets what each push released."""
+def stream_lsl(tracker: Any, imu_inlet: Any, kinect_inlet: Any, emit: Callable, idle_timeout: float,
+               hold: float = 0.1) -> None:
+    """Pull both inlets into ``tracker`` until neither delivers for ``idle_timeout`` s (or Ctrl-C).
+
+    The two inlets deliver independently (in chunks), so a sample is held until the other stream
+    has reported a sample at or after its time, or for at most ``hold`` s of wall time (a stream
+    that falls silent does not stop the other); the held samples are pushed merged in time order
+    on the Kinect's clock (IMU stamps plus the calibration's offset; IMU first at equal times), as
+    a replay pushes them. The pipeline therefore sees the same order
+    as ``limbtrack fuse`` whatever the network's chunking, at the cost of up to one frame period of
+    the other stream (33 ms at 30 fps) of extra latency. ``emit`` gets what each push released.
+    """
+    held: list[tuple[float, int, Any, float, float]] = []  # (t Kinect clock, kind 0 IMU / 1 Kinect, sample, wall, stamp)
+    newest = [-np.inf, -np.inf]
+    offset = float(tracker.calibration.offset)
     last = time.monotonic()
+
+    def push(entry: tuple[float, int, Any, float, float]) -> None:
+        _, kind, s, _, stamp = entry
+        emit(tracker.push_imu(stamp, s[:3], s[3:6]) if kind == 0 else tracker.push_kinect(stamp, s[:3], s[3]))
+
     while True:
         imu, t_imu = imu_inlet.pull_chunk(timeout=0.0)
         kin, t_kin = kinect_inlet.pull_chunk(timeout=0.0)
-        merged = sorted([(t, 0, s) for t, s in zip(t_imu, imu)] + [(t, 1, s) for t, s in zip(t_kin, kin)],
-                        key=lambda e: (e[0], e[1]))
-        for t, kind, s in merged:
-            if kind == 0:
-                emit(tracker.push_imu(t, s[:3], s[3:6]))
-            else:
-                emit(tracker.push_kinect(t, s[:3], s[3]))
         now = time.monotonic()
-        if merged:
+        held += [(t + offset, 0, s, now, t) for t, s in zip(t_imu, imu)] + [(t, 1, s, now, t) for t, s in zip(t_kin, kin)]
+        if t_imu:
+            newest[0] = max(newest[0], max(t_imu) + offset)
+        if t_kin:
+            newest[1] = max(newest[1], max(t_kin))
+        held.sort(key=lambda e: (e[0], e[1]))
+        horizon = min(newest)
+        while held and (held[0][0] <= horizon or now - held[0][3] > hold):
+            push(held.pop(0))
+        if t_imu or t_kin:
             last = now
         elif now - last > idle_timeout:
+            for entry in held:
+                push(entry)
             return
         else:
             time.sleep(0.002)

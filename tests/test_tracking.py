@@ -150,14 +150,18 @@ def test_memory_is_bounded_when_the_imu_never_reports():
     assert len(tr._pending) == 16 and tr.stats.kinect_overflow == 184
 
 
-def test_the_reported_latency_counts_the_rest_detector():
-    tr = _tracker(record_kinect=True)
+@pytest.mark.parametrize("lookahead, delay", [(False, 0.0), (True, 0.53)])
+def test_the_reported_latency_counts_the_rest_detector(lookahead, delay):
+    tr = _tracker(record_kinect=True, rest_lookahead=lookahead)
     _run(tr, _stream())
     waits = np.array([r.wait for r in tr.kinect_records])
     # a Kinect frame waits for the IMU stage to release the sample after it: the detector's delay
-    # (tr.delay_s, 0.53 s at 100 Hz) give or take one IMU period
-    assert tr.delay_s == pytest.approx(0.53)
-    assert np.all(np.abs(waits[:-20] - tr.delay_s) <= 0.011)
+    # (0 for the zero-lag detector, 0.53 s at 100 Hz with look-ahead) plus at most one IMU period;
+    # the first frames (within the stream's first 0.1 s) also wait once for the initial tilt
+    assert tr.delay_s == pytest.approx(delay)
+    steady = waits[5:-20]
+    assert np.all(steady >= tr.delay_s - 1e-9) and np.all(steady <= tr.delay_s + 0.011)
+    assert waits[:5].max() <= tr.delay_s + 0.1 + 1e-9
 
 
 def test_push_depth_repairs_lifts_and_fuses_a_rendered_frame():

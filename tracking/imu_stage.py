@@ -3,15 +3,18 @@
 Each raw body-frame sample (t s, specific force (3,) m/s², angular rate (3,) rad/s) goes through,
 in order:
 
-1. the streaming zero-velocity detector (``preprocessing.zero_velocity.ZeroVelocityDetector``,
-   SHOE with the carried reference, hysteresis and run-length rules). It decides a sample
-   ``delay`` samples after it arrived (0.53 s with the defaults at any rate), so the stage
-   releases each sample ``delay`` samples late; that delay is part of every output's latency
-   (``CausalImuStage.delay_s``). Its gyro bias is the calibration's (a session constant,
-   ``Calibration.gyro_bias``), never one estimated from the samples to come;
+1. the streaming zero-velocity detector, SHOE with the carried reference, hysteresis and
+   run-length rules. By default ``preprocessing.zero_velocity.ZeroLagRestDetector``: each sample
+   is decided as it arrives, from it and the samples before it, and leaves the stage at once
+   (``delay`` 0; only the stream's first ``init_window`` s wait for the initial tilt). With
+   ``rest_lookahead=True`` it is ``ZeroVelocityDetector`` (the batch form's decisions), which
+   decides a sample ``delay`` samples after it arrived (0.53 s with the defaults at any rate), so
+   the stage releases each sample that late; the delay is part of every output's latency
+   (``CausalImuStage.delay_s``). Either way its gyro bias is the calibration's (a session
+   constant, ``Calibration.gyro_bias``), never one estimated from the samples to come;
 2. orientation, the imufusion AHRS (ENU, z up) one sample at a time: the initial tilt is that of
-   the mean specific force over the first ``init_window`` s (those samples are already in the
-   stage's buffer, within the detector's delay), the accelerometer corrects the tilt at rests
+   the mean specific force over the first ``init_window`` s (those samples wait in the stage's
+   buffer once, at the start), the accelerometer corrects the tilt at rests
    (gain ``gain``), motion up to ``gyro_only_max`` s is integrated from the gyroscope alone and
    longer motion, or motion before the first rest, keeps a weak pull (``motion_gain``) with
    imufusion's acceleration rejection; the gyro bias is the running mean rate over the current
@@ -76,7 +79,7 @@ class AhrsParams:
 
 
 class CausalImuStage:
-    """Raw IMU samples in, ``ImuStep``s out ``delay`` samples later (module docstring).
+    """Raw IMU samples in, ``ImuStep``s out ``delay`` samples later (0 by default; module docstring).
 
     Parameters
     ----------
@@ -91,7 +94,7 @@ class CausalImuStage:
 
     def __init__(self, fs: float, rotation: np.ndarray | None = None, offset: float = 0.0,
                  gyro_bias: np.ndarray | None = None, ahrs: AhrsParams = AhrsParams(),
-                 rest_lookahead: bool = True, **detector_params: float) -> None:
+                 rest_lookahead: bool = False, **detector_params: float) -> None:
         self.fs = float(fs)
         self.rotation = np.eye(3) if rotation is None else np.array(rotation, dtype=float)
         self.offset = float(offset)

@@ -6,8 +6,9 @@ Stages, each causal:
    reordering within ``reorder_window``, clock jumps reported): nothing bad is raised out of
    ``push_*``;
 2. the IMU stage (``CausalImuStage``: streaming rest detection, imufusion AHRS, gravity removal,
-   the calibration's rotation and offset, the causal ZUPT track), which releases each sample
-   ``delay_s`` (0.53 s with the defaults) after it arrived. ``push_imu_linear`` is the second IMU
+   the calibration's rotation and offset, the causal ZUPT track), which releases each sample as
+   it arrives (the zero-delay rest detector), or ``delay_s`` = 0.53 s later with
+   ``rest_lookahead=True``. ``push_imu_linear`` is the second IMU
    entry point (earth-frame linear acceleration known, e.g. simulated oracle-orientation cases);
 3. the estimator and its driver (``tracking.estimator_drivers``), created at the first tracked
    Kinect frame (``x0`` there). IMU steps and Kinect frames reach it merged in time order, as
@@ -30,8 +31,8 @@ are flushed, the Kinect frames are fused with zero acceleration (Kalman family) 
 reading missing (paper's fusion), and a new IMU stage starts when the IMU comes back.
 
 Latency of a Kinect frame (``TrackerStats``): the stream time it waited for the IMU stage to
-release the sample after it (the rest detector's delay, ``delay_s``, plus eq. 17's bracket for
-the paper's fusion) and the wall-clock time of its own processing. Memory is bounded: the IMU
+release the sample after it (one IMU period, plus the rest detector's delay ``delay_s`` with
+``rest_lookahead=True``, plus eq. 17's bracket for the paper's fusion) and the wall-clock time of its own processing. Memory is bounded: the IMU
 stage holds ``delay`` samples, the Kinect queue at most ``max_pending_kinect`` frames (the
 oldest dropped and counted beyond), the latency record the last ``LATENCY_WINDOW`` frames, the
 estimator's decision log the last ``MAX_DECISIONS`` to ``2 MAX_DECISIONS`` records.
@@ -167,7 +168,7 @@ class LiveTracker:
                  record_kinect: bool = False, ahrs: AhrsParams = AhrsParams(), detector_params: dict | None = None,
                  intrinsics: Any = None, depth_method: str = "improved", bone_lengths: dict | None = None,
                  fault_detector: Any = None, on_output: Any = None, anchor_track: bool = True,
-                 max_decisions: int = MAX_DECISIONS, rest_lookahead: bool = True) -> None:
+                 max_decisions: int = MAX_DECISIONS, rest_lookahead: bool = False) -> None:
         if not isinstance(calibration, Calibration):
             raise ValueError(f"calibration: expected a sensors.calibration_file.Calibration, got {type(calibration).__name__}")
         fs = calibration.fs if fs is None else fs

@@ -68,6 +68,9 @@ def add_fusion_arguments(parser: argparse.ArgumentParser) -> None:
                              "none takes shared clocks and an explicit --rotation")
     parser.add_argument("--rotation", default=None, metavar="R",
                         help="with --calibrate none: earth-to-camera rotation identity, kinect-default or r11,...,r33")
+    parser.add_argument("--rest-lookahead", action="store_true",
+                        help="detect rests with 0.53 s of look-ahead (each output that much later; slightly "
+                             "more accurate) instead of the zero-delay detector")
     parser.add_argument("--kinect-latency", type=float, default=0.0, metavar="S",
                         help="Kinect capture-to-timestamp delay in seconds, compensated by the Kalman estimators "
                              "(default 0; a calibration's offset already holds it)")
@@ -191,7 +194,7 @@ def run(args: argparse.Namespace) -> int:
 
     check_output_file(args.out, inputs=[args.imu, args.kinect], suffix=".csv")
     inputs, joints, joint = fused_inputs(args, "fuse")
-    result = replay(args.estimator, inputs)
+    result = replay(args.estimator, inputs, tracker_params={"rest_lookahead": args.rest_lookahead})
     out = output_trajectory(result.trajectory, args.estimator)
     sink = CsvFileSink(args.out)  # the rows limbtrack live writes (evaluation.track_sinks)
     try:

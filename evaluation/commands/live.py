@@ -162,7 +162,8 @@ def stream_tracker(args: argparse.Namespace, source: str):
                          "(write it with limbtrack calibrate on a recording of this session)")
     cal = Calibration.load(args.calibration)
     return LiveTracker(cal, estimator=args.estimator, joint=args.joint or cal.joint,
-                       kinect_latency=args.kinect_latency, reorder_window=args.reorder_window)
+                       kinect_latency=args.kinect_latency, reorder_window=args.reorder_window,
+                       rest_lookahead=args.rest_lookahead)
 
 
 def emitter(sinks: list, status: Status):
@@ -255,7 +256,7 @@ def run(args: argparse.Namespace) -> int:
             run_stdin(args, sinks, status)
         else:
             replay(args.estimator, inputs, before_push=pacer, sink=sink,
-                   tracker_params={"reorder_window": args.reorder_window},
+                   tracker_params={"reorder_window": args.reorder_window, "rest_lookahead": args.rest_lookahead},
                    observe=lambda tracker: setattr(status, "tracker", tracker))
     except BaseException:
         for s in sinks:

@@ -119,6 +119,27 @@ def _valid_fixes(state: np.ndarray, pos: np.ndarray) -> np.ndarray:
     return (state != NOT_TRACKED) & np.all(np.isfinite(pos), axis=1)
 
 
+def _joint_fixes(joints: JointStream, joint: str, t_imu: np.ndarray,
+                 overlap_fix: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The joint's stream: times (M,) s, positions (M, 3) m (NaN where not tracked, a new array),
+    states (M,) and the valid-fix mask (M,). Raises ``ValueError`` when the joint is never tracked
+    or its fixes do not overlap the IMU times ``t_imu``; ``overlap_fix`` ends that message."""
+    j = joints.index(joint)
+    kin_pos = np.array(joints.positions[:, j, :], dtype=float)
+    state = np.array(joints.state[:, j], dtype=np.int8)
+    fixes = _valid_fixes(state, kin_pos)
+    if not fixes.any():
+        raise ValueError(f"joints: the Kinect never tracks {joint!r} (every frame is state 0); nothing anchors the position")
+    kin_pos[~fixes] = np.nan
+    t_kin = np.array(joints.t, dtype=float)
+    if t_kin[fixes][-1] < t_imu[0] or t_kin[fixes][0] > t_imu[-1]:
+        raise ValueError(
+            f"streams do not overlap in time: IMU {t_imu[0]:.3f}-{t_imu[-1]:.3f} s, Kinect fixes "
+            f"{t_kin[fixes][0]:.3f}-{t_kin[fixes][-1]:.3f} s; {overlap_fix}"
+        )
+    return t_kin, kin_pos, state, fixes
+
+
 def camera_frame_inputs(earth: Any, joints: JointStream, joint: str = "WristRight",
                         rotation: np.ndarray | None = None, kinect_latency: float = 0.0,
                         imu_pos: np.ndarray | None = None, recording: Any = None,
@@ -160,19 +181,7 @@ def camera_frame_inputs(earth: Any, joints: JointStream, joint: str = "WristRigh
         raise ValueError("IMU: lin_acc holds NaN or inf; drop or interpolate those samples")
     if np.any(np.diff(t_imu) <= 0):
         raise ValueError("IMU: time does not increase strictly; sort the samples and drop duplicates")
-    j = joints.index(joint)
-    kin_pos = np.array(joints.positions[:, j, :], dtype=float)
-    state = np.array(joints.state[:, j], dtype=np.int8)
-    fixes = _valid_fixes(state, kin_pos)
-    if not fixes.any():
-        raise ValueError(f"joints: the Kinect never tracks {joint!r} (every frame is state 0); nothing anchors the position")
-    kin_pos[~fixes] = np.nan
-    t_kin = np.array(joints.t, dtype=float)
-    if t_kin[fixes][-1] < t_imu[0] or t_kin[fixes][0] > t_imu[-1]:
-        raise ValueError(
-            f"streams do not overlap in time: IMU {t_imu[0]:.3f}-{t_imu[-1]:.3f} s, Kinect fixes "
-            f"{t_kin[fixes][0]:.3f}-{t_kin[fixes][-1]:.3f} s; the clocks must be shared (or offset first)"
-        )
+    t_kin, kin_pos, state, fixes = _joint_fixes(joints, joint, t_imu, "the clocks must be shared (or offset first)")
     if imu_pos is None:
         if rest.any():
             _, imu_pos = zupt_integrate(t_imu, lin_acc, rest)
@@ -213,20 +222,8 @@ def recording_inputs(imu: Any, joints: JointStream, calibration: Calibration, jo
     n = t_imu.size
     if n < 2:
         raise ValueError(f"IMU: need at least 2 samples, got {n}; the IMU never reported")
-    j = joints.index(joint)
-    kin_pos = np.array(joints.positions[:, j, :], dtype=float)
-    state = np.array(joints.state[:, j], dtype=np.int8)
-    fixes = _valid_fixes(state, kin_pos)
-    if not fixes.any():
-        raise ValueError(f"joints: the Kinect never tracks {joint!r} (every frame is state 0); nothing anchors the position")
-    kin_pos[~fixes] = np.nan
-    t_kin = np.array(joints.t, dtype=float)
-    if t_kin[fixes][-1] < t_imu[0] or t_kin[fixes][0] > t_imu[-1]:
-        raise ValueError(
-            f"streams do not overlap in time: IMU {t_imu[0]:.3f}-{t_imu[-1]:.3f} s (offset {calibration.offset:+.3f} s "
-            f"applied), Kinect fixes {t_kin[fixes][0]:.3f}-{t_kin[fixes][-1]:.3f} s; the calibration's offset does not "
-            "fit these recordings"
-        )
+    t_kin, kin_pos, state, fixes = _joint_fixes(
+        joints, joint, t_imu, f"offset {calibration.offset:+.3f} s applied: the calibration's offset does not fit these recordings")
     zeros = np.zeros((n, 3))
     return FusionInputs(t_imu=t_imu, lin_acc=zeros, rest=np.zeros(n, dtype=bool), imu_pos=zeros, t_kinect=t_kin,
                         kinect_pos=kin_pos, kinect_state=state, kinect_latency=float(kinect_latency),

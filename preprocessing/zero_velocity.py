@@ -330,6 +330,24 @@ def detect_zero_velocity(
     return _erode_rest(_drop_short_rest(_fill_short_motion(rest, m1), m2), m3)
 
 
+def _buffer_sample(detector: "ZeroVelocityDetector | ZeroLagRestDetector", acc: np.ndarray, gyr: np.ndarray) -> np.ndarray:
+    """Check one sample ((3,) m/s², (3,) rad/s, finite) and write it into a streaming detector's
+    ring of the last W samples (each at i and i + W, so the window is one contiguous slice);
+    returns its bias-corrected angular rate (3,) rad/s."""
+    acc = np.asarray(acc, dtype=float)
+    gyr = np.asarray(gyr, dtype=float)
+    if acc.shape != (3,) or gyr.shape != (3,):
+        raise ValueError(f"acc, gyr: expected one sample of shape (3,) each, got {acc.shape} and {gyr.shape}")
+    if not (np.all(np.isfinite(acc)) and np.all(np.isfinite(gyr))):
+        raise ValueError("acc, gyr: NaN or inf sample; drop or interpolate it first")
+    slot = detector._received % detector._w
+    rate = gyr - detector.gyro_bias
+    detector._acc_ring[slot] = detector._acc_ring[slot + detector._w] = acc
+    detector._rate_ring[slot] = detector._rate_ring[slot + detector._w] = rate
+    detector._received += 1
+    return rate
+
+
 class ZeroVelocityDetector:
     """Streaming zero-velocity detector: the decisions of ``detect_zero_velocity``, one sample at a time.
 
@@ -456,16 +474,7 @@ class ZeroVelocityDetector:
 
     def update(self, acc: np.ndarray, gyr: np.ndarray) -> bool | None:
         """Feed one sample; return the decision for the sample ``delay`` steps back, or None."""
-        acc = np.asarray(acc, dtype=float)
-        gyr = np.asarray(gyr, dtype=float)
-        if acc.shape != (3,) or gyr.shape != (3,):
-            raise ValueError(f"acc, gyr: expected one sample of shape (3,) each, got {acc.shape} and {gyr.shape}")
-        if not (np.all(np.isfinite(acc)) and np.all(np.isfinite(gyr))):
-            raise ValueError("acc, gyr: NaN or inf sample; drop or interpolate it first")
-        slot = self._received % self._w
-        self._acc_ring[slot] = self._acc_ring[slot + self._w] = acc
-        self._rate_ring[slot] = self._rate_ring[slot + self._w] = gyr - self.gyro_bias
-        self._received += 1
+        _buffer_sample(self, acc, gyr)
         centre = self._received - 1 - self._h
         if centre >= 0:
             self._decide_centre(centre, self._received)
@@ -548,17 +557,7 @@ class ZeroLagRestDetector:
 
     def update(self, acc: np.ndarray, gyr: np.ndarray) -> bool:
         """Feed one sample ((3,) m/s², (3,) rad/s, finite); return its decision (True = rest)."""
-        acc = np.asarray(acc, dtype=float)
-        gyr = np.asarray(gyr, dtype=float)
-        if acc.shape != (3,) or gyr.shape != (3,):
-            raise ValueError(f"acc, gyr: expected one sample of shape (3,) each, got {acc.shape} and {gyr.shape}")
-        if not (np.all(np.isfinite(acc)) and np.all(np.isfinite(gyr))):
-            raise ValueError("acc, gyr: NaN or inf sample; drop or interpolate it first")
-        slot = self._received % self._w
-        rate = gyr - self.gyro_bias
-        self._acc_ring[slot] = self._acc_ring[slot + self._w] = acc
-        self._rate_ring[slot] = self._rate_ring[slot + self._w] = rate
-        self._received += 1
+        rate = _buffer_sample(self, acc, gyr)
         size = min(self._received, self._w)
         end = (self._received - 1) % self._w + 1 + self._w
         a = self._acc_ring[end - size:end]

@@ -85,4 +85,18 @@ class DecisionLog:
         return f"DecisionLog({self.count} records)"
 
 
-__all__ = ["DecisionLog"]
+__all__ = ["DecisionLog", "gate_decision_arrays"]
+
+
+def gate_decision_arrays(log: DecisionLog, actions: tuple[str, ...]) -> dict[str, np.ndarray]:
+    """A log of ``GateDecision`` records as arrays: step, action (index into ``actions``), m2,
+    threshold, r_scale, state (the ``decision_arrays()`` of the gated estimators)."""
+    d = log.records
+    return {
+        "step": np.array([e.step for e in d], dtype=int),
+        "action": np.array([actions.index(e.action) for e in d], dtype=int),
+        "m2": np.array([e.m2 for e in d]),
+        "threshold": np.array([e.threshold for e in d]),
+        "r_scale": np.array([e.r_scale for e in d]),
+        "state": np.array([e.state for e in d], dtype=int),
+    }

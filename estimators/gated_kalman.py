@@ -31,7 +31,7 @@ import numpy as np
 from scipy.stats import chi2
 
 from ._checks import as_column, as_spd
-from .decision_log import DecisionLog
+from .decision_log import DecisionLog, gate_decision_arrays
 from .kalman import KalmanBaseline
 
 TRACKED, INFERRED, NOT_TRACKED = 2, 1, 0
@@ -203,15 +203,7 @@ class GatedKalman(KalmanBaseline):
 
     def decision_arrays(self) -> dict[str, np.ndarray]:
         """``decisions_`` as arrays: step, action (index into ``ACTIONS``), m2, threshold, r_scale, state."""
-        d = self.decisions_.records
-        return {
-            "step": np.array([e.step for e in d], dtype=int),
-            "action": np.array([ACTIONS.index(e.action) for e in d], dtype=int),
-            "m2": np.array([e.m2 for e in d]),
-            "threshold": np.array([e.threshold for e in d]),
-            "r_scale": np.array([e.r_scale for e in d]),
-            "state": np.array([e.state for e in d], dtype=int),
-        }
+        return gate_decision_arrays(self.decisions_, ACTIONS)
 
 
 __all__ = ["GatedKalman", "GateDecision", "ACTIONS"]

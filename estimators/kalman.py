@@ -28,7 +28,7 @@ import numpy as np
 from filterpy.kalman import KalmanFilter
 
 from ._checks import as_column, as_spd, check_dt
-from .smoothing import rts_smooth
+from .smoothing import smooth_recorded_run
 
 
 class KalmanBaseline(KalmanFilter):
@@ -246,15 +246,7 @@ class KalmanBaseline(KalmanFilter):
         used (they include the control term ``B u``, which filterpy's smoother ignores).
         Returns (x, P, gains, None) in filterpy's order (no predicted covariances).
         """
-        if Fs is None:
-            if not hasattr(self, "Fs_") or len(self.Fs_) != len(Xs):
-                raise ValueError("rts_smoother: give Fs and Qs, or call batch_filter on the same steps first")
-            Fs, Qs = self.Fs_, self.Qs_
-            controls = self.controls_ if controls is None else controls
-        if Qs is None:
-            raise ValueError("rts_smoother: Qs is required with Fs")
-        xs, ps, gains = rts_smooth(Xs, Ps, Fs, Qs, controls)
-        return xs, ps, gains, None
+        return smooth_recorded_run(self, Xs, Ps, Fs, Qs, controls)
 
     @property
     def position(self) -> np.ndarray:

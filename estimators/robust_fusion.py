@@ -76,9 +76,9 @@ from filterpy.kalman import KalmanFilter
 from scipy.stats import chi2
 
 from ._checks import as_column, as_spd, check_dt
-from .decision_log import DecisionLog
+from .decision_log import DecisionLog, gate_decision_arrays
 from .gated_kalman import GateDecision
-from .smoothing import rts_smooth
+from .smoothing import smooth_recorded_run
 
 TRACKED, INFERRED, NOT_TRACKED = 2, 1, 0
 _ZERO_U = np.zeros((3, 1))  # read only
@@ -495,15 +495,7 @@ class RobustFusion(KalmanFilter):
 
         A re-anchoring is a reset, not a model step: the smoother treats it as a large update.
         """
-        if Fs is None:
-            if not hasattr(self, "Fs_") or len(self.Fs_) != len(Xs):
-                raise ValueError("rts_smoother: give Fs and Qs, or call batch_filter on the same steps first")
-            Fs, Qs = self.Fs_, self.Qs_
-            controls = self.controls_ if controls is None else controls
-        if Qs is None:
-            raise ValueError("rts_smoother: Qs is required with Fs")
-        xs, ps, gains = rts_smooth(Xs, Ps, Fs, Qs, controls)
-        return xs, ps, gains, None
+        return smooth_recorded_run(self, Xs, Ps, Fs, Qs, controls)
 
     # -- read-outs ---------------------------------------------------------------------------
     @property
@@ -523,15 +515,7 @@ class RobustFusion(KalmanFilter):
 
     def decision_arrays(self) -> dict[str, np.ndarray]:
         """``decisions_`` as arrays: step, action (index into ``ACTIONS``), m2, threshold, r_scale, state."""
-        d = self.decisions_.records
-        return {
-            "step": np.array([e.step for e in d], dtype=int),
-            "action": np.array([ACTIONS.index(e.action) for e in d], dtype=int),
-            "m2": np.array([e.m2 for e in d]),
-            "threshold": np.array([e.threshold for e in d]),
-            "r_scale": np.array([e.r_scale for e in d]),
-            "state": np.array([e.state for e in d], dtype=int),
-        }
+        return gate_decision_arrays(self.decisions_, ACTIONS)
 
 
 __all__ = ["RobustFusion", "FrameRun", "ACTIONS", "SOURCES", "skew"]

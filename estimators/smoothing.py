@@ -59,4 +59,24 @@ def rts_smooth(xs: np.ndarray, Ps: np.ndarray, Fs: np.ndarray, Qs: np.ndarray,
     return x.reshape(shape), P, gains
 
 
-__all__ = ["rts_smooth"]
+__all__ = ["rts_smooth", "smooth_recorded_run"]
+
+
+def smooth_recorded_run(estimator: object, Xs: np.ndarray, Ps: np.ndarray, Fs: np.ndarray | None = None,
+                        Qs: np.ndarray | None = None,
+                        controls: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, None]:
+    """``rts_smooth`` of a ``batch_filter`` output, filterpy's ``rts_smoother`` signature and order.
+
+    Without ``Fs``/``Qs``/``controls`` the ones the estimator's last ``batch_filter`` recorded
+    (``Fs_``, ``Qs_``, ``controls_``: the control term ``B u`` included, which filterpy's smoother
+    ignores) are used. Returns (x, P, gains, None): filterpy's order, no predicted covariances.
+    """
+    if Fs is None:
+        if not hasattr(estimator, "Fs_") or len(estimator.Fs_) != len(Xs):
+            raise ValueError("rts_smoother: give Fs and Qs, or call batch_filter on the same steps first")
+        Fs, Qs = estimator.Fs_, estimator.Qs_
+        controls = estimator.controls_ if controls is None else controls
+    if Qs is None:
+        raise ValueError("rts_smoother: Qs is required with Fs")
+    xs, ps, gains = rts_smooth(Xs, Ps, Fs, Qs, controls)
+    return xs, ps, gains, None

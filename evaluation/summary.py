@@ -102,11 +102,13 @@ def overall_table(agg: pd.DataFrame) -> pd.DataFrame:
     for est in [e for e in HARNESS_ESTIMATORS if e in rmse]:
         ratio = rmse[est] / rmse["confidence"] if "confidence" in rmse else pd.Series(dtype=float)
         both = ratio.dropna()
-        rows.append({"estimator": _label(est), "mean rank": f"{ranks[est].mean():.2f}",
+        rows.append({"estimator": _label(est), "mean rank": ranks[est].mean(),
                      "scenarios": int(rmse[est].notna().sum()),
                      "beats paper fusion": f"{int((both < 1).sum())}/{both.size}" if est != "confidence" else "–",
                      "median RMSE × paper": ratio_text(both.median()) if both.size else "–"})
-    return pd.DataFrame(rows).sort_values("mean rank").reset_index(drop=True)
+    table = pd.DataFrame(rows).sort_values("mean rank").reset_index(drop=True)  # numeric order: 2.06 before 10.06
+    table["mean rank"] = table["mean rank"].map(lambda r: f"{r:.2f}")
+    return table
 
 
 def ratio_matrix(agg: pd.DataFrame) -> pd.DataFrame:

@@ -50,3 +50,14 @@ def test_problems_are_merged_over_seeds():
     merged = group_problems(["a seed 0 imu-paper: imu-paper: no rest", "a seed 2 imu-paper: imu-paper: no rest",
                              "b seed 1: case not built: short"])
     assert merged == ["a imu-paper (seeds 0, 2): no rest", "b seed 1: case not built: short"]
+
+
+def test_overall_standing_is_in_numeric_rank_order_past_ten_estimators():
+    """Mean ranks of 2 and 10 or more: 2.xx comes first (a text sort put "10.xx" before "2.xx")."""
+    from limbtrack.evaluation.estimator_runs import HARNESS_ESTIMATORS
+
+    names = list(HARNESS_ESTIMATORS)[:12]
+    rows = [(s, 0, name, "rmse_mm", float(rank)) for s in ("s1", "s2") for rank, name in enumerate(names, start=1)]
+    overall = overall_table(aggregate(pd.DataFrame(rows, columns=["scenario", "seed", "estimator", "metric", "value"])))
+    ranks = [float(r) for r in overall["mean rank"]]
+    assert ranks == sorted(ranks) and ranks[:3] == [1.0, 2.0, 3.0] and ranks[-1] == 12.0

@@ -14,7 +14,9 @@ white noise (BMI160-like, 0.02 m/s², 0.002 rad/s), the Kinect the position plus
    so the ratio shows what the pipeline (guards, rest detector, AHRS, ZUPT track, queues) adds.
 2. Latency of a Kinect frame, from its push to its fused output: the compute (wall time of its
    own processing, p50/p99/max) and the stream wait (the rest detector's delay the frame waits
-   for, ``LiveTracker.delay_s``); and of an IMU sample: the wall time of a ``push_imu`` call.
+   for, ``LiveTracker.delay_s``, and the wait for the next IMU sample, whose output carries the
+   frame); the same with ``kinect_outputs=True`` (each frame fused at arrival with an output of
+   its own); and of an IMU sample: the wall time of a ``push_imu`` call.
 3. Depth path: a rendered 512x424 frame (``sensors.depth_sim``) pushed with ``push_depth``
    (repair ``improved`` + lift + update) at 30 Hz with the IMU at 100 Hz: per-frame cost
    p50/p99/max and the real-time factor.
@@ -123,7 +125,7 @@ def cost_and_rtf(seconds: float) -> None:
         print(f"{fs:>7.0f}{1e6 * cpu / n_imu:>15.1f}{seconds / cpu:>8.0f}x{1e6 * anchor / n_imu:>11.1f}{cpu / anchor:>9.2f}x")
 
 
-def latency(seconds: float) -> tuple[float, float]:
+def latency(seconds: float) -> tuple[float, float, float]:
     print(f"\n### 2. Latency, skeleton path (IMU 100 Hz, Kinect 30 Hz, {seconds:g} s)")
     evs = events(0.0, seconds, 100.0, 30.0, np.random.default_rng(2))
     tracker = LiveTracker(Calibration.given(fs=100.0), record_kinect=True)
@@ -139,7 +141,13 @@ def latency(seconds: float) -> tuple[float, float]:
     w = np.array(imu_walls)
     print(f"push_imu call (an IMU sample in, its step out {tracker.delay_s:.2f} s of stream later): p50 "
           f"{1e3 * p(w, 50):.3f} ms, p99 {1e3 * p(w, 99):.3f} ms, max {1e3 * w.max():.3f} ms")
-    return p(compute, 99), p(wait + compute, 99)
+    eager = LiveTracker(Calibration.given(fs=100.0), record_kinect=True, kinect_outputs=True)
+    push_all(eager, evs)
+    e_wait = np.array([r.wait for r in eager.kinect_records])
+    e_total = e_wait + np.array([r.compute for r in eager.kinect_records])
+    print(f"with kinect_outputs (each frame fused at arrival with an output of its own): stream wait p99 "
+          f"{1e3 * p(e_wait, 99):.1f} ms; total p50 {1e3 * p(e_total, 50):.3f} ms, p99 {1e3 * p(e_total, 99):.3f} ms")
+    return p(compute, 99), p(wait + compute, 99), p(e_total, 99)
 
 
 def depth_path(seconds: float) -> float:
@@ -240,14 +248,15 @@ def main() -> None:
     ap.add_argument("--skip-startup", action="store_true")
     args = ap.parse_args()
     cost_and_rtf(args.seconds)
-    p99_compute, p99_total = latency(args.seconds)
+    p99_compute, p99_total, p99_eager = latency(args.seconds)
     p99_depth = depth_path(args.depth_seconds)
     rtf = None if args.skip_startup else startup()
     growth = memory(max(args.hours, 0.1))
     print("\n### Targets")
     print(f"Kinect -> output p99, skeleton: compute {1e3 * p99_compute:.3f} ms (target <= 2 ms: "
-          f"{'met' if p99_compute <= 2e-3 else 'NOT met'}); with the rest detector's wait {1e3 * p99_total:.0f} ms "
-          f"({'met' if p99_total <= 2e-3 else 'NOT met'})")
+          f"{'met' if p99_compute <= 2e-3 else 'NOT met'}); with the wait for the output that carries the frame "
+          f"{1e3 * p99_total:.1f} ms ({'met' if p99_total <= 2e-3 else 'NOT met'}); with kinect_outputs "
+          f"{1e3 * p99_eager:.3f} ms ({'met' if p99_eager <= 2e-3 else 'NOT met'})")
     print(f"Kinect -> output p99, depth: compute {1e3 * p99_depth:.2f} ms (target <= 8 ms: "
           f"{'met' if p99_depth <= 8e-3 else 'NOT met'}), plus the same wait")
     if rtf is not None:

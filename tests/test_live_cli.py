@@ -55,6 +55,23 @@ def test_live_at_speed_0_writes_what_fuse_writes(session, estimator):
     assert fused.startswith((HEADER + "\n").encode()) and fused.count(b"\n") > 400
 
 
+def test_live_with_kinect_outputs_adds_the_frames_and_keeps_fuses_rows(session):
+    """--kinect-outputs: the rows fuse writes, byte for byte, with a row per Kinect frame between them."""
+    d = session
+    assert main(["fuse", *_files(d), "--out", str(d / "fuse-grid.csv")]) == 0
+    assert main(["live", *_files(d), "--speed", "0", "--status-every", "0", "--kinect-outputs",
+                 "--out", str(d / "live-eager.csv")]) == 0
+    fused = (d / "fuse-grid.csv").read_text().splitlines()
+    eager = (d / "live-eager.csv").read_text().splitlines()
+    assert eager[0] == fused[0] == HEADER
+    kept = set(fused[1:])
+    assert [row for row in eager[1:] if row in kept] == fused[1:]
+    kinect_t = pd.read_csv(d / "kinect.csv")["t"].drop_duplicates()
+    assert len(eager) - len(fused) > 0.8 * kinect_t.size  # one row per frame (but the start-up's and coincident ones)
+    times = [float(row.split(",")[0]) for row in eager[1:]]
+    assert times == sorted(times)
+
+
 def test_the_harness_path_gives_the_cli_bytes(session):
     # the harness builds its inputs with camera_frame_inputs (offline earth frame beside the raw
     # readings) and replays them; the CLI builds them from the files and the calibration: the

@@ -260,3 +260,27 @@ def test_the_estimators_decision_log_is_bounded_live_and_complete_in_a_replay():
     # GatedKalman logs every Kinect update and zero-velocity update (about 300 in 3 s here)
     assert replayed.estimator.decisions_.count > 200
     assert 10 <= live.estimator.decisions_.count <= 20
+
+
+@pytest.mark.parametrize("name", ["gated-kalman", "robust"])
+def test_kinect_outputs_fuse_each_frame_at_arrival_and_leave_the_imu_rate_outputs_alone(name):
+    """kinect_outputs=True: every Kinect frame after the start-up releases an output at its own
+    time, having waited for nothing (wait 0); the outputs at the IMU times are bit-identical to a
+    run without it (the same operations in the same order: a frame is fused between the IMU step
+    before it and the one after it either way)."""
+    from limbtrack.evaluation.fusion_runner import replay
+    from limbtrack.evaluation.harness_scenarios import build_case
+
+    inputs = build_case("reach-return-bmi160", 0).inputs
+    plain = replay(name, inputs)
+    eager = replay(name, inputs, tracker_params={"kinect_outputs": True})
+    on_grid = np.isin(eager.trajectory.t, plain.trajectory.t)
+    np.testing.assert_array_equal(eager.trajectory.t[on_grid], plain.trajectory.t)
+    np.testing.assert_array_equal(eager.trajectory.pos[on_grid], plain.trajectory.pos)
+    np.testing.assert_array_equal(eager.trajectory.cov[on_grid], plain.trajectory.cov)
+    extra = np.sort(eager.trajectory.t[~on_grid])
+    frames = inputs.t_kinect[inputs.t_kinect > plain.trajectory.t[0] + 0.2]
+    off_grid = frames[~np.isin(frames, plain.trajectory.t)]  # a frame at an IMU sample's time goes with its output
+    assert off_grid.size > 0.5 * frames.size and np.isin(off_grid, extra).all()
+    late = eager.kinect_t > plain.trajectory.t[0] + 0.2
+    assert np.all(eager.wait[late] == 0.0) and np.median(plain.wait[late]) > 0.0

@@ -153,6 +153,11 @@ class LiveTracker:
         decisions, each sample released ``delay_s`` = 0.53 s late at the defaults); False: the
         zero-delay detector (``ZeroLagRestDetector``: each sample released at once, rests found
         ``min_rest`` later). See ``CausalImuStage``.
+    kinect_outputs : False: one output per IMU step (a Kinect frame is fused just before the IMU
+        step after it, so its effect reaches the outputs up to one IMU period later). True: with
+        the zero-lag detector and a Kalman-family estimator, each Kinect frame is fused as it
+        arrives and releases an output of its own at its time, between the IMU-rate outputs
+        (which do not change); for consumers that want the Kinect's correction at once.
     on_output : called with each ``FusedSample`` as it is made (the estimator then holds its state;
         e.g. a ``filterpy.common.Saver``'s ``save``).
     max_decisions : without ``record_kinect``, the estimator's decision log (``decisions_``) keeps
@@ -168,7 +173,8 @@ class LiveTracker:
                  record_kinect: bool = False, ahrs: AhrsParams = AhrsParams(), detector_params: dict | None = None,
                  intrinsics: Any = None, depth_method: str = "improved", bone_lengths: dict | None = None,
                  fault_detector: Any = None, on_output: Any = None, anchor_track: bool = True,
-                 max_decisions: int = MAX_DECISIONS, rest_lookahead: bool = False) -> None:
+                 max_decisions: int = MAX_DECISIONS, rest_lookahead: bool = False,
+                 kinect_outputs: bool = False) -> None:
         if not isinstance(calibration, Calibration):
             raise ValueError(f"calibration: expected a sensors.calibration_file.Calibration, got {type(calibration).__name__}")
         fs = calibration.fs if fs is None else fs
@@ -199,6 +205,7 @@ class LiveTracker:
         self._ahrs = ahrs
         self._detector_params = dict(detector_params or {})
         self.rest_lookahead = bool(rest_lookahead)
+        self.kinect_outputs = bool(kinect_outputs)
         self._imu_guard = StreamGuard(reorder_window, clock_jump)
         self._kinect_guard = StreamGuard(reorder_window, clock_jump)
         self.stats = TrackerStats(imu=self._imu_guard.counts, kinect=self._kinect_guard.counts)
@@ -277,7 +284,21 @@ class LiveTracker:
             self._pending.append((tk, zk, sk, time.perf_counter()))
         out += self._check_imu_silence()
         out += self._drain_kinect(self._last_step.t if self._last_step is not None else -np.inf, strict=True)
+        if self.kinect_outputs and self._can_fuse_at_arrival():
+            while self._pending:  # in time order after the last IMU step: fused now, each with an output
+                tk, zk, sk, _ = self._pending.popleft()
+                out += self._kinect_frame(tk, zk, sk, without_imu=False)
+                if tk > self._last_step.t:  # at the step's own time the next step's output carries it
+                    out.append(self._output(tk, self._source(tk, self._last_step.ok)))
         return out
+
+    def _can_fuse_at_arrival(self) -> bool:
+        """A Kinect frame can be fused as it arrives (``kinect_outputs``) when the IMU stage holds no
+        sample back (zero-lag detector, past the start-up), an IMU step has reached a Kalman-family
+        estimator (the paper's fusion waits for the IMU sample that brackets the frame, eq. 17) and
+        the IMU is not silent (then frames are fused without it anyway)."""
+        return (self.stage.delay == 0 and self._last_step is not None and self.driver is not None
+                and not isinstance(self.driver, AlignedDriver) and not self._imu_silent)
 
     def push_depth(self, t: float, depth: Any, joint_pixels: Any) -> list[FusedSample]:
         """One depth frame: t s, depth (H, W) uint16 mm (0 = hole), joint_pixels (J, 2) px [u, v] for

@@ -330,6 +330,17 @@ def detect_zero_velocity(
     return _erode_rest(_drop_short_rest(_fill_short_motion(rest, m1), m2), m3)
 
 
+def _init_settings(detector: "ZeroVelocityDetector | ZeroLagRestDetector", fs: float,
+                   gyro_bias: np.ndarray | None, params: dict) -> None:
+    """The settings both streaming detectors keep: ``fs`` (Hz, checked), ``params``
+    (``ZeroVelocityParams``) and ``gyro_bias`` ((3,) rad/s, a copy; zeros by default)."""
+    if not (np.isfinite(fs) and fs > 0):
+        raise ValueError(f"fs: sample rate must be a positive number of Hz, got {fs}")
+    detector.fs = float(fs)
+    detector.params = ZeroVelocityParams(**params)
+    detector.gyro_bias = np.zeros(3) if gyro_bias is None else np.asarray(gyro_bias, dtype=float).copy()
+
+
 def _buffer_sample(detector: "ZeroVelocityDetector | ZeroLagRestDetector", acc: np.ndarray, gyr: np.ndarray) -> np.ndarray:
     """Check one sample ((3,) m/s², (3,) rad/s, finite) and write it into a streaming detector's
     ring of the last W samples (each at i and i + W, so the window is one contiguous slice);
@@ -369,11 +380,7 @@ class ZeroVelocityDetector:
     """
 
     def __init__(self, fs: float, gyro_bias: np.ndarray | None = None, **params: float):
-        if not (np.isfinite(fs) and fs > 0):
-            raise ValueError(f"fs: sample rate must be a positive number of Hz, got {fs}")
-        self.fs = float(fs)
-        self.params = ZeroVelocityParams(**params)
-        self.gyro_bias = np.zeros(3) if gyro_bias is None else np.asarray(gyro_bias, dtype=float).copy()
+        _init_settings(self, fs, gyro_bias, params)
         self._h = self.params.half_window(fs)
         self._m1, self._m2, self._m3 = self.params.run_lengths(fs)
         self._settings = _settings(fs, self.params)
@@ -539,11 +546,7 @@ class ZeroLagRestDetector:
     delay = 0
 
     def __init__(self, fs: float, gyro_bias: np.ndarray | None = None, **params: float):
-        if not (np.isfinite(fs) and fs > 0):
-            raise ValueError(f"fs: sample rate must be a positive number of Hz, got {fs}")
-        self.fs = float(fs)
-        self.params = ZeroVelocityParams(**params)
-        self.gyro_bias = np.zeros(3) if gyro_bias is None else np.asarray(gyro_bias, dtype=float).copy()
+        _init_settings(self, fs, gyro_bias, params)
         self._w = 2 * self.params.half_window(fs) + 1
         self._m1, self._m2, _ = self.params.run_lengths(fs)
         self._settings = _settings(fs, self.params)

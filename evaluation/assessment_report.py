@@ -26,6 +26,7 @@ from limbtrack.assessment.segmentation import SegmentationParams
 from limbtrack.assessment.session import Assessment
 
 from .cli_io import write_atomic
+from .figure_style import save_figure
 from .summary import markdown_table
 
 UNITS = {"duration_s": "s", "path_length_m": "m", "path_ratio": "", "peak_speed_mps": "m/s", "time_to_peak_pct": "%",
@@ -146,8 +147,7 @@ def speed_figure(result: Assessment, path: Path, panel_s: float = 60.0) -> Path:
                  y=0.995, fontsize=9, x=0.01, ha="left")
     fig.tight_layout(rect=(0, 0, 1, 0.93))
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    return path
+    return save_figure(fig, path)[0]  # the figures' one rule: 300 dpi PNG, vector PDF beside it
 
 
 PLOTTED = (("peak_speed_mps", "peak speed (m/s)"), ("duration_s", "duration (s)"), ("sparc", "SPARC"),
@@ -185,8 +185,7 @@ def metrics_figure(result: Assessment, path: Path) -> Path:
     fig.suptitle(f"{len(table)} movement(s); {note}", fontsize=9, x=0.01, ha="left")
     fig.tight_layout(rect=(0, 0, 1, 0.95))
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    return path
+    return save_figure(fig, path)[0]  # the figures' one rule: 300 dpi PNG, vector PDF beside it
 
 
 __all__ = ["write_movements_csv", "summary_table", "report_markdown", "speed_figure", "metrics_figure", "DEFINITIONS"]

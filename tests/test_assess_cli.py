@@ -44,7 +44,13 @@ def test_fused_track_gives_the_table_report_and_figures(tmp_path, capsys):
     assert "4 movement(s)" in report and "sparc" in report and "## Definitions" in report
     assert "both 100 %" in report  # the fuse output's source column summarised
     for name in ("speed_profiles.png", "movement_metrics.png"):
-        assert (tmp_path / "out" / "figures" / name).stat().st_size > 10_000
+        png = tmp_path / "out" / "figures" / name
+        assert png.stat().st_size > 10_000
+        assert png.with_suffix(".pdf").read_bytes().startswith(b"%PDF")  # the vector copy beside it
+        from PIL import Image
+
+        with Image.open(png) as image:
+            assert round(image.info["dpi"][0]) == 300
 
 
 def test_kinect_joint_csv_uses_tracked_samples_and_resamples(tmp_path, capsys):

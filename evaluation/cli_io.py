@@ -71,6 +71,8 @@ class Interrupted(KeyboardInterrupt):
 
 RESEND_DELAY = 0.02
 """s after which a signal whose ``Interrupted`` was swallowed by a C callback is sent again."""
+LOST_STOP_AFTER = 1.0
+"""s after a signal: if the block is still running, its ``Interrupted`` was lost and it is sent again."""
 
 
 @contextmanager
@@ -86,7 +88,9 @@ def interrupt_signals() -> Iterator[None]:
     llvmlite's while numba compiles) cannot propagate: Python hands it to ``sys.unraisablehook``
     and goes on. The hook installed here takes such an ``Interrupted`` back (nothing printed) and
     has the signal sent again from a helper thread, so that it is handled at the main thread's
-    next Python step and the stop is not lost.
+    next Python step and the stop is not lost. C code may also clear the exception without a
+    word; so ``LOST_STOP_AFTER`` s after a signal, if the block has not ended, the signal is sent
+    once more (a stop whose clean-up is still running is cut short then, not lost).
     """
     if threading.current_thread() is not threading.main_thread():  # signals reach the main thread only
         yield
@@ -94,13 +98,22 @@ def interrupt_signals() -> Iterator[None]:
     watched = (signal.SIGINT, signal.SIGTERM)
     previous = {s: signal.getsignal(s) for s in watched}
     previous_hook = sys.unraisablehook
-    state = {"signum": None, "delivered": False}
+    state = {"signum": None, "delivered": False, "ended": False, "watchdog": None}
+
+    def resend_if_lost() -> None:
+        if not state["ended"]:
+            state["delivered"] = False
+            os.kill(os.getpid(), state["signum"])
 
     def stop(signum: int, frame: object) -> None:
         if state["delivered"]:
             return  # the stop is under way: a later signal must not cut its clean-up short
         state["signum"] = state["signum"] or signum
         state["delivered"] = True
+        if state["watchdog"] is None:
+            state["watchdog"] = threading.Timer(LOST_STOP_AFTER, resend_if_lost)
+            state["watchdog"].daemon = True
+            state["watchdog"].start()
         raise Interrupted(state["signum"])
 
     def swallowed(unraisable) -> None:
@@ -118,6 +131,9 @@ def interrupt_signals() -> Iterator[None]:
     try:
         yield
     finally:
+        state["ended"] = True
+        if state["watchdog"] is not None:
+            state["watchdog"].cancel()
         sys.unraisablehook = previous_hook
         if state["signum"] is None:
             for s, handler in previous.items():

@@ -208,3 +208,27 @@ def test_os_errors_read_as_the_file_and_the_fix():
     assert error_message(OSError(errno.ENOSPC, "No space left on device", "/out/r.csv")) == (
         "/out/r.csv: No space left on device; free some space or pick another folder")
     assert error_message(FileNotFoundError("x.csv: no such file")) == "x.csv: no such file"
+
+
+def test_a_stop_whose_interrupt_is_swallowed_is_sent_again():
+    """Code that clears the ``Interrupted`` (as some C callbacks do, silently) cannot lose the stop:
+    LOST_STOP_AFTER s later the signal comes again and ends the block."""
+    import os
+    import signal
+    import time
+
+    from limbtrack.evaluation.cli_io import LOST_STOP_AFTER, Interrupted, interrupt_signals
+
+    swallowed = 0
+    start = time.monotonic()
+    with pytest.raises(Interrupted):
+        with interrupt_signals():
+            try:
+                os.kill(os.getpid(), signal.SIGINT)
+                time.sleep(0.5)  # the handler raises here ...
+            except BaseException:
+                swallowed += 1  # ... and this code drops it
+            while time.monotonic() - start < 10 * LOST_STOP_AFTER:
+                time.sleep(0.01)
+    assert swallowed == 1
+    assert LOST_STOP_AFTER <= time.monotonic() - start < LOST_STOP_AFTER + 1.0

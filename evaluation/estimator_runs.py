@@ -218,8 +218,9 @@ def run_estimator(name: str, case: Case, **params: Any) -> EstimatorResult:
     run = fusion_runner.replay(est, inputs, imu_track="given" if name == "confidence-paper-imu" else "causal")
     wall = time.perf_counter() - start
     decided, rejected, decision_t, sensor_used = _decision_labels(case, est, t0)
-    traj = Trajectory(t=run.trajectory.t, pos=run.trajectory.pos, cov=_position_cov(run.trajectory.cov), name=name)
-    return EstimatorResult(name, traj, wall_s=wall, samples=int(run.trajectory.t.size), latency=np.asarray(run.latency),
+    scored = run.imu_rate_trajectory  # every estimator scored on the IMU time grid (no extra rows at Kinect frames)
+    traj = Trajectory(t=scored.t, pos=scored.pos, cov=_position_cov(scored.cov), name=name)
+    return EstimatorResult(name, traj, wall_s=wall, samples=int(scored.t.size), latency=np.asarray(run.latency),
                            nis=np.asarray(recorder.values, dtype=float), nis_dof=np.asarray(recorder.dof, dtype=int),
                            decided=decided, rejected=rejected, decision_t=decision_t, sensor_used=sensor_used,
                            estimator=est)

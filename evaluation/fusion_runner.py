@@ -97,6 +97,8 @@ class FusionRun:
     decision_t : (D,) s, the stream time of each record in ``estimator.decisions_`` (the IMU or
         Kinect sample that led to it), for plotting decisions against time.
     tracker : the ``tracking.LiveTracker`` of the replay (its ``stats``: counts, latencies).
+    on_kinect : (K,) bool per ``trajectory`` row, True for the outputs Kinect frames released at
+        their arrival between the IMU-rate outputs (``LiveTracker(kinect_outputs=True)``, the default).
     """
 
     trajectory: Trajectory
@@ -108,6 +110,22 @@ class FusionRun:
     saver: Saver | None = None
     decision_t: np.ndarray = field(default_factory=lambda: np.zeros(0))
     tracker: Any = None
+    on_kinect: np.ndarray | None = None
+
+    @property
+    def imu_rate_trajectory(self) -> Trajectory:
+        """The rows of ``trajectory`` at the IMU steps (and those of Kinect frames fused while the
+        IMU was silent), without the outputs Kinect frames released at their arrival: the same time
+        grid whether ``kinect_outputs`` is on or off, and the same values (``tests/test_tracking.py``).
+        The harness scores these, so that no estimator is scored on extra rows just after its
+        Kinect updates."""
+        if self.on_kinect is None or not self.on_kinect.any():
+            return self.trajectory
+        keep = ~self.on_kinect
+        tr = self.trajectory
+        return Trajectory(t=tr.t[keep], pos=tr.pos[keep], cov=None if tr.cov is None else tr.cov[keep],
+                          sigma=None if tr.sigma is None else tr.sigma[keep],
+                          source=None if tr.source is None else tr.source[keep], name=tr.name)
 
     @property
     def latency(self) -> np.ndarray:
@@ -316,7 +334,8 @@ def replay(estimator: str | Any, inputs: FusionInputs, saver: Saver | None = Non
     rec = tracker.kinect_records
     return FusionRun(traj, est, np.array([r.t for r in rec]), np.array([r.wait for r in rec]),
                      np.array([r.compute for r in rec]), np.array([r.position for r in rec]).reshape(-1, 3),
-                     decision_t=np.array(tracker.decision_times), tracker=tracker)
+                     decision_t=np.array(tracker.decision_times), tracker=tracker,
+                     on_kinect=np.array([s.on_kinect for s in out], dtype=bool))
 
 
 def _push_events(tracker, inputs, times, kinds, idx, raw, causal_orientation, given, before_push, sink, out) -> None:

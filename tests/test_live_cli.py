@@ -55,12 +55,15 @@ def test_live_at_speed_0_writes_what_fuse_writes(session, estimator):
     assert fused.startswith((HEADER + "\n").encode()) and fused.count(b"\n") > 400
 
 
-def test_live_with_kinect_outputs_adds_the_frames_and_keeps_fuses_rows(session):
-    """--kinect-outputs: the rows fuse writes, byte for byte, with a row per Kinect frame between them."""
+def test_the_kinect_frame_rows_come_between_fuses_imu_rate_rows(session):
+    """By default fuse and live write a row per Kinect frame at its arrival between the IMU-rate
+    rows; those rows are byte for byte the ones of --imu-rate-only, in fuse and in live."""
     d = session
-    assert main(["fuse", *_files(d), "--out", str(d / "fuse-grid.csv")]) == 0
-    assert main(["live", *_files(d), "--speed", "0", "--status-every", "0", "--kinect-outputs",
-                 "--out", str(d / "live-eager.csv")]) == 0
+    assert main(["fuse", *_files(d), "--imu-rate-only", "--out", str(d / "fuse-grid.csv")]) == 0
+    assert main(["live", *_files(d), "--speed", "0", "--status-every", "0", "--imu-rate-only",
+                 "--out", str(d / "live-grid.csv")]) == 0
+    assert main(["live", *_files(d), "--speed", "0", "--status-every", "0", "--out", str(d / "live-eager.csv")]) == 0
+    assert (d / "fuse-grid.csv").read_bytes() == (d / "live-grid.csv").read_bytes()
     fused = (d / "fuse-grid.csv").read_text().splitlines()
     eager = (d / "live-eager.csv").read_text().splitlines()
     assert eager[0] == fused[0] == HEADER

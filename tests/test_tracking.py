@@ -5,6 +5,8 @@ fix that stays at P0 at 30 Hz. With nothing moving every estimator must output P
 figures below are exact or bounded by the estimator's own noise model.
 """
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -120,9 +122,12 @@ def test_imu_stopping_leaves_the_kinect_to_carry_on():
     t = np.array([s.t for s in out])
     src = np.array([s.source for s in out])
     kinect = src == "kinect"
-    # the IMU's last sample is at 0.99 s; once a frame comes imu_timeout (0.25 s) after it, the IMU is
-    # declared silent and every Kinect frame after 0.99 s gives an output of its own
-    assert set(src[t > 0.99]) == {"kinect"} and set(src[t <= 0.99]) == {"both"} and t[-1] > 2.9
+    eager = np.array([s.on_kinect for s in out])
+    # the IMU's last sample is at 0.99 s; the frames up to imu_timeout (0.25 s) after it are fused at
+    # arrival with the IMU's last step ("both", on_kinect); then the IMU is declared silent and every
+    # later Kinect frame gives an output of its own made without it ("kinect")
+    assert set(src[(t > 0.99) & ~eager]) == {"kinect"} and set(src[t > 0.99 + 0.25]) == {"kinect"}
+    assert set(src[t <= 0.99]) == {"both"} and eager[(t > 0.99) & (t <= 0.99 + 0.25)].all() and t[-1] > 2.9
     assert np.all(np.diff(t) > 0)
     np.testing.assert_allclose([s.position for s in np.array(out)[kinect]], np.tile(P0, (kinect.sum(), 1)), atol=1e-6)
 
@@ -138,6 +143,7 @@ def test_the_imu_coming_back_is_used_again():
 def test_output_times_are_on_the_kinect_clock():
     cal = Calibration.given(fs=100.0, offset=0.25)
     out = _run(LiveTracker(cal), [(t - 0.25 if k == 0 else t, k, p) for t, k, p in _stream()])
+    out = [s for s in out if not s.on_kinect]  # the Kinect frames' own outputs are at their (Kinect clock) times
     # the IMU's stamps are 0.25 s early; with the offset the outputs are on the original grid
     np.testing.assert_allclose(np.diff([s.t for s in out]), 0.01, atol=1e-9)
     assert abs(out[0].t - round(out[0].t * 100) / 100) < 1e-9
@@ -226,10 +232,10 @@ def test_given_imu_flags_reach_an_estimator_that_accepts_faults():
             est.seen = []
             tr = LiveTracker(Calibration.given(fs=100.0), estimator=est, fault_detector=GivenImuFlags([flag] * n_imu))
             out = _run(tr, events)
-            counts.append((est.seen.count(False), len(out)))
+            counts.append((est.seen.count(False), sum(not o.on_kinect for o in out)))
     finally:
         ESTIMATORS._kinds.pop("test-recording")
-    # every IMU step's predict carries its flag (one output per step); a Kinect frame's predict is trusted
+    # every IMU step's predict carries its flag (one IMU-rate output per step); a Kinect frame's predict is trusted
     (false_untrusted, n_untrusted), (false_trusted, _) = counts
     assert false_untrusted == n_untrusted > 50 and false_trusted == 0
 
@@ -264,23 +270,49 @@ def test_the_estimators_decision_log_is_bounded_live_and_complete_in_a_replay():
 
 @pytest.mark.parametrize("name", ["gated-kalman", "robust"])
 def test_kinect_outputs_fuse_each_frame_at_arrival_and_leave_the_imu_rate_outputs_alone(name):
-    """kinect_outputs=True: every Kinect frame after the start-up releases an output at its own
-    time, having waited for nothing (wait 0); the outputs at the IMU times are bit-identical to a
-    run without it (the same operations in the same order: a frame is fused between the IMU step
-    before it and the one after it either way)."""
+    """kinect_outputs=True (the default): every Kinect frame after the start-up releases an output
+    at its own time, having waited for nothing (wait 0); the outputs at the IMU times are
+    bit-identical to a run without it (the same operations in the same order: a frame is fused
+    between the IMU step before it and the one after it either way), and they are the rows
+    ``FusionRun.imu_rate_trajectory`` keeps and the harness scores."""
+    from limbtrack.evaluation.estimator_runs import run_estimator
     from limbtrack.evaluation.fusion_runner import replay
     from limbtrack.evaluation.harness_scenarios import build_case
 
-    inputs = build_case("reach-return-bmi160", 0).inputs
-    plain = replay(name, inputs)
-    eager = replay(name, inputs, tracker_params={"kinect_outputs": True})
+    case = build_case("reach-return-bmi160", 0)
+    case = replace(case, inputs=replace(case.inputs, kinect_latency=0.0))  # frames captured at their arrival
+    inputs = case.inputs
+    plain = replay(name, inputs, tracker_params={"kinect_outputs": False})
+    eager = replay(name, inputs)
+    assert not plain.on_kinect.any() and eager.on_kinect.sum() > 0
+    np.testing.assert_array_equal(eager.imu_rate_trajectory.t, plain.trajectory.t)
+    np.testing.assert_array_equal(eager.imu_rate_trajectory.pos, plain.trajectory.pos)
+    if name == "gated-kalman":  # the harness's scored rows: the IMU-rate ones (robust runs with the case's noise levels)
+        np.testing.assert_array_equal(run_estimator(name, case).trajectory.pos, plain.trajectory.pos)
     on_grid = np.isin(eager.trajectory.t, plain.trajectory.t)
-    np.testing.assert_array_equal(eager.trajectory.t[on_grid], plain.trajectory.t)
-    np.testing.assert_array_equal(eager.trajectory.pos[on_grid], plain.trajectory.pos)
+    np.testing.assert_array_equal(on_grid, ~eager.on_kinect)
     np.testing.assert_array_equal(eager.trajectory.cov[on_grid], plain.trajectory.cov)
     extra = np.sort(eager.trajectory.t[~on_grid])
     frames = inputs.t_kinect[inputs.t_kinect > plain.trajectory.t[0] + 0.2]
     off_grid = frames[~np.isin(frames, plain.trajectory.t)]  # a frame at an IMU sample's time goes with its output
     assert off_grid.size > 0.5 * frames.size and np.isin(off_grid, extra).all()
     late = eager.kinect_t > plain.trajectory.t[0] + 0.2
-    assert np.all(eager.wait[late] == 0.0) and np.median(plain.wait[late]) > 0.0
+    own = late & np.isin(eager.kinect_t, extra)  # a frame at an IMU sample's time waits for the next step
+    assert own.sum() == off_grid.size and np.all(eager.wait[own] == 0.0) and np.median(plain.wait[late]) > 0.0
+    np.testing.assert_allclose(eager.wait[late & ~own], 0.01, atol=1e-9)  # one IMU period at 100 Hz
+
+
+def test_with_a_kinect_latency_a_frame_corrects_the_past_and_the_next_imu_step_carries_it():
+    """A frame captured kinect_latency (60 ms) before its arrival, i.e. before the last IMU step,
+    gets no output of its own (it would be stamped in the past, or out of order): the outputs are
+    those of kinect_outputs=False, bit for bit, and the frame's wait is the one to the next step."""
+    from limbtrack.evaluation.fusion_runner import replay
+    from limbtrack.evaluation.harness_scenarios import build_case
+
+    inputs = build_case("reach-return-bmi160", 0).inputs
+    assert inputs.kinect_latency == 0.06
+    plain = replay("gated-kalman", inputs, tracker_params={"kinect_outputs": False})
+    eager = replay("gated-kalman", inputs)
+    assert not eager.on_kinect.any()
+    np.testing.assert_array_equal(eager.trajectory.pos, plain.trajectory.pos)
+    np.testing.assert_array_equal(eager.wait, plain.wait)

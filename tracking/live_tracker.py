@@ -17,7 +17,10 @@ Stages, each causal:
 
 Each ``push_*`` returns the ``FusedSample``s released by it: one per IMU step once the
 estimator runs (t s on the Kinect clock, position (3,) m camera frame, cov (3, 3) m², source),
-plus one per Kinect frame while the IMU is silent. ``flush()`` ends the streams.
+and one per Kinect frame at its arrival (``kinect_outputs``, the default: the frame is fused as it
+arrives and its correction leaves at once, ``FusedSample.on_kinect``; the paper's fusion, whose
+eq. 17 waits for the IMU sample after the frame, and the look-ahead detector release it with the
+next IMU step instead), or while the IMU is silent. ``flush()`` ends the streams.
 
 Sources (``FusedSample.source``): the estimator's own ``source_`` where it has one; otherwise
 "both" when a tracked Kinect position reached the estimator within ``kinect_fresh`` s before the
@@ -78,12 +81,18 @@ class GivenImuFlags:
 
 @dataclass(frozen=True, eq=False)
 class FusedSample:
-    """One fused output: t (s, Kinect clock), position (3,) m camera frame, cov (3, 3) m², source."""
+    """One fused output: t (s, Kinect clock), position (3,) m camera frame, cov (3, 3) m², source.
+
+    on_kinect : True for the output a Kinect frame releases at its arrival, between the IMU-rate
+    outputs (``LiveTracker(kinect_outputs=True)``, the default); False for the IMU-rate outputs and
+    for those of frames fused while the IMU is silent (the only outputs then).
+    """
 
     t: float
     position: np.ndarray
     cov: np.ndarray
     source: str
+    on_kinect: bool = False
 
     @property
     def sigma(self) -> np.ndarray:
@@ -153,11 +162,14 @@ class LiveTracker:
         decisions, each sample released ``delay_s`` = 0.53 s late at the defaults); False: the
         zero-delay detector (``ZeroLagRestDetector``: each sample released at once, rests found
         ``min_rest`` later). See ``CausalImuStage``.
-    kinect_outputs : False: one output per IMU step (a Kinect frame is fused just before the IMU
-        step after it, so its effect reaches the outputs up to one IMU period later). True: with
-        the zero-lag detector and a Kalman-family estimator, each Kinect frame is fused as it
-        arrives and releases an output of its own at its time, between the IMU-rate outputs
-        (which do not change); for consumers that want the Kinect's correction at once.
+    kinect_outputs : True (default): with the zero-lag detector and a Kalman-family estimator,
+        each Kinect frame captured after the last IMU step is fused as it arrives and releases an
+        output of its own at its capture time (``on_kinect``), between the IMU-rate outputs, which
+        do not change: the issue's Kinect frame -> output latency. A frame captured at or before
+        the last IMU step (at that step's own time, or older by a ``kinect_latency``) corrects the
+        past and is carried by the next step's output, as with False: one output per IMU step
+        only (a Kinect frame is fused just before the IMU step after it, so its effect reaches
+        the outputs up to one IMU period later).
     on_output : called with each ``FusedSample`` as it is made (the estimator then holds its state;
         e.g. a ``filterpy.common.Saver``'s ``save``).
     max_decisions : without ``record_kinect``, the estimator's decision log (``decisions_``) keeps
@@ -174,7 +186,7 @@ class LiveTracker:
                  intrinsics: Any = None, depth_method: str = "improved", bone_lengths: dict | None = None,
                  fault_detector: Any = None, on_output: Any = None, anchor_track: bool = True,
                  max_decisions: int = MAX_DECISIONS, rest_lookahead: bool = False,
-                 kinect_outputs: bool = False) -> None:
+                 kinect_outputs: bool = True) -> None:
         if not isinstance(calibration, Calibration):
             raise ValueError(f"calibration: expected a sensors.calibration_file.Calibration, got {type(calibration).__name__}")
         fs = calibration.fs if fs is None else fs
@@ -285,11 +297,13 @@ class LiveTracker:
         out += self._check_imu_silence()
         out += self._drain_kinect(self._last_step.t if self._last_step is not None else -np.inf, strict=True)
         if self.kinect_outputs and self._can_fuse_at_arrival():
-            while self._pending:  # in time order after the last IMU step: fused now, each with an output
+            # in time order after the last IMU step: fused now, each with an output at its capture time;
+            # a frame captured at or before the last IMU step (its own time, or a Kinect latency) stays
+            # queued: its correction belongs to that step's past, and the next step's output carries it
+            while self._pending and self._pending[0][0] - self.kinect_latency > self._last_step.t:
                 tk, zk, sk, _ = self._pending.popleft()
                 out += self._kinect_frame(tk, zk, sk, without_imu=False)
-                if tk > self._last_step.t:  # at the step's own time the next step's output carries it
-                    out.append(self._output(tk, self._source(tk, self._last_step.ok)))
+                out.append(self._output(self.driver.t, self._source(tk, self._last_step.ok), on_kinect=True))
         return out
 
     def _can_fuse_at_arrival(self) -> bool:
@@ -527,10 +541,11 @@ class LiveTracker:
             return "both" if kinect else "imu"
         return "kinect" if kinect else "none"
 
-    def _output(self, t: float, source: str) -> FusedSample:
+    def _output(self, t: float, source: str, on_kinect: bool = False) -> FusedSample:
         self.stats.outputs += 1
         sample = FusedSample(t=float(t), position=np.asarray(self.driver.position, dtype=float),
-                             cov=np.asarray(self.driver.position_cov, dtype=float), source=source)
+                             cov=np.asarray(self.driver.position_cov, dtype=float), source=source,
+                             on_kinect=on_kinect)
         if self._on_output is not None:
             self._on_output(sample)
         log = getattr(self.estimator, "decisions_", None)

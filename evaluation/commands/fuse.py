@@ -4,7 +4,9 @@ Inputs (``--format csv``, default): ``--imu`` a CSV in the IMU's body frame (t, 
 gx, gy, gz rad/s); ``--kinect`` a joint CSV in the camera frame (t, [joint,] x, y, z m, [state]);
 ``--format utd-mhad`` reads a UTD-MHAD ``*_inertial.mat`` / ``*_skeleton.mat`` pair.
 Output: ``--out`` a CSV with columns t, x, y, z (m, camera frame), sx, sy, sz (1-sigma, m) and
-source (both, imu, kinect, none) at the IMU times (Kinect clock) from the first Kinect fix on.
+source (both, imu, kinect, none) at the IMU times (Kinect clock) from the first Kinect fix on and,
+between them, at each Kinect frame's time (the live pipeline's output for the frame as it arrives;
+``--imu-rate-only`` leaves those rows out; the IMU-time rows are the same either way).
 
 The recordings are replayed through the live pipeline (``tracking.LiveTracker``, via
 ``evaluation.fusion_runner.replay``): causal orientation, rest detection, IMU integration and
@@ -71,6 +73,8 @@ def add_fusion_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--rest-lookahead", action="store_true",
                         help="detect rests with 0.53 s of look-ahead (each output that much later; slightly "
                              "more accurate) instead of the zero-delay detector")
+    parser.add_argument("--imu-rate-only", action="store_true",
+                        help="write only the outputs at the IMU times, not also one per Kinect frame at its arrival")
     parser.add_argument("--kinect-latency", type=float, default=0.0, metavar="S",
                         help="Kinect capture-to-timestamp delay in seconds, compensated by the Kalman estimators "
                              "(default 0; a calibration's offset already holds it)")
@@ -194,7 +198,8 @@ def run(args: argparse.Namespace) -> int:
 
     check_output_file(args.out, inputs=[args.imu, args.kinect], suffix=".csv")
     inputs, joints, joint = fused_inputs(args, "fuse")
-    result = replay(args.estimator, inputs, tracker_params={"rest_lookahead": args.rest_lookahead})
+    result = replay(args.estimator, inputs, tracker_params={"rest_lookahead": args.rest_lookahead,
+                                                            "kinect_outputs": not args.imu_rate_only})
     out = output_trajectory(result.trajectory, args.estimator)
     sink = CsvFileSink(args.out)  # the rows limbtrack live writes (evaluation.track_sinks)
     try:

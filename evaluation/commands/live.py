@@ -60,9 +60,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--lsl-out", default=None, metavar="NAME", help="also publish the fused samples as an LSL outlet")
     parser.add_argument("--lsl-timeout", type=float, default=5.0, metavar="S",
                         help="LSL: seconds to find the streams, and of silence after which the run ends (default 5)")
-    parser.add_argument("--kinect-outputs", action="store_true",
-                        help="fuse each Kinect frame as it arrives and send an output for it too (between the "
-                             "IMU-rate outputs, which do not change): the lowest latency for a game engine")
     parser.add_argument("--reorder-window", type=float, default=0.0, metavar="S",
                         help="hold samples this long to reorder late packets (default 0: no reordering)")
     add_fusion_arguments(parser)
@@ -166,7 +163,7 @@ def stream_tracker(args: argparse.Namespace, source: str):
     cal = Calibration.load(args.calibration)
     return LiveTracker(cal, estimator=args.estimator, joint=args.joint or cal.joint,
                        kinect_latency=args.kinect_latency, reorder_window=args.reorder_window,
-                       rest_lookahead=args.rest_lookahead, kinect_outputs=args.kinect_outputs)
+                       rest_lookahead=args.rest_lookahead, kinect_outputs=not args.imu_rate_only)
 
 
 def emitter(sinks: list, status: Status):
@@ -260,7 +257,7 @@ def run(args: argparse.Namespace) -> int:
         else:
             replay(args.estimator, inputs, before_push=pacer, sink=sink,
                    tracker_params={"reorder_window": args.reorder_window, "rest_lookahead": args.rest_lookahead,
-                                   "kinect_outputs": args.kinect_outputs},
+                                   "kinect_outputs": not args.imu_rate_only},
                    observe=lambda tracker: setattr(status, "tracker", tracker))
     except BaseException:
         for s in sinks:

@@ -1,6 +1,7 @@
 """``limbtrack calibrate``: a session's IMU-to-Kinect calibration, written once and reused.
 
-Reads ``--imu`` and ``--kinect`` (``--format csv`` or ``utd-mhad``, as ``limbtrack fuse``), fits
+Reads ``--imu`` and ``--kinect`` (``--format csv``, ``utd-mhad``, ``skip`` or ``broad``, as
+``limbtrack fuse``: ``evaluation.commands.recordings``), fits
 the time offset, the rotation from the IMU's earth frame to the camera frame and the
 accelerometer bias (``sensors.calibration_file.estimate_calibration``, over
 ``sensors.calibration.calibrate_imu_to_kinect``), measures the gyro bias at rest, and writes
@@ -16,7 +17,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .recordings import add_recording_arguments, read_recordings
+from .recordings import add_recording_arguments, given_paths, read_recordings
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -46,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ..cli_io import check_output_file
 
-    check_output_file(args.out, inputs=[args.imu, args.kinect], suffix=".json")
+    check_output_file(args.out, inputs=given_paths(args.imu, args.kinect), suffix=".json")
     if args.max_rotation_error is not None and not args.max_rotation_error > 0:
         raise ValueError(f"--max-rotation-error: must be a positive number of degrees, got {args.max_rotation_error}")
     imu, joints, joint = read_recordings(args.imu, args.kinect, args.format, args.joint)

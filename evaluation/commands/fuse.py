@@ -2,7 +2,10 @@
 
 Inputs (``--format csv``, default): ``--imu`` a CSV in the IMU's body frame (t, ax, ay, az m/s²,
 gx, gy, gz rad/s); ``--kinect`` a joint CSV in the camera frame (t, [joint,] x, y, z m, [state]);
-``--format utd-mhad`` reads a UTD-MHAD ``*_inertial.mat`` / ``*_skeleton.mat`` pair.
+``--format utd-mhad`` reads a UTD-MHAD ``*_inertial.mat`` / ``*_skeleton.mat`` pair, ``--format
+skip`` the skip session's phone ``accgyro_*.mat`` / Kinect ``metadata_*.mat`` (the phone is on the
+trunk: joint ``SpineBase``), ``--format broad`` a BROAD trial's IMU with the joints from a CSV
+(BROAD has no Kinect); see ``evaluation.commands.recordings``.
 Output: ``--out`` a CSV with columns t, x, y, z (m, camera frame), sx, sy, sz (1-sigma, m) and
 source (both, imu, kinect, none) at the IMU times (Kinect clock) from the first Kinect fix on and,
 between them, at each Kinect frame's time (the live pipeline's output for the frame as it arrives;
@@ -28,7 +31,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .recordings import add_recording_arguments, read_recordings
+from .recordings import add_recording_arguments, given_paths, read_recordings
 
 DISAGREEMENT_FACTOR = 3.0
 """The fused track's median distance from its tracked Kinect input may reach this many Kinect noise
@@ -196,7 +199,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ..cli_io import check_output_file
 
-    check_output_file(args.out, inputs=[args.imu, args.kinect], suffix=".csv")
+    check_output_file(args.out, inputs=given_paths(args.imu, args.kinect), suffix=".csv")
     inputs, joints, joint = fused_inputs(args, "fuse")
     result = replay(args.estimator, inputs, tracker_params={"rest_lookahead": args.rest_lookahead,
                                                             "kinect_outputs": not args.imu_rate_only})

@@ -1,68 +1,188 @@
 """Reading the two recordings a fusion command takes (``fuse``, ``calibrate``, ``live``).
 
-``--format csv`` (default): ``--imu`` an IMU CSV (t, ax, ay, az m/s², gx, gy, gz rad/s, body
-frame) and ``--kinect`` a joint CSV (t[, joint], x, y, z m[, state], camera frame); a .mat file
-or an image given as CSV is told by its content (``sensors.read_csv``). ``--format utd-mhad``:
-``--imu`` a UTD-MHAD ``*_inertial.mat`` and ``--kinect`` its ``*_skeleton.mat``
-(``sensors.load_utd_mhad``). BROAD trials (``--format broad``) and the skip session (``--format
-skip``) carry no Kinect joint stream of the wrist, so they cannot be fused or calibrated against
-the Kinect: the error says so and names the commands that read them.
+``--format`` names where each stream comes from (``RECORDING_FORMATS``):
+
+- ``csv`` (default): ``--imu`` an IMU CSV (t, ax, ay, az m/s², gx, gy, gz rad/s, body frame) and
+  ``--kinect`` a joint CSV (t[, joint], x, y, z m[, state], camera frame); a .mat file or an
+  image given as CSV is told by its content (``sensors.read_csv``).
+- ``utd-mhad``: ``--imu`` a UTD-MHAD ``*_inertial.mat`` and ``--kinect`` its ``*_skeleton.mat``
+  (Kinect v1, 20 joints; without ``--kinect`` the skeleton is taken from beside the inertial file
+  or from ../Skeleton). The IMU is worn on the right wrist (actions 1-21) or the right thigh.
+- ``skip``: ``--imu`` the skip session's ``accgyro_*.mat`` (phone IMU) and ``--kinect`` its
+  ``metadata_*.mat`` (Kinect v2, 25 joints; without ``--kinect`` the one beside the IMU file).
+  The phone is worn on the trunk, so the joint defaults to ``SpineBase`` (the joint the
+  recording's authors compare it with). The two files carry the PC's and the phone's wall clocks;
+  the IMU times are put on the Kinect's time base by the nominal wall-clock offset
+  (``SkipSession.wall_clock_offset``), and a calibration's offset is relative to that.
+- ``broad``: ``--imu`` a BROAD trial ``.mat``. BROAD holds an IMU and optical truth but no Kinect,
+  so ``--kinect`` is a joint CSV of the same session (as for ``csv``), in its camera frame and
+  on the BROAD trial's clock (t = sample index / 285.714 Hz).
+
+A missing ``--kinect`` that the format cannot find, and a file of the wrong kind, are refused
+naming what is missing or what the file is, and the fix.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Callable
 
-FORMATS = ("csv", "utd-mhad", "broad", "skip")
+if TYPE_CHECKING:  # annotations only: the command modules import no numpy at load time
+    from limbtrack.sensors import ImuRecording, JointStream
+
+
+def read_joint_csv(path: Path) -> JointStream:
+    """The ``JointStream`` of a joint CSV (t[, joint], x, y, z[, state]); a track CSV becomes one joint."""
+    from limbtrack.sensors import JointStream, Trajectory, read_csv
+
+    joints = read_csv(path)
+    if isinstance(joints, Trajectory):
+        joints = JointStream(t=joints.t, positions=joints.pos[:, None, :], joints=("joint",), name=joints.name)
+    if not isinstance(joints, JointStream):
+        raise ValueError(f"{path}: not a joint file (expected columns t, x, y, z and optionally joint, state)")
+    return joints
+
+
+def read_csv_pair(imu_path: Path, kinect_path: Path) -> tuple[ImuRecording, JointStream]:
+    """``--format csv``: the IMU CSV and the joint CSV."""
+    from limbtrack.sensors import ImuRecording, read_csv
+
+    imu = read_csv(imu_path)
+    if not isinstance(imu, ImuRecording):
+        raise ValueError(f"{imu_path}: not an IMU file (expected columns t, ax, ay, az, gx, gy, gz)")
+    return imu, read_joint_csv(kinect_path)
+
+
+def read_utd_mhad_pair(imu_path: Path, kinect_path: Path) -> tuple[ImuRecording, JointStream]:
+    """``--format utd-mhad``: a trial's ``*_inertial.mat`` and ``*_skeleton.mat``."""
+    from limbtrack.sensors import load_utd_mhad
+
+    return load_utd_mhad(imu_path, kinect_path)
+
+
+def read_skip_pair(imu_path: Path, kinect_path: Path) -> tuple[ImuRecording, JointStream]:
+    """``--format skip``: the phone IMU with its times moved onto the Kinect's time base by the
+    nominal wall-clock offset, and the Kinect v2 skeleton."""
+    from limbtrack.sensors import ImuRecording
+    from limbtrack.sensors.loaders import load_skip_session
+
+    session = load_skip_session(metadata_path=kinect_path, accgyro_path=imu_path)
+    phone = session.imu_with_gyro_interpolated_onto_acc_times()
+    imu = ImuRecording(t=phone.t - session.wall_clock_offset, acc=phone.acc, gyr=phone.gyr,
+                       name=f"{phone.name}, on the Kinect's time base by the wall clocks")
+    return imu, session.joints
+
+
+def read_broad_pair(imu_path: Path, kinect_path: Path) -> tuple[ImuRecording, JointStream]:
+    """``--format broad``: the BROAD trial's IMU and the joints of a CSV."""
+    from limbtrack.sensors.file_kinds import binary_kind
+    from limbtrack.sensors.imu_files import read_imu_file
+
+    kind = binary_kind(kinect_path)
+    if kind is not None:
+        raise ValueError(f"--kinect {kinect_path}: is {kind}; with --format broad the joints come from a CSV "
+                         "(t, [joint,] x, y, z m, [state]), since a BROAD trial holds no Kinect joints")
+    return read_imu_file(imu_path, "broad"), read_joint_csv(kinect_path)
+
+
+def utd_mhad_skeleton_beside(imu_path: Path) -> Path:
+    """The trial's ``*_skeleton.mat`` found from its ``*_inertial.mat``."""
+    from limbtrack.sensors.imu_files import utd_mhad_skeleton_path
+
+    return utd_mhad_skeleton_path(imu_path)
+
+
+def skip_metadata_beside(imu_path: Path) -> Path:
+    """The skip session's ``metadata_*.mat`` beside its ``accgyro_*.mat``."""
+    from limbtrack.sensors.imu_files import skip_metadata_path
+
+    return skip_metadata_path(imu_path)
+
+
+@dataclass(frozen=True)
+class RecordingFormat:
+    """One ``--format``: what ``--imu`` and ``--kinect`` hold and how both are read.
+
+    read : ``(imu_path, kinect_path) -> (ImuRecording, JointStream)``, the IMU on the joints' clock
+        up to a calibration offset. find_kinect : ``imu_path -> kinect_path`` when the format can
+        find the joint file from the IMU file, else None (then ``--kinect`` is required).
+    default_joint : the joint carrying the IMU when ``--joint`` is not given.
+    """
+
+    imu: str
+    kinect: str
+    read: Callable[[Path, Path], tuple]
+    find_kinect: Callable[[Path], Path] | None = None
+    default_joint: str = "WristRight"
+
+
+RECORDING_FORMATS = {
+    "csv": RecordingFormat("an IMU CSV (t, ax, ay, az, gx, gy, gz)", "a joint CSV (t, [joint,] x, y, z, [state])",
+                           read_csv_pair),
+    "utd-mhad": RecordingFormat("a UTD-MHAD *_inertial.mat", "its *_skeleton.mat (found beside it or in ../Skeleton)",
+                                read_utd_mhad_pair, find_kinect=utd_mhad_skeleton_beside),
+    "skip": RecordingFormat("the skip session's accgyro_*.mat", "its metadata_*.mat (found beside it)",
+                            read_skip_pair, find_kinect=skip_metadata_beside, default_joint="SpineBase"),
+    "broad": RecordingFormat("a BROAD trial .mat", "a joint CSV of the same session (BROAD holds no Kinect)",
+                             read_broad_pair),
+}
+"""The ``--format`` values and their readers."""
+
+FORMATS = tuple(RECORDING_FORMATS)
 
 
 def add_recording_arguments(parser) -> None:
     """``--imu``, ``--kinect``, ``--format`` and ``--joint``."""
     parser.add_argument("--imu", required=True, type=Path, metavar="IMU", help="IMU recording, body frame")
-    parser.add_argument("--kinect", required=True, type=Path, metavar="JOINTS", help="Kinect joints, camera frame")
+    parser.add_argument("--kinect", default=None, type=Path, metavar="JOINTS",
+                        help="Kinect joints, camera frame (utd-mhad, skip: found beside --imu when not given)")
     parser.add_argument("--format", default="csv", choices=FORMATS,
-                        help="file format of --imu and --kinect (default csv; utd-mhad: the .mat pair)")
+                        help="where the streams come from (default csv: two CSVs; utd-mhad: the trial's "
+                             "inertial and skeleton .mat; skip: the skip session's accgyro and metadata .mat; "
+                             "broad: a BROAD trial's IMU .mat with the joints from a CSV)")
     parser.add_argument("--joint", default=None, metavar="NAME",
-                        help="joint carrying the IMU (default WristRight, or the only joint in the file)")
+                        help="joint carrying the IMU (default WristRight, SpineBase for skip, or the only joint in the file)")
 
 
-def pick_joint(stream, joint: str | None) -> str:
-    """The joint carrying the IMU: the one named, else WristRight, else the file's only joint."""
+def pick_joint(stream, joint: str | None, default: str = "WristRight") -> str:
+    """The joint carrying the IMU: the one named, else ``default``, else the file's only joint."""
     if joint is not None:
         if joint not in stream.joints:
             raise ValueError(f"--joint: {joint!r} is not in the Kinect file; it holds {', '.join(stream.joints)}")
         return joint
-    if "WristRight" in stream.joints:
-        return "WristRight"
+    if default in stream.joints:
+        return default
     if len(stream.joints) == 1:
         return stream.joints[0]
     raise ValueError(f"--joint: the file holds joints {', '.join(stream.joints)}; say which one carries the IMU")
 
 
-def read_recordings(imu_path: Path, kinect_path: Path, fmt: str, joint: str | None):
-    """(ImuRecording, JointStream, joint name) from the two files in format ``fmt``."""
-    from limbtrack.sensors import ImuRecording, JointStream, Trajectory, read_csv
+def given_paths(imu_path: Path, kinect_path: Path | None) -> list[Path]:
+    """The input files named on the command line (for the output check: never written)."""
+    return [p for p in (imu_path, kinect_path) if p is not None]
 
-    if fmt == "csv":
-        imu = read_csv(imu_path)
-        if not isinstance(imu, ImuRecording):
-            raise ValueError(f"{imu_path}: not an IMU file (expected columns t, ax, ay, az, gx, gy, gz)")
-        joints = read_csv(kinect_path)
-        if isinstance(joints, Trajectory):
-            joints = JointStream(t=joints.t, positions=joints.pos[:, None, :], joints=("joint",), name=joints.name)
-        if not isinstance(joints, JointStream):
-            raise ValueError(f"{kinect_path}: not a joint file (expected columns t, x, y, z and optionally joint, state)")
-    elif fmt == "utd-mhad":
-        from limbtrack.sensors import load_utd_mhad
 
-        for p in (imu_path, kinect_path):
-            if not Path(p).is_file():
-                raise FileNotFoundError(f"{p}: no such file")
-        imu, joints = load_utd_mhad(imu_path, kinect_path)
-    elif fmt in ("broad", "skip"):
-        what = "BROAD trials hold an IMU and optical truth" if fmt == "broad" else "the skip session's Kinect tracks the trunk"
-        raise ValueError(f"--format {fmt}: {what}, no Kinect wrist stream to fuse or calibrate against; "
-                         "use limbtrack imu-track for the IMU alone, or give a joint CSV with --format csv")
-    else:
+def kinect_file(imu_path: Path, kinect_path: Path | None, fmt: str) -> Path:
+    """``kinect_path``, or the joint file the format finds from ``imu_path``; refused when neither."""
+    spec = RECORDING_FORMATS[fmt]
+    if kinect_path is not None:
+        return Path(kinect_path)
+    if spec.find_kinect is None:
+        raise ValueError(f"--kinect: missing; --format {fmt} reads the IMU from {spec.imu} and the joints from "
+                         f"{spec.kinect}: give it with --kinect JOINTS")
+    return spec.find_kinect(Path(imu_path))
+
+
+def read_recordings(imu_path: Path, kinect_path: Path | None, fmt: str, joint: str | None):
+    """(ImuRecording, JointStream, joint name) from the two files in format ``fmt``
+    (``RECORDING_FORMATS``); ``kinect_path`` None: found from ``imu_path`` where the format can."""
+    if fmt not in RECORDING_FORMATS:
         raise ValueError(f"--format: expected one of {', '.join(FORMATS)}, got {fmt!r}")
-    return imu, joints, pick_joint(joints, joint)
+    kinect_path = kinect_file(imu_path, kinect_path, fmt)
+    for option, p in (("--imu", imu_path), ("--kinect", kinect_path)):
+        if not Path(p).is_file():
+            raise FileNotFoundError(f"{option} {p}: no such file" + (" (it is a folder)" if Path(p).is_dir() else ""))
+    spec = RECORDING_FORMATS[fmt]
+    imu, joints = spec.read(Path(imu_path), kinect_path)
+    return imu, joints, pick_joint(joints, joint, spec.default_joint)

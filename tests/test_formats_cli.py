@@ -1,0 +1,150 @@
+"""``limbtrack fuse`` / ``calibrate`` on the shipped formats (``--format broad|skip|utd-mhad``), in
+subprocesses, against each recording's own truth; and the messages when a stream is missing.
+
+- BROAD holds an IMU and optical truth but no Kinect: the joints come from a CSV. Here the CSV is
+  the optical position sampled at 30 Hz with 5 mm of seeded noise per axis (a Kinect-like stream in
+  the optical frame), and the fused track is checked against the optical truth at 285.7 Hz.
+- The skip session's phone sits on the trunk; its fusable joint is SpineBase, the only truth is
+  the session's own Kinect.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy.io import loadmat, savemat
+
+from limbtrack.evaluation.commands.fuse import DISAGREEMENT_FACTOR, kinect_disagreement
+from limbtrack.sensors import Trajectory, broad_trial_path, dataset_path, read_csv
+from limbtrack.sensors.loaders import BROAD_VARIABLES, load_broad_trial, load_skip_session
+from limbtrack.sensors.loaders.utd_mhad import utd_mhad_paths
+
+LIMBTRACK = str(Path(sys.executable).with_name("limbtrack"))
+SKIP_IMU = dataset_path("kinect-imu-skip", "data", "accgyro_skip.mat")
+KINECT_NOISE = 0.005
+"""m per axis, the noise added to the optical positions to make the BROAD joint CSV (about a Kinect
+v2's at 2-3 m)."""
+BROAD_WINDOW = (20.0, 80.0)
+"""s of BROAD trial 21 cut into the test's trial file: 16 s of its first rest, then 44 s of its
+fast combined motion (a whole trial runs about 30 s through the live pipeline)."""
+
+
+def run(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([LIMBTRACK, *args], capture_output=True, text=True, timeout=300)
+
+
+def one_error_line(result: subprocess.CompletedProcess, command: str) -> str:
+    lines = result.stderr.strip().splitlines()
+    assert result.returncode == 2 and len(lines) == 1, result.stderr
+    assert lines[0].startswith(f"limbtrack {command}: error: ") and "Traceback" not in result.stderr
+    return lines[0]
+
+
+@pytest.fixture(scope="module")
+def broad_files(tmp_path_factory):
+    """(trial .mat cut to ``BROAD_WINDOW``, its joint CSV, the optical truth of the cut)."""
+    d = tmp_path_factory.mktemp("broad")
+    source = broad_trial_path(21)
+    contents = loadmat(source, squeeze_me=True)
+    fs = float(contents["sampling_rate"])
+    keep = slice(int(BROAD_WINDOW[0] * fs), int(BROAD_WINDOW[1] * fs))
+    cut = {v: (contents[v] if v == "sampling_rate" else contents[v][keep]) for v in BROAD_VARIABLES}
+    mat = d / "21_cut.mat"
+    savemat(mat, cut)
+    trial = load_broad_trial(mat)
+    truth = trial.truth  # t = index / fs from the cut's first sample, gaps left out
+    rng = np.random.default_rng(21)
+    t = np.arange(truth.t[0], truth.t[-1], 1 / 30)
+    pos = np.stack([np.interp(t, truth.t, truth.pos[:, a]) for a in range(3)], axis=1)
+    pos = pos + rng.normal(0.0, KINECT_NOISE, pos.shape)
+    joints = d / "joints.csv"
+    pd.DataFrame({"t": t, "x": pos[:, 0], "y": pos[:, 1], "z": pos[:, 2]}).to_csv(joints, index=False)
+    return mat, joints, truth
+
+
+def error_against(track: Trajectory, truth: Trajectory) -> np.ndarray:
+    """(K,) m, the distance of ``track`` (interpolated) from each truth sample inside its span."""
+    inside = (truth.t >= track.t[0]) & (truth.t <= track.t[-1])
+    at = np.stack([np.interp(truth.t[inside], track.t, track.pos[:, a]) for a in range(3)], axis=1)
+    return np.linalg.norm(at - truth.pos[inside], axis=1)
+
+
+def test_broad_imu_fused_with_joints_from_a_csv_follows_the_optical_truth(broad_files, tmp_path):
+    mat, joints, truth = broad_files
+    out = tmp_path / "fused.csv"
+    result = run("fuse", "--format", "broad", "--imu", str(mat), "--kinect", str(joints), "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    assert "warning" not in result.stderr
+    # both streams are on the trial's clock: the calibration's offset is a few IMU samples at most
+    offset_ms = float(result.stdout.split("calibration offset ")[1].split(" ms")[0])
+    assert abs(offset_ms) < 20.0, result.stdout  # 20 ms: below the 33 ms of one joint frame
+    err = error_against(read_csv(out), truth)
+    assert err.size > 0.9 * truth.t.size
+    # a fusion of 5 mm-per-axis fixes (8.7 mm in 3-D) with the IMU sits closer to the truth than one
+    # fix: its median error below the fixes' 3-D noise
+    assert np.median(err) < np.sqrt(3) * KINECT_NOISE, np.median(err)
+
+
+def test_broad_without_a_joint_csv_says_what_is_missing(broad_files, tmp_path):
+    mat, _, _ = broad_files
+    line = one_error_line(run("fuse", "--format", "broad", "--imu", str(mat), "--out", str(tmp_path / "x.csv")), "fuse")
+    assert "--kinect" in line and "BROAD holds no Kinect" in line
+
+
+def test_broad_with_a_mat_file_as_joints_is_refused(broad_files, tmp_path):
+    mat, _, _ = broad_files
+    skeleton = utd_mhad_paths("a9_s1_t1").skeleton
+    line = one_error_line(run("calibrate", "--format", "broad", "--imu", str(mat), "--kinect", str(skeleton),
+                              "--out", str(tmp_path / "c.json")), "calibrate")
+    assert str(skeleton) in line and "MATLAB" in line and "CSV" in line
+    assert not (tmp_path / "c.json").exists()
+
+
+@pytest.fixture(scope="module")
+def skip_fused(tmp_path_factory):
+    out = tmp_path_factory.mktemp("skip") / "fused.csv"
+    result = run("fuse", "--format", "skip", "--imu", str(SKIP_IMU), "--calibrate", "none",
+                 "--rotation", "kinect-default", "--out", str(out))
+    return result, out
+
+
+def test_skip_session_fuses_the_trunk_imu_with_spine_base(skip_fused):
+    result, out = skip_fused
+    assert result.returncode == 0, result.stderr
+    session = load_skip_session()
+    fused = read_csv(out)
+    # the clock: every output is at an IMU time moved onto the Kinect's time base by the wall-clock
+    # offset, or at a Kinect frame's time (tolerance: the CSV's 9 significant digits)
+    phone = session.imu_with_gyro_interpolated_onto_acc_times().t - session.wall_clock_offset
+    times = np.concatenate([phone, session.joints.t])
+    nearest = np.min(np.abs(fused.t[:, None] - times[None, :]), axis=1)
+    assert np.max(nearest) < 1e-6
+    assert fused.t[0] < 1.0 and fused.t[-1] > session.joints.t[-1]  # from the first fixes to the IMU's end
+    # the joint: SpineBase by default; the track stays with it: median distance within fuse's own
+    # disagreement bound (DISAGREEMENT_FACTOR x the Kinect's 3-D noise), so no warning
+    distance, noise = kinect_disagreement(fused, session.joints, "SpineBase")
+    assert distance < DISAGREEMENT_FACTOR * noise, (distance, noise)
+    assert "warning" not in result.stderr
+
+
+def test_skip_session_auto_calibration_is_refused_with_the_reasons(tmp_path):
+    line = one_error_line(run("fuse", "--format", "skip", "--imu", str(SKIP_IMU), "--out", str(tmp_path / "x.csv")), "fuse")
+    assert "unreliable" in line and "too little motion" in line and "--calibrate none --rotation" in line
+    assert not (tmp_path / "x.csv").exists()
+
+
+def test_utd_mhad_finds_its_skeleton_and_csv_needs_both(tmp_path):
+    paths = utd_mhad_paths("a9_s1_t1")
+    out = tmp_path / "utd.csv"
+    result = run("fuse", "--format", "utd-mhad", "--imu", str(paths.inertial), "--calibrate", "none",
+                 "--rotation", "kinect-default", "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    fused = read_csv(out)
+    assert fused.t[0] >= 0 and np.all(np.isfinite(fused.pos))
+    line = one_error_line(run("fuse", "--imu", str(tmp_path / "imu.csv"), "--out", str(tmp_path / "y.csv")), "fuse")
+    assert "--kinect: missing" in line and "joint CSV" in line

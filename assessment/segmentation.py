@@ -41,6 +41,8 @@ import numpy as np
 
 from limbtrack.preprocessing.time_offset import low_pass
 
+from .smoothness import sparc_band
+
 
 @dataclass(frozen=True)
 class SegmentationParams:
@@ -57,6 +59,9 @@ class SegmentationParams:
     min_rest_s : s, shorter pauses do not split a movement.
     min_duration_s : s, shorter active stretches are dropped (a jerk of jitter is not a movement).
     sampling_tolerance : largest relative deviation of a sampling interval from the median one.
+    band_factor : each movement is filtered again at ``band_factor`` times its band edge (step 5),
+        at most ``cutoff_hz``; 2.5 passes the band with at least 97.5 % of its amplitude. 0 keeps
+        the one ``cutoff_hz`` filter for every movement.
     """
 
     cutoff_hz: float = 6.0
@@ -68,6 +73,7 @@ class SegmentationParams:
     min_rest_s: float = 0.25
     min_duration_s: float = 0.30
     sampling_tolerance: float = 0.05
+    band_factor: float = 2.5
 
     def __post_init__(self) -> None:
         if not 0 < self.fraction < 1:
@@ -78,8 +84,8 @@ class SegmentationParams:
         for name in ("cutoff_hz", "min_duration_s"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name}: must be positive, got {getattr(self, name)!r}")
-        if self.min_rest_s < 0 or self.sampling_tolerance < 0 or self.filter_order < 1:
-            raise ValueError("min_rest_s and sampling_tolerance must be >= 0 and filter_order >= 1")
+        if self.min_rest_s < 0 or self.sampling_tolerance < 0 or self.filter_order < 1 or self.band_factor < 0:
+            raise ValueError("min_rest_s, sampling_tolerance and band_factor must be >= 0 and filter_order >= 1")
 
 
 DEFAULT_PARAMS = SegmentationParams()
@@ -222,38 +228,90 @@ def descend_flank(v: np.ndarray, k: int, limit: int, floor: float, step: int) ->
     return k
 
 
-def onsets_offsets(speed: np.ndarray, stretches: list[tuple[int, int]], fraction: float,
-                   tail_fraction: float = 0.02) -> tuple[list[Movement], int]:
-    """Movements from active ``stretches`` (step 4), and how many were cut by a track edge or gap.
+def owned_regions(stretches: list[tuple[int, int]], size: int) -> list[tuple[int, int]]:
+    """(lo, hi) index pairs (hi exclusive): each active stretch owns the samples from the middle of
+    the rest before it to the middle of the rest after it (the track's ends for the first and last)."""
+    bounds = [0] + [(b + a2) // 2 for (_, b), (a2, _) in zip(stretches[:-1], stretches[1:])] + [size]
+    return list(zip(bounds[:-1], bounds[1:]))
+
+
+def movement_in(v: np.ndarray, stretch: tuple[int, int], region: tuple[int, int], fraction: float,
+                tail_fraction: float = 0.02) -> Movement | None:
+    """The movement of one active ``stretch`` (a, b) of the speed ``v`` (K,) m/s inside its
+    ``region`` (lo, hi) (step 4), or None when it is cut by a track edge or a gap.
 
     The onset is where the speed, followed back from the stretch, falls below ``fraction`` of the
-    movement's peak (the first sample at that level inside the stretch when the stretch starts
-    below it); the offset likewise forward. The movement's smoothness support (``tail_start``,
-    ``tail_end``) continues down the flanks while the speed keeps falling and stays above
-    ``tail_fraction`` of the peak.
+    peak (the first sample at that level inside the stretch when the stretch starts below it); the
+    offset likewise forward. The smoothness support (``tail_start``, ``tail_end``) continues down
+    the flanks while the speed keeps falling and stays above ``tail_fraction`` of the peak.
     """
+    (a, b), (lo, hi) = stretch, region
+    peak = a + int(np.nanargmax(v[a:b]))
+    level = fraction * v[peak]
+    high = a + np.flatnonzero(v[a:b] >= level)
+    start = _edge(v, int(high[0]), lo - 1, level, -1)
+    end = _edge(v, int(high[-1]), hi, level, +1)
+    if start == 0 or not np.isfinite(v[start - 1]) or end == v.size - 1 or not np.isfinite(v[end + 1]):
+        return None
+    floor = min(fraction, tail_fraction) * v[peak]
+    return Movement(start=start, end=end, peak=peak, tail_start=descend_flank(v, start, lo - 1, floor, -1),
+                    tail_end=descend_flank(v, end, hi, floor, +1))
+
+
+def onsets_offsets(speed: np.ndarray, stretches: list[tuple[int, int]], fraction: float,
+                   tail_fraction: float = 0.02) -> tuple[list[Movement], int]:
+    """Movements from active ``stretches`` (step 4, ``movement_in`` in each stretch's owned region),
+    and how many were cut by a track edge or gap."""
     v = np.asarray(speed, dtype=float)
-    finite = np.isfinite(v)
-    bounds = [0] + [(b + a2) // 2 for (_, b), (a2, _) in zip(stretches[:-1], stretches[1:])] + [v.size]
-    out: list[Movement] = []
-    cut = 0
-    for k, (a, b) in enumerate(stretches):
-        lo, hi = bounds[k], bounds[k + 1]
-        peak = a + int(np.nanargmax(v[a:b]))
-        level = fraction * v[peak]
-        high = a + np.flatnonzero(v[a:b] >= level)
-        start = _edge(v, int(high[0]), lo - 1, level, -1)
-        end = _edge(v, int(high[-1]), hi, level, +1)
-        edge_lo = start == 0 or not finite[start - 1]
-        edge_hi = end == v.size - 1 or not finite[end + 1]
-        if edge_lo or edge_hi:
-            cut += 1
-            continue
-        floor = min(fraction, tail_fraction) * v[peak]
-        out.append(Movement(start=start, end=end, peak=peak,
-                            tail_start=descend_flank(v, start, lo - 1, floor, -1),
-                            tail_end=descend_flank(v, end, hi, floor, +1)))
-    return out, cut
+    found = [movement_in(v, s, r, fraction, tail_fraction) for s, r in zip(stretches, owned_regions(stretches, v.size))]
+    return [m for m in found if m is not None], sum(m is None for m in found)
+
+
+def band_cutoff(profile: np.ndarray, fs: float, params: SegmentationParams = DEFAULT_PARAMS) -> float:
+    """Hz, the low-pass cut-off of one movement (step 5): ``band_factor`` times the band edge of its
+    speed ``profile`` (N,) m/s (the last frequency of ``smoothness.sparc_band``), at most ``cutoff_hz``."""
+    if params.band_factor <= 0:
+        return params.cutoff_hz
+    edge = float(sparc_band(profile, fs)[0][-1])
+    return min(params.cutoff_hz, params.band_factor * edge) if edge > 0 else params.cutoff_hz
+
+
+def refiltered(pos: np.ndarray, fs: float, span: tuple[int, int], region: tuple[int, int], cutoff_hz: float,
+               order: int) -> tuple[np.ndarray, np.ndarray]:
+    """(positions (n, 3) m, speed (n,) m/s) over ``region`` (lo, hi) of the raw positions ``pos``
+    (K, 3) m low-passed at ``cutoff_hz`` (zero phase, Butterworth ``order``). The filter runs over
+    ``span`` (a finite stretch holding the region) cut to the region plus ``REFILTER_PAD_PERIODS``
+    periods of the cut-off on each side, so its edge transients stay outside the region."""
+    pad = int(np.ceil(REFILTER_PAD_PERIODS * fs / cutoff_hz))
+    a, b = max(span[0], region[0] - pad), min(span[1], region[1] + pad)
+    filtered = low_pass(pos[a:b], fs, cutoff_hz, order=order)
+    speed = np.linalg.norm(np.gradient(filtered, 1.0 / fs, axis=0), axis=1)
+    return filtered[region[0] - a: region[1] - a], speed[region[0] - a: region[1] - a]
+
+
+REFILTER_PAD_PERIODS = 3.0
+"""Periods of a movement's cut-off filtered on each side of its region beyond it (``refiltered``)."""
+
+
+def refine_movement(pos: np.ndarray, filtered: np.ndarray, speed: np.ndarray, fs: float, movement: Movement,
+                    stretch: tuple[int, int], region: tuple[int, int], run: tuple[int, int],
+                    params: SegmentationParams = DEFAULT_PARAMS) -> Movement | None:
+    """Step 5: re-filter one movement's ``region`` (lo, hi) at its own cut-off (``band_cutoff`` of
+    its smoothness support) and find its onset, offset and support again on that speed.
+
+    pos : (K, 3) m raw positions; filtered (K, 3) m and speed (K,) m/s of the first pass are
+    updated in place over the region (the caller's own arrays, made by ``segment_movements``);
+    run : (a, b) the finite stretch of the track holding the movement.
+    Returns the refined movement (None when it is now cut by a gap or edge); the movement itself
+    when its cut-off is the first pass's.
+    """
+    cutoff = band_cutoff(speed[movement.tail_start: movement.tail_end + 1], fs, params)
+    if cutoff >= params.cutoff_hz:
+        return movement
+    lo, hi = max(region[0], run[0]), min(region[1], run[1])
+    filtered[lo:hi], speed[lo:hi] = refiltered(pos, fs, run, (lo, hi), cutoff, params.filter_order)
+    return movement_in(speed, (max(stretch[0], lo), min(stretch[1], hi)), (lo, hi), params.fraction,
+                       params.tail_fraction)
 
 
 def segment_movements(t: np.ndarray, pos: np.ndarray, params: SegmentationParams = DEFAULT_PARAMS) -> Segmentation:
@@ -264,15 +322,25 @@ def segment_movements(t: np.ndarray, pos: np.ndarray, params: SegmentationParams
     """
     fs, filtered, speed, notes = smoothed_track(t, pos, params)
     stretches = active_stretches(speed, fs, params)
-    movements, cut = onsets_offsets(speed, stretches, params.fraction, params.tail_fraction)
+    regions = owned_regions(stretches, speed.size)
+    first = [movement_in(speed, s, r, params.fraction, params.tail_fraction) for s, r in zip(stretches, regions)]
+    raw = np.asarray(pos, dtype=float)
+    runs = finite_runs(np.isfinite(speed))
+    starts = np.array([a for a, _ in runs])
+    movements = [m if m is None else
+                 refine_movement(raw, filtered, speed, fs, m, s, r, runs[int(np.searchsorted(starts, m.peak, "right")) - 1],
+                                 params)
+                 for m, s, r in zip(first, stretches, regions)]
+    cut = sum(m is None for m in movements)
     if cut:
         notes.append(f"{cut} movement(s) cut by the start or end of the track or by a gap were left out")
     if not stretches:
         notes.append(f"no movement: the speed never stays above {params.enter_speed_mps:g} m/s for "
                      f"{params.min_duration_s:g} s (its largest value is {np.nanmax(speed):.3g} m/s)")
     return Segmentation(t=np.asarray(t, dtype=float).copy(), fs=fs, pos=filtered, speed=speed,
-                        movements=tuple(movements), notes=tuple(notes))
+                        movements=tuple(m for m in movements if m is not None), notes=tuple(notes))
 
 
 __all__ = ["SegmentationParams", "DEFAULT_PARAMS", "DRINKING_TASK", "Movement", "Segmentation", "sample_rate",
-           "finite_runs", "smoothed_track", "descend_flank", "active_stretches", "onsets_offsets", "segment_movements"]
+           "finite_runs", "smoothed_track", "descend_flank", "active_stretches", "owned_regions", "movement_in",
+           "onsets_offsets", "band_cutoff", "refiltered", "REFILTER_PAD_PERIODS", "refine_movement", "segment_movements"]

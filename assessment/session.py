@@ -17,10 +17,11 @@ import pandas as pd
 
 from limbtrack.preprocessing.time_offset import resample_on_grid
 
+from .angle_spread import angle_spread, joint_noise_sigma
 from .joint_angles import ANGLE_COLUMNS, movement_angles, skeleton_angles
 from .movement_metrics import METRICS, metric_array, movement_metrics
-from .segmentation import (DEFAULT_PARAMS, Movement, Segmentation, SegmentationParams, descend_flank, segment_movements,
-                           smoothed_track)
+from .segmentation import (DEFAULT_PARAMS, Movement, Segmentation, SegmentationParams, band_cutoff, descend_flank,
+                           finite_runs, refiltered, segment_movements, smoothed_track)
 from .uncertainty import DEFAULT_DRAWS, DEFAULT_ERROR_CORRELATION_S, metric_spread
 
 MAX_BRIDGED_GAP_S = 0.1
@@ -66,13 +67,15 @@ def assess_track(t: np.ndarray, pos: np.ndarray, sigma: np.ndarray | None = None
                  params: SegmentationParams = DEFAULT_PARAMS, skeleton: Mapping[str, np.ndarray] | None = None,
                  skeleton_t: np.ndarray | None = None, side: str = "right",
                  correlation_time_s: float = DEFAULT_ERROR_CORRELATION_S, n_draws: int = DEFAULT_DRAWS,
-                 seed: int = 0) -> Assessment:
+                 seed: int = 0, joint_sigma: float | Mapping[str, float] | None = None) -> Assessment:
     """Assess a uniformly sampled wrist track ``t`` (K,) s, ``pos`` (K, 3) m (NaN rows = gaps).
 
     sigma : (K, 3) m 1-sigma or (K, 3, 3) m² covariance per sample: adds ``<metric>_std``
         columns (``assessment.uncertainty``, correlation time ``correlation_time_s``).
     skeleton, skeleton_t : {joint name: (M, 3) m} at times (M,) s on the track's clock: adds the
-        angle and trunk columns (``assessment.joint_angles.ANGLE_COLUMNS``) for the arm ``side``.
+        angle and trunk columns (``assessment.joint_angles.ANGLE_COLUMNS``) for the arm ``side``,
+        each with its ``_std`` from the joints' noise (``assessment.angle_spread``): ``joint_sigma``
+        m for every joint, {joint: m}, or None to estimate it from the skeleton's own jitter.
     Raises ``ValueError`` for a track that cannot be assessed (see ``segment_movements``).
     """
     seg = segment_movements(t, pos, params)
@@ -98,8 +101,28 @@ def assess_track(t: np.ndarray, pos: np.ndarray, sigma: np.ndarray | None = None
         rows = [movement_angles(skeleton_t, angles, a, b) for a, b in intervals]
         for name in ANGLE_COLUMNS:
             table[name] = [r[name] for r in rows]
+        if len(table):
+            sigmas = joint_noise_sigma(skeleton) if joint_sigma is None else joint_sigma
+            spread = angle_spread(skeleton_t, skeleton, intervals, side, sigmas, n_draws, seed)
+            for k, name in enumerate(ANGLE_COLUMNS):
+                table[f"{name}_std"] = spread[:, k]
+            used = sigmas if isinstance(sigmas, Mapping) else {n: float(sigmas) for n in skeleton}
+            arm = [n for n in used if n.endswith(side.capitalize()) and n[:-len(side)] in ("Shoulder", "Elbow", "Wrist")]
+            told = "estimated from the skeleton's second differences" if joint_sigma is None else "given"
+            notes.append(f"angle spread: {n_draws} draws of white joint noise, 1-sigma ({told}) "
+                         + ", ".join(f"{n} {1000 * used[n]:.1f} mm" for n in arm))
     return Assessment(segmentation=seg, movements=table, notes=tuple(notes))
 
+
+def window_movement(speed: np.ndarray, a: int, b: int, params: SegmentationParams = DEFAULT_PARAMS) -> Movement:
+    """The movement of a given window, onset ``a`` and offset ``b`` (indices into ``speed`` (n,)
+    m/s): its peak is the window's largest speed and its smoothness support is continued down the
+    flanks inside ``speed`` as in ``segment_movements``."""
+    v = np.asarray(speed, dtype=float)
+    peak = a + int(np.argmax(v[a: b + 1]))
+    floor = min(params.fraction, params.tail_fraction) * v[peak]
+    return Movement(start=a, end=b, peak=peak, tail_start=descend_flank(v, a, -1, floor, -1),
+                    tail_end=descend_flank(v, b, v.size, floor, +1))
 
 def assess_windows(t: np.ndarray, pos: np.ndarray, windows: np.ndarray, params: SegmentationParams = DEFAULT_PARAMS
                    ) -> pd.DataFrame:
@@ -107,28 +130,34 @@ def assess_windows(t: np.ndarray, pos: np.ndarray, windows: np.ndarray, params: 
 
     t (K,) s, pos (K, 3) m uniformly sampled; windows (n, 2) onset and offset times s (e.g. the
     truth's movements). Each window's peak is its largest speed and its smoothness support is
-    continued down the flanks as in ``segment_movements``. A window reaching outside the track or
-    into a gap gives a row of NaN. This separates a metric's own error from the segmentation's:
+    continued down the flanks, and it is filtered again at its own cut-off, as in
+    ``segment_movements``. A window reaching outside the track or into a gap gives a row of NaN. This separates a metric's own error from the segmentation's:
     a track whose noise hides the rests (so it finds no movement) can still be scored here.
     """
     fs, filtered, speed, notes = smoothed_track(t, pos, params)
     t = np.asarray(t, dtype=float)
-    seg = Segmentation(t=t.copy(), fs=fs, pos=filtered, speed=speed, movements=(), notes=tuple(notes))
+    raw = np.asarray(pos, dtype=float)
+    runs = finite_runs(np.isfinite(speed))
     rows = []
     for a_s, b_s in np.asarray(windows, dtype=float).reshape(-1, 2):
         a, b = int(np.searchsorted(t, a_s)), int(np.searchsorted(t, b_s, side="right")) - 1
         if a_s < t[0] or b_s > t[-1] or b - a < 4 or not np.all(np.isfinite(speed[a: b + 1])):
             rows.append({name: np.nan for name in METRICS})
             continue
-        peak = a + int(np.argmax(speed[a: b + 1]))
-        floor = min(params.fraction, params.tail_fraction) * speed[peak]
-        m = Movement(start=a, end=b, peak=peak, tail_start=descend_flank(speed, a, -1, floor, -1),
-                     tail_end=descend_flank(speed, b, speed.size, floor, +1))
-        rows.append(movement_metrics(seg, m))
+        run = next(r for r in runs if r[0] <= a < r[1])
+        lo, hi = max(run[0], a - (b - a)), min(run[1], b + 1 + (b - a))  # room for the flanks
+        first = window_movement(speed[lo:hi], a - lo, b - lo, params)
+        cutoff = band_cutoff(speed[lo:hi][first.tail_start: first.tail_end + 1], fs, params)
+        if cutoff < params.cutoff_hz:  # the window's own cut-off (segmentation step 5)
+            p_reg, v_reg = refiltered(raw, fs, run, (lo, hi), cutoff, params.filter_order)
+        else:
+            p_reg, v_reg = filtered[lo:hi], speed[lo:hi]
+        local = Segmentation(t=t[lo:hi], fs=fs, pos=p_reg, speed=v_reg, movements=(), notes=tuple(notes))
+        rows.append(movement_metrics(local, window_movement(v_reg, a - lo, b - lo, params)))
     table = pd.DataFrame(rows, columns=list(METRICS))
     table.insert(0, "end_s", np.asarray(windows, dtype=float).reshape(-1, 2)[:, 1])
     table.insert(0, "start_s", np.asarray(windows, dtype=float).reshape(-1, 2)[:, 0])
     return table
 
 
-__all__ = ["Assessment", "assess_track", "assess_windows", "uniform_track", "MAX_BRIDGED_GAP_S"]
+__all__ = ["Assessment", "assess_track", "assess_windows", "window_movement", "uniform_track", "MAX_BRIDGED_GAP_S"]

@@ -45,6 +45,27 @@ def _speed(speed: np.ndarray, fs: float, least: int = 3) -> np.ndarray:
     return v
 
 
+def sparc_band(speed: np.ndarray, fs: float, cutoff_hz: float = SPARC_CUTOFF_HZ,
+               amplitude_threshold: float = SPARC_AMPLITUDE_THRESHOLD, padding: int = SPARC_PADDING
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """(frequencies (B,) Hz, normalised magnitudes (B,)) of the band SPARC measures (``sparc``):
+    the zero-padded magnitude spectrum of ``speed`` (N,) m/s at ``fs`` Hz over ``[0, ω_c]``, ``ω_c``
+    the last frequency at most ``cutoff_hz`` whose magnitude is at least ``amplitude_threshold``.
+    Its last frequency is the movement's band edge (``assessment.segmentation`` step 5 sets the
+    per-movement low-pass from it)."""
+    v = _speed(speed, fs)
+    n_fft = int(2 ** (np.ceil(np.log2(v.size)) + padding))
+    freq = np.arange(n_fft // 2 + 1) * (fs / n_fft)
+    magnitude = np.abs(np.fft.rfft(v, n_fft))
+    if magnitude.max() <= 0:
+        raise ValueError("speed: the profile is zero everywhere; SPARC needs a movement")
+    magnitude = magnitude / magnitude.max()
+    band = freq <= cutoff_hz
+    f_sel, m_sel = freq[band], magnitude[band]
+    above = np.flatnonzero(m_sel >= amplitude_threshold)
+    return f_sel[above[0]: above[-1] + 1], m_sel[above[0]: above[-1] + 1]
+
+
 def sparc(speed: np.ndarray, fs: float, cutoff_hz: float = SPARC_CUTOFF_HZ,
           amplitude_threshold: float = SPARC_AMPLITUDE_THRESHOLD, padding: int = SPARC_PADDING) -> float:
     """Spectral arc length (dimensionless, negative; closer to 0 is smoother).
@@ -62,17 +83,7 @@ def sparc(speed: np.ndarray, fs: float, cutoff_hz: float = SPARC_CUTOFF_HZ,
     cut at 10 % of its peak, or one noise realisation in a hundred at 1 mm (``benchmarks/assessment.py``),
     gives about -1.51 instead of -1.40.
     """
-    v = _speed(speed, fs)
-    n_fft = int(2 ** (np.ceil(np.log2(v.size)) + padding))
-    freq = np.arange(n_fft) * (fs / n_fft)
-    magnitude = np.abs(np.fft.fft(v, n_fft))
-    if magnitude.max() <= 0:
-        raise ValueError("speed: the profile is zero everywhere; SPARC needs a movement")
-    magnitude = magnitude / magnitude.max()
-    band = freq <= cutoff_hz
-    f_sel, m_sel = freq[band], magnitude[band]
-    above = np.flatnonzero(m_sel >= amplitude_threshold)
-    f_sel, m_sel = f_sel[above[0]: above[-1] + 1], m_sel[above[0]: above[-1] + 1]
+    f_sel, m_sel = sparc_band(speed, fs, cutoff_hz, amplitude_threshold, padding)
     width = f_sel[-1] - f_sel[0]
     if width <= 0:
         return 0.0
@@ -171,5 +182,5 @@ def n_velocity_peaks(speed: np.ndarray, fs: float, rise_mps: float = PEAK_RISE_M
     return int(velocity_peaks(speed, fs, rise_mps, separation_s, sides).size)
 
 
-__all__ = ["sparc", "ldlj", "velocity_peaks", "n_velocity_peaks", "SPARC_CUTOFF_HZ", "SPARC_AMPLITUDE_THRESHOLD",
+__all__ = ["sparc", "sparc_band", "ldlj", "velocity_peaks", "n_velocity_peaks", "SPARC_CUTOFF_HZ", "SPARC_AMPLITUDE_THRESHOLD",
            "SPARC_PADDING", "PEAK_RISE_MPS", "PEAK_SEPARATION_S"]

@@ -72,6 +72,17 @@ def gauss_markov_errors(sigma: np.ndarray, fs: float, correlation_time_s: float,
     return u * sigma[None]
 
 
+def std_over_draws(values: np.ndarray) -> np.ndarray:
+    """Sample standard deviation (ddof 1) over axis 0 of ``values`` (draws, ...), NaN entries left
+    out; NaN where fewer than 2 draws hold a value."""
+    finite = np.isfinite(values)
+    counts = finite.sum(axis=0)
+    filled = np.where(finite, values, 0.0)
+    mean = filled.sum(axis=0) / np.maximum(counts, 1)
+    square = np.where(finite, (values - mean[None]) ** 2, 0.0).sum(axis=0)
+    return np.where(counts >= 2, np.sqrt(square / np.maximum(counts - 1, 1)), np.nan)
+
+
 @dataclass(frozen=True)
 class MetricSpread:
     """std : (n, len(METRICS)) standard deviation of each nominal movement's metrics over the draws
@@ -106,14 +117,10 @@ def metric_spread(t: np.ndarray, pos: np.ndarray, sigma: np.ndarray, nominal: np
         intervals, vals = metric_array(seg)
         for i, j in match_by_overlap(nominal, intervals):
             values[d, i] = vals[j]
-    counts = np.isfinite(values).sum(axis=0)
-    filled = np.where(np.isfinite(values), values, 0.0)
-    mean = filled.sum(axis=0) / np.maximum(counts, 1)
-    square = np.where(np.isfinite(values), (values - mean[None]) ** 2, 0.0).sum(axis=0)
-    std = np.where(counts >= 2, np.sqrt(square / np.maximum(counts - 1, 1)), np.nan)
+    std = std_over_draws(values)
     found_n = np.isfinite(values[:, :, 0]).sum(axis=0)
     return MetricSpread(std=std, found=found_n / n_draws, draws=n_draws, correlation_time_s=correlation_time_s)
 
 
-__all__ = ["DEFAULT_ERROR_CORRELATION_S", "DEFAULT_DRAWS", "position_sigma", "gauss_markov_errors",
+__all__ = ["DEFAULT_ERROR_CORRELATION_S", "DEFAULT_DRAWS", "position_sigma", "gauss_markov_errors", "std_over_draws",
            "MetricSpread", "metric_spread"]

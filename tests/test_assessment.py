@@ -127,7 +127,9 @@ def test_minimum_jerk_reaches_meet_the_targets():
 def test_noise_free_reaches_are_exact():
     t, pos, v_peak = reaches(n=3)
     table = assess_track(t, pos).movements
-    assert np.allclose(table.peak_speed_mps, v_peak, rtol=1e-3)  # the 6 Hz filter barely touches a 1.2 s reach
+    # the movement's own cut-off, 2.5 x its band edge (about 4 Hz for a 1.2 s reach; the zero-phase
+    # filter's gain there is 1 / (1 + 0.4^4) = 0.975), lowers the peak by 0.1 %: 0.2 % allowed
+    assert np.allclose(table.peak_speed_mps, v_peak, rtol=2e-3)
     assert np.allclose(table.path_length_m, 0.3 * 0.983, rtol=0.01)  # the path between the 10 % points
     assert np.allclose(table.time_to_peak_pct, 50.0, atol=1.5)
     assert np.allclose(table.sparc, -1.40, atol=0.005)
@@ -137,8 +139,11 @@ def test_drinking_task_protocol_widens_the_movement():
     t, pos, _ = reaches(n=2)
     wide = assess_track(t, pos, params=DRINKING_TASK).movements
     narrow = assess_track(t, pos).movements
-    # 2 % of peak at tau = 0.0374 instead of 0.0863: each end moves out by 0.049 T = 0.059 s
-    assert np.allclose(wide.duration_s - narrow.duration_s, 2 * 0.049 * 1.2, atol=0.02)
+    # 2 % of peak at tau = 0.0374 instead of 0.0863: durations (1 - 2 tau) T = 1.110 s and 0.993 s;
+    # 0.015 s: each end falls on the 10 ms grid (up to 5 ms off) and the low-pass rounds the foot
+    # of the profile, which moves a 2 % crossing by a few ms more
+    assert np.allclose(wide.duration_s, (1 - 2 * 0.0374) * 1.2, atol=0.015)
+    assert np.allclose(narrow.duration_s, (1 - 2 * 0.0863) * 1.2, atol=0.015)
 
 
 def test_short_pause_does_not_split_but_a_rest_does():

@@ -32,13 +32,36 @@ fits are determined, at 0.51-2.43."""
 TILT_MIN_CORRELATION = 0.4
 """|r| from which the tilt-consistency fit is taken as determined. Fast motions (most UTD-MHAD
 trials) give |r| of 0-0.4 because their linear acceleration hides the gravity direction; then only
-the peak test (``MAX_PLAUSIBLE_RATE``) applies."""
+the peak test (``MAX_PLAUSIBLE_RATE``) and the rest test (``REST_RATE_LIMIT``) apply."""
 
 TILT_WINDOW = 0.1
 """s, the window over which the accelerometer direction and the rate are averaged."""
 
 TILT_NEAR_GRAVITY = 1.5
 """m/s², windows whose mean specific force is within this of g are used (tilt dominates)."""
+
+REST_WINDOW = 0.5
+"""s, the window over which ``rest_tilt_rate`` takes the accelerometer's spread and the rate."""
+
+REST_ACC_STD = 0.15
+"""m/s², the spread (root of the summed per-axis variances over ``REST_WINDOW``) below which the
+accelerometer is still: the stillest window of each shipped recording has a spread of 0.08
+(BROAD, at rest) and of 0.05-4 (UTD-MHAD, whose gestures rarely pause: 20 of the 215 trials have
+a still window). A looser
+bound admits moving windows where the specific force keeps its direction while the sensor turns
+(a swing): at 0.2 m/s² (26 trials) the largest rate found in rad/s is 0.24 rad/s, at 0.3 (45
+trials) 0.30, against 0.081 at 0.15."""
+
+REST_NEAR_GRAVITY = 0.5
+"""m/s², a still window's mean specific force is within this of g."""
+
+REST_RATE_LIMIT = 0.5
+"""rad/s. Where the accelerometer is still the sensor is not tilting, so the rate perpendicular to
+gravity is the gyroscope's offset and noise: in rad/s below 0.35 (±20 deg/s, the widest
+zero-rate offset of common MEMS gyroscopes) plus about 0.01 of noise. Above this limit the rate is
+deg/s. On the shipped recordings in rad/s with a still window (the 5 BROAD trials, 20 of the 215
+UTD-MHAD trials) ``rest_tilt_rate`` is at most 0.081 (UTD-MHAD; BROAD at most 0.009): a factor 6
+below; the simulated presets (10 seeds each) reach 0.26 (mpu6050's offsets)."""
 
 MAX_ARM_REACH = 2.0
 """m. Farthest plausible displacement of a wrist from where a recording starts: an arm reaches
@@ -195,14 +218,60 @@ def tilt_rate_scale(acc: np.ndarray, gyr: np.ndarray, t: np.ndarray, window: flo
     return sxy / sxx, float(sxy / np.sqrt(sxx * syy)), n
 
 
+def rest_tilt_rate(acc: np.ndarray, gyr: np.ndarray, t: np.ndarray, window: float = REST_WINDOW,
+                   gravity: float = STANDARD_GRAVITY) -> tuple[float, float, int]:
+    """The rate a still accelerometer leaves to the gyroscope: its offset and noise, in the gyro's units.
+
+    With acc (N, 3) m/s², gyr (N, 3) and t (N,) s, over windows of ``window`` s (a quarter window
+    apart), the still windows are those whose accelerometer spread is below ``REST_ACC_STD`` and
+    whose mean specific force is within ``REST_NEAR_GRAVITY`` of ``gravity``. A sensor that turns
+    about an axis perpendicular to gravity tilts, which a still accelerometer rules out; a turn about
+    gravity does not tilt it, so only the rate's part perpendicular to the window's mean specific
+    force u counts: the root mean square of ``gyr - (gyr . u) u`` over the window. Returns
+    (rate, spread, n): the smallest such rate over the still windows, that window's accelerometer
+    spread (m/s²) and the number of still windows; (nan, nan, 0) when no window is still.
+    """
+    fs = 1.0 / float(np.median(np.diff(t)))
+    width = max(3, int(round(window * fs)))
+    step = max(1, width // 4)
+    if acc.shape[0] < width:
+        return float("nan"), float("nan"), 0
+    a = window_means(acc, width, step)
+    spread = np.sqrt(np.maximum(window_means(acc * acc, width, step) - a * a, 0.0).sum(axis=1))
+    norm = np.sqrt((a * a).sum(axis=1))
+    still = (spread < REST_ACC_STD) & (np.abs(norm - gravity) < REST_NEAR_GRAVITY)
+    if not still.any():
+        return float("nan"), float("nan"), 0
+    u = a[still] / norm[still, None]
+    power = window_means((gyr * gyr).sum(axis=1, keepdims=True), width, step)[still, 0]
+    outer = window_means((gyr[:, :, None] * gyr[:, None, :]).reshape(-1, 9), width, step)[still].reshape(-1, 3, 3)
+    along = np.einsum("ni,nij,nj->n", u, outer, u)  # mean (gyr . u)² over each window
+    rate = np.sqrt(np.maximum(power - along, 0.0))
+    i = int(np.argmin(rate))
+    return float(rate[i]), float(spread[still][i]), int(still.sum())
+
+
 def check_rate_units(gyr: np.ndarray, field: str = "gyr", acc: np.ndarray | None = None,
                      t: np.ndarray | None = None) -> None:
     """Reject an angular rate ``gyr`` (N, 3) that looks like deg/s rather than rad/s.
 
-    Two tests: a peak beyond any gyroscope's range (``MAX_PLAUSIBLE_RATE``), and, given the
-    accelerometer ``acc`` (N, 3) m/s² and the times ``t`` (N,) s, the rate's consistency with the
-    turn of gravity's direction in the sensor (``tilt_rate_scale``), which catches deg/s at any
-    speed whenever the recording tilts the sensor enough to tell (``TILT_MIN_CORRELATION``).
+    Three tests: a peak beyond any gyroscope's range (``MAX_PLAUSIBLE_RATE``); given the
+    accelerometer ``acc`` (N, 3) m/s² and the times ``t`` (N,) s, the rate left where the
+    accelerometer is still (``rest_tilt_rate`` above ``REST_RATE_LIMIT``: a gyroscope's offset and
+    noise, 57 times larger in deg/s), which needs a still moment; and the rate's consistency with
+    the turn of gravity's direction in the sensor (``tilt_rate_scale``), which needs the recording
+    to tilt the sensor enough to tell (``TILT_MIN_CORRELATION``). Each catches deg/s at any speed
+    where its condition holds.
+
+    Detection on the shipped recordings (``tests/test_gyro_units.py``, counts printed with
+    ``pytest -s``): in rad/s none of the 215 UTD-MHAD trials (``/work/shared/datasets/utd-mhad``),
+    the 5 BROAD trials and the skip session is refused. Converted to deg/s, all 221 are refused;
+    the peak test alone catches all 221 (every shipped motion peaks above 40 deg/s), the two tests
+    that work at any speed catch UTD-MHAD 91 of 215 (rest 20, i.e. every trial with a still
+    window; tilt 89), BROAD 3 of 5 (rest 2: its gyroscope's rest rate is 0.23-0.52 deg/s, under the
+    limit in the other 3; tilt 2) and the skip session 0 of 1 (no still window, no determined tilt
+    fit). So a slow deg/s recording is caught when it holds a still moment with an offset above
+    0.5 deg/s or tilts the sensor enough; one with neither passes.
     """
     peak = float(np.max(np.abs(gyr))) if gyr.size else 0.0
     if peak > MAX_PLAUSIBLE_RATE:
@@ -218,6 +287,14 @@ def check_rate_units(gyr: np.ndarray, field: str = "gyr", acc: np.ndarray | None
             f"{field}: the rates are {1.0 / abs(k):.0f} times the turn of gravity's direction seen by the "
             f"accelerometer (fit r = {abs(r):.2f}; rad/s would give 1, deg/s 57): the data look like deg/s, "
             "multiply by pi/180 (numpy.deg2rad)"
+        )
+    rate, spread, _ = rest_tilt_rate(acc, gyr, t)
+    if rate > REST_RATE_LIMIT:
+        raise ValueError(
+            f"{field}: where the accelerometer is still (spread {spread:.2f} m/s² over {REST_WINDOW:g} s, so the "
+            f"sensor is not tilting) the rate perpendicular to gravity is {rate:.2f}, more than any gyroscope's "
+            f"offset and noise at rest in rad/s ({REST_RATE_LIMIT:g}): the data look like deg/s, multiply by "
+            "pi/180 (numpy.deg2rad)"
         )
 
 

@@ -73,6 +73,7 @@ class KalmanBaseline(KalmanFilter):
         self.pos_index = np.arange(3) * o
         self.vel_index = self.pos_index + 1
         self.bias_index = self.pos_index + 2 if estimate_bias else np.zeros(0, dtype=int)
+        self._pos_block = np.ix_(self.pos_index, self.pos_index)
         self._build_templates()
         self.dt = np.nan
         self.set_dt(dt)
@@ -251,12 +252,12 @@ class KalmanBaseline(KalmanFilter):
     @property
     def position(self) -> np.ndarray:
         """(3,) m, the current position estimate."""
-        return self.x[self.pos_index, 0].copy()
+        return self.x[self.pos_index, 0]  # fancy indexing: a new array
 
     @property
     def position_cov(self) -> np.ndarray:
         """(3, 3) m², the current position covariance."""
-        return self.P[np.ix_(self.pos_index, self.pos_index)].copy()
+        return self.P[self._pos_block]  # fancy indexing: a new array
 
 
 __all__ = ["KalmanBaseline"]

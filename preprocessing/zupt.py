@@ -148,7 +148,7 @@ class ZuptIntegrator:
     def step(self, t: float, lin_acc: np.ndarray, rest: bool) -> np.ndarray:
         """Position (3,) m of this sample; see the class docstring."""
         lin_acc = np.asarray(lin_acc, dtype=float)
-        if lin_acc.shape != (3,) or not np.all(np.isfinite(lin_acc)):
+        if lin_acc.shape != (3,) or not np.isfinite(lin_acc).all():
             raise ValueError(f"lin_acc: expected one finite sample of shape (3,), got {lin_acc!r}")
         if self._t_prev is not None and t <= self._t_prev:
             raise ValueError(f"t: samples must arrive in increasing time; got {t} after {self._t_prev}")
@@ -204,7 +204,7 @@ class StreamingZupt:
     def update(self, t: float, acc: np.ndarray, gyr: np.ndarray, lin_acc: np.ndarray) -> tuple[float, np.ndarray] | None:
         """Feed one sample; return ``(t, pos)`` for the sample ``delay`` steps back, or None."""
         lin_acc = np.asarray(lin_acc, dtype=float)
-        if lin_acc.shape != (3,) or not np.all(np.isfinite(lin_acc)):
+        if lin_acc.shape != (3,) or not np.isfinite(lin_acc).all():
             raise ValueError(f"lin_acc: expected one finite sample of shape (3,), got {lin_acc!r}")
         if self._pending and t <= self._pending[-1][0]:
             raise ValueError(f"t: samples must arrive in increasing time; got {t} after {self._pending[-1][0]}")

@@ -98,7 +98,7 @@ class KalmanDriver:
 
     def kinect(self, t: float, z: np.ndarray, state: int) -> list[KinectOutput]:
         """Apply one Kinect frame (arrival time t s, position (3,) m, Kinect state) at its capture time."""
-        valid = state != NOT_TRACKED and bool(np.all(np.isfinite(z)))
+        valid = state != NOT_TRACKED and bool(np.isfinite(z).all())
         t_capture = t - self.kinect_latency
         replay: list[tuple[float, np.ndarray, bool, bool]] = []
         u_last = np.zeros(3) if self.u_last is None else self.u_last
@@ -186,7 +186,7 @@ class AlignedDriver:
     def kinect_without_imu(self, t: float, z: np.ndarray, state: int) -> list[KinectOutput]:
         """A Kinect frame while the IMU is silent: fused with the IMU reading missing (NaN)."""
         z = np.asarray(z, dtype=float) if state != NOT_TRACKED else np.full(3, np.nan)
-        if np.all(np.isfinite(z)):
+        if np.isfinite(z).all():
             self._fuse(max(t, self.t), np.full(3, np.nan), z)
         return [KinectOutput(t, 0.0, self.position)]
 

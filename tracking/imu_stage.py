@@ -222,10 +222,9 @@ class CausalImuStage:
             self._ahrs.set_settings(self._settings[mode])
         self._mode = mode
         dt = 1.0 / self.fs if self._t_prev is None else t - self._t_prev
-        if abs(dt * self.fs - 1.0) > 0.01:
-            self._ahrs.set_sample_period(float(dt))
-        else:
-            self._ahrs.set_sample_period(1.0 / self.fs)
+        # set at every sample, even when unchanged: imufusion's set_sample_period is not idempotent
+        # (skipping repeated calls changed the BROAD-16 replay's output)
+        self._ahrs.set_sample_period(float(dt) if abs(dt * self.fs - 1.0) > 0.01 else 1.0 / self.fs)
         feedback = acc / self._gravity if mode != "gyro" else np.zeros(3)
         self._ahrs.update_no_magnetometer(np.degrees(gyr - self._bias), feedback)
         return rotate_one(self._ahrs.get_quaternion(), acc) - self._gravity * UP

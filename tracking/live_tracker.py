@@ -46,6 +46,7 @@ from __future__ import annotations
 import time
 from collections import deque
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any, Sequence
 
 import numpy as np
@@ -94,10 +95,10 @@ class FusedSample:
     source: str
     on_kinect: bool = False
 
-    @property
+    @cached_property
     def sigma(self) -> np.ndarray:
-        """(3,) m, 1-sigma per axis."""
-        return np.sqrt(np.clip(np.diag(self.cov), 0.0, None))
+        """(3,) m, 1-sigma per axis (computed once: the file, UDP and trajectory sinks all read it)."""
+        return np.sqrt(np.maximum(np.diag(self.cov), 0.0))
 
 
 @dataclass
@@ -276,7 +277,7 @@ class LiveTracker:
             sample: tuple | None = (None, None)
         else:
             sample = self._imu_sample(acc, gyr)
-        if sample is None or lin.shape != (3,) or not np.all(np.isfinite(lin)):
+        if sample is None or lin.shape != (3,) or not np.isfinite(lin).all():
             return self._reject_imu(t)
         given = None if track is None else np.array(track, dtype=float)
         return self._imu_released(self._imu_guard.push(t, (sample[0], sample[1], lin, given, rest)))
@@ -372,7 +373,7 @@ class LiveTracker:
             w = np.array(gyr, dtype=float)
         except (TypeError, ValueError):
             return None
-        if a.shape != (3,) or w.shape != (3,) or not (np.all(np.isfinite(a)) and np.all(np.isfinite(w))):
+        if a.shape != (3,) or w.shape != (3,) or not (np.isfinite(a).all() and np.isfinite(w).all()):
             return None
         return a, w
 
@@ -398,7 +399,7 @@ class LiveTracker:
             return None, NOT_TRACKED
         if state not in (0, 1, 2):
             return None, NOT_TRACKED
-        if not np.all(np.isfinite(z)):
+        if not np.isfinite(z).all():
             z, state = np.full(3, np.nan), NOT_TRACKED
         return z, state
 
@@ -461,7 +462,7 @@ class LiveTracker:
 
     def _kinect_frame(self, tk: float, z: np.ndarray, state: int, without_imu: bool) -> list[FusedSample]:
         start = time.perf_counter()
-        valid = state != NOT_TRACKED and bool(np.all(np.isfinite(z)))
+        valid = state != NOT_TRACKED and bool(np.isfinite(z).all())
         if self.driver is None:
             if not valid:
                 return []

@@ -107,6 +107,9 @@ class StreamGuard:
             self._jump(self._newest, t)
         self._newest = max(self._newest, t)
         c.accepted += 1
+        if not self._held and self.reorder_window == 0.0:  # nothing to reorder: released at once
+            self._released = t
+            return [(t, payload)]
         heapq.heappush(self._held, (t, next(self._order), payload))
         self._held_times.add(t)
         return self._release(self._newest - self.reorder_window)

@@ -127,6 +127,8 @@ class ConfidenceFusion(BayesianFusion):
         increments matter while it stands alone. Named variant ("anchored"), not the paper's method.
     q, dt, x0, P0 : as ``BayesianFusion``. ``P`` is kept diagonal (per-axis fusion).
 
+    Notes
+    -----
     ``update(z, R=None, H=None)``: ``z`` (3S,) stacked readings, a NaN block for a sensor that did
     not report. By default each reading's variance is its rolling σ² (the paper); an explicit
     ``R`` (3S, 3S) uses its diagonal instead. ``H`` must be the stacked identity if given.

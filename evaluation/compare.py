@@ -122,6 +122,8 @@ def compare(scenarios: Sequence[str] | str | None = None, estimators: Sequence[s
     scheduler : a Dask scheduler address; the tasks run there instead (``workers`` is ignored).
     progress : True (stderr) or a text stream for a progress bar; False for none.
 
+    Notes
+    -----
     The table's ``attrs["problems"]`` lists every case or estimator that could not run, with why
     (e.g. the paper's IMU method on a recording that does not start at rest).
 

@@ -132,8 +132,8 @@ class StreamingAligner:
     dropped_ : number of slow samples dropped because they came before the first fast sample.
     pending : slow samples waiting for a fast sample at or after their time stamp.
 
-    Usage
-    -----
+    Examples
+    --------
     >>> a = StreamingAligner()
     >>> a.push_fast(0.00, [0.0]) + a.push_slow(0.004, "k0")
     []

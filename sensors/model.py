@@ -101,7 +101,8 @@ class ImuRecording:
         return float(self.t[-1] - self.t[0])
 
     def to_frame(self) -> pd.DataFrame:
-        """Columns t, ax, ay, az (m/s²), gx, gy, gz (rad/s) [, mx, my, mz] [, saturated]."""
+        """Columns t, ax, ay, az (m/s²), gx, gy, gz (rad/s), then mx, my, mz with a magnetometer and
+        saturated when any sample is flagged."""
         data = {"t": self.t}
         data.update({f"a{c}": self.acc[:, i] for i, c in enumerate("xyz")})
         data.update({f"g{c}": self.gyr[:, i] for i, c in enumerate("xyz")})
@@ -324,7 +325,8 @@ class Trajectory:
         return int(self.t.size)
 
     def to_frame(self) -> pd.DataFrame:
-        """Columns t, x, y, z (m) [, cxx, cxy, cxz, cyy, cyz, czz (m²)] [, qw, qx, qy, qz]."""
+        """Columns t, x, y, z (m), then cxx, cxy, cxz, cyy, cyz, czz (m²) with a covariance, qw, qx,
+        qy, qz with an orientation, sx, sy, sz (m) with a sigma and source with a source."""
         data = {"t": self.t, "x": self.pos[:, 0], "y": self.pos[:, 1], "z": self.pos[:, 2]}
         if self.cov is not None:
             for a, b in _COV_PAIRS:

@@ -154,7 +154,7 @@ def wrist_stream_from_skip_session(**params) -> WristStream:
 
 
 def wrist_stream_from_csv(imu_path: str | Path, kinect_path: str | Path, **params) -> WristStream:
-    """IMU CSV (t, ax..gz, body frame) and joint CSV (t[, joint], x, y, z[, state][, var], camera frame)."""
+    """IMU CSV (t, ax..gz, body frame) and joint CSV (``t[, joint], x, y, z[, state][, var]``, camera frame)."""
     imu = read_csv(imu_path)
     joints = read_csv(kinect_path)
     if not isinstance(imu, ImuRecording):

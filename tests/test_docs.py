@@ -97,14 +97,11 @@ def test_method_notes_are_built(site):
         assert "eq." in html
 
 
-def test_hidden_cross_reference_to_a_python_name_still_fails(tmp_path):
-    """The log filter lets only the docstrings' bracket notation through, not a broken reference."""
-    hook = _load_hook("api_pages")
-    import logging
+DOCSTRING_REMARKS = ("Could not parse line", "Could not find cross-reference target")
 
-    keep = hook.DocstringNotationFilter()
-    notation = logging.LogRecord("x", logging.WARNING, "", 0, "Could not find cross-reference target ', saturated'", None, None)
-    broken = logging.LogRecord("x", logging.WARNING, "", 0, "Could not find cross-reference target 'limbtrack.nope'", None, None)
-    keep.filter(notation)
-    keep.filter(broken)
-    assert notation.levelno == logging.INFO and broken.levelno == logging.WARNING
+
+def test_no_docstring_remark_at_any_level(site):
+    """The build logs no remark about a docstring, not even as info: none is downgraded, none is made."""
+    _, _, log = site
+    remarks = [line for line in log.splitlines() if any(r in line for r in DOCSTRING_REMARKS)]
+    assert remarks == []

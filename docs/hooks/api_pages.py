@@ -8,19 +8,14 @@ mkdocstrings Python handler at it; ``on_files`` adds a page ``reference/<module 
 every module of every mapped package, so a module or package added to the mapping appears
 without editing the site's configuration.
 
-``mkdocs build --strict`` fails on every warning. Two kinds of remark about docstrings are
-reported as info instead, because they concern the docstrings' plain-text notation, not the
-site: griffe's "could not parse line" (a numpy-style section whose lines are prose) and an
-unresolved cross-reference whose target is not a Python name (the docstrings write optional
-columns as ``[, saturated]``, which Markdown reads as a reference link). A cross-reference to a
-Python name that does not exist still fails the build.
+``mkdocs build --strict`` fails on every warning, those about docstrings included (a numpy-style
+section line griffe cannot parse, a bracket that Markdown reads as a cross-reference): the
+docstrings are written so that there are none.
 """
 
 from __future__ import annotations
 
 import atexit
-import logging
-import re
 import shutil
 import tempfile
 import tomllib
@@ -33,31 +28,6 @@ ROOT = Path(__file__).resolve().parents[2]
 TOP = "limbtrack"
 REFERENCE = "reference"
 _source_dir: Path | None = None
-_NOTATION_LOGGERS = ("mkdocs.plugins.griffe", "mkdocs.plugins.mkdocs_autorefs")
-_DOTTED_NAME = re.compile(r"^[A-Za-z_][\w.]*$")
-_UNRESOLVED = re.compile(r"Could not find cross-reference target '(?P<target>.*)'")
-
-
-class DocstringNotationFilter(logging.Filter):
-    """Turns the two docstring-notation warnings (see the module docstring) into info records."""
-
-    def filter(self, record: logging.LogRecord) -> bool:
-        if record.levelno == logging.WARNING:
-            message = record.getMessage()
-            unresolved = _UNRESOLVED.search(message)
-            if "Could not parse line" in message or (unresolved and not _DOTTED_NAME.match(unresolved["target"])):
-                record.levelno, record.levelname = logging.INFO, "INFO"
-        return True
-
-
-def install_log_filter() -> None:
-    """Attach ``DocstringNotationFilter`` to every logger of griffe and autorefs (once each): a
-    filter acts only on the logger a record is made on, not on its parents."""
-    names = [n for n in list(logging.root.manager.loggerDict) if n.startswith(_NOTATION_LOGGERS)]
-    for name in {*names, *_NOTATION_LOGGERS}:
-        logger = logging.getLogger(name)
-        if not any(isinstance(f, DocstringNotationFilter) for f in logger.filters):
-            logger.addFilter(DocstringNotationFilter())
 
 
 def package_dirs(root: Path = ROOT) -> dict[str, Path]:
@@ -102,7 +72,6 @@ def installed_layout(packages: dict[str, Path]) -> Path:
 def on_config(config):
     """Point mkdocstrings' Python handler at the installed layout."""
     global _source_dir
-    install_log_filter()
     _source_dir = installed_layout(package_dirs())
     handler = config.plugins["mkdocstrings"].config.handlers.setdefault("python", {})
     handler["paths"] = [str(_source_dir)]

@@ -73,7 +73,8 @@ class KalmanBaseline(KalmanFilter):
         self.pos_index = np.arange(3) * o
         self.vel_index = self.pos_index + 1
         self.bias_index = self.pos_index + 2 if estimate_bias else np.zeros(0, dtype=int)
-        self._pos_block = np.ix_(self.pos_index, self.pos_index)
+        # flat indices (9,) of the position block of P: one array, so filterpy's Saver.to_array takes it
+        self._pos_flat = (self.pos_index[:, None] * self.dim_x + self.pos_index[None, :]).ravel()
         self._build_templates()
         self.dt = np.nan
         self.set_dt(dt)
@@ -257,7 +258,7 @@ class KalmanBaseline(KalmanFilter):
     @property
     def position_cov(self) -> np.ndarray:
         """(3, 3) m², the current position covariance."""
-        return self.P[self._pos_block]  # fancy indexing: a new array
+        return self.P.ravel().take(self._pos_flat).reshape(3, 3)  # a new array
 
 
 __all__ = ["KalmanBaseline"]

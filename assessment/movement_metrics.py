@@ -11,7 +11,7 @@ For one movement of a ``Segmentation`` (low-passed positions, speed, onset and o
 - ``peak_speed_mps``: the largest speed, m/s;
 - ``time_to_peak_pct``: time from onset to the peak speed as a percentage of the duration;
 - ``n_velocity_peaks`` (onset to offset), ``sparc``, ``ldlj`` (on the movement's smoothness
-  support, ``assessment.segmentation`` step 5): ``assessment.smoothness``.
+  support, ``assessment.segmentation`` step 6): ``assessment.smoothness``.
 """
 
 from __future__ import annotations

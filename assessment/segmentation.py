@@ -9,18 +9,39 @@ The pipeline (defaults in ``SegmentationParams``):
    drinking from a glass", Neurorehabil. Neural Repair 25:71 (2011), 6 Hz) and it removes the
    Kinect's frame-to-frame jitter, which a speed would otherwise amplify.
 2. **Speed**: ``|d p / dt|`` by central differences of the filtered positions, m/s.
-3. **Active stretches, split at rests**: a stretch starts when the speed rises above
-   ``enter_speed_mps`` and ends when it falls below ``exit_speed_mps`` (hysteresis, so jitter
-   around one threshold does not chop a movement); stretches separated by less than
-   ``min_rest_s`` are merged, stretches shorter than ``min_duration_s`` are dropped. Each
-   movement owns the samples from the middle of the rest before it to the middle of the rest
-   after it.
+3. **Active stretches, split at rests**: found on the speed of the positions low-passed at
+   ``rest_cutoff_hz`` = 2 Hz (the same filter, lower cut-off): a half period of that cut-off is
+   ``min_rest_s``, so dips and jitter shorter than a rest are averaged out before the thresholds
+   see them (a fused track's or a Kinect's speed noise is 5x smaller there than at 6 Hz). A
+   stretch starts when that speed rises above ``enter_speed_mps`` and ends when it falls below
+   ``exit_speed_mps`` (hysteresis, so jitter around one threshold does not chop a movement);
+   stretches separated by less than ``min_rest_s`` are merged, stretches shorter than
+   ``min_duration_s`` are dropped. Each movement owns the samples from the middle of the rest
+   before it to the middle of the rest after it. A movement is thus split at rests only: a
+   reach and return without a pause, or sub-movements joined by a brief dip, are one movement
+   with several velocity peaks. The 2 Hz was compared with 1, 1.5, 4 and 6 Hz on the shipped
+   data (BROAD trials 14, 16, 21, 24, 27 and four synthetic scenarios, two seeds, the tracks of
+   ``robust``, ``robust-rts``, ``gated-kalman`` and ``kinect-interp`` against the truth's
+   movements; ``docs/assessment.md``): 1.5-2 Hz found the most movements with the fewest spurious
+   ones; 2 Hz is kept for its tie to ``min_rest_s``.
 4. **Onset and offset**: inside its own samples, a movement runs from the first to the last
-   sample whose speed is at least ``fraction`` of the movement's peak speed (``fraction`` = 0.10,
-   the common choice; the drinking-task protocol of Murphy et al. 2011 uses 0.02,
+   sample whose speed (6 Hz) is at least ``fraction`` of the movement's peak speed (``fraction``
+   = 0.10, the common choice; the drinking-task protocol of Murphy et al. 2011 uses 0.02,
    ``DRINKING_TASK``). A movement still above that level at the edge of the track or of a gap
    was cut by it; it is dropped and a note says so.
-5. **Smoothness support**: SPARC and LDLJ see the speed profile from the onset and offset
+5. **The movement's own cut-off**: a fixed 6 Hz passes speed noise that matters for a slow
+   movement (1 mm of white position noise leaves about 8 mm/s of speed noise, 3 % of the peak
+   of a 0.3 m reach in 2 s), while a movement of duration T has its speed spectrum within about
+   2/T Hz (the minimum-jerk profile's falls below 0.05 of its DC value at 1.95/T and stays
+   there). Each movement's positions are therefore low-passed again (same filter) at
+   ``band_factor`` (2.5) times its band edge, the last frequency SPARC uses
+   (``smoothness.sparc_band`` of its 6 Hz speed: magnitude >= 0.05, at most 10 Hz), at most
+   ``cutoff_hz``; the zero-phase filter's gain there is 1 / (1 + 0.4^4) = 0.975. A movement
+   with sub-movements has a wider band and keeps a higher cut-off, so its velocity peaks and
+   SPARC are not smoothed away; a Kinect stream's jitter widens the band to the 6 Hz cap. The
+   onset, offset and peak are then found again (step 4) on that speed; a minimum-jerk reach
+   loses 0.1 % of its peak speed to it.
+6. **Smoothness support**: SPARC and LDLJ see the speed profile from the onset and offset
    continued down the flanks while the speed keeps falling, to ``tail_fraction`` (2 %) of the
    peak or the flank's trough (the noise floor). Cutting the profile at 10 % of its peak puts a
    step into its spectrum: a minimum-jerk reach cut at 10 % has SPARC -1.53 instead of -1.40,
@@ -35,7 +56,7 @@ filter runs on each finite stretch separately and no movement crosses a gap.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -62,6 +83,8 @@ class SegmentationParams:
     band_factor : each movement is filtered again at ``band_factor`` times its band edge (step 5),
         at most ``cutoff_hz``; 2.5 passes the band with at least 97.5 % of its amplitude. 0 keeps
         the one ``cutoff_hz`` filter for every movement.
+    rest_cutoff_hz : Hz, low-pass of the speed on which rests are found (step 3); at or above
+        ``cutoff_hz`` the 6 Hz speed itself is used.
     """
 
     cutoff_hz: float = 6.0
@@ -74,6 +97,7 @@ class SegmentationParams:
     min_duration_s: float = 0.30
     sampling_tolerance: float = 0.05
     band_factor: float = 2.5
+    rest_cutoff_hz: float = 2.0
 
     def __post_init__(self) -> None:
         if not 0 < self.fraction < 1:
@@ -81,7 +105,7 @@ class SegmentationParams:
         if not 0 < self.exit_speed_mps <= self.enter_speed_mps:
             raise ValueError(f"exit_speed_mps ({self.exit_speed_mps!r}) must be positive and at most "
                              f"enter_speed_mps ({self.enter_speed_mps!r}) m/s")
-        for name in ("cutoff_hz", "min_duration_s"):
+        for name in ("cutoff_hz", "min_duration_s", "rest_cutoff_hz"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name}: must be positive, got {getattr(self, name)!r}")
         if self.min_rest_s < 0 or self.sampling_tolerance < 0 or self.filter_order < 1 or self.band_factor < 0:
@@ -321,7 +345,9 @@ def segment_movements(t: np.ndarray, pos: np.ndarray, params: SegmentationParams
     too short, all NaN); a track without movement gives no movements and a note saying why.
     """
     fs, filtered, speed, notes = smoothed_track(t, pos, params)
-    stretches = active_stretches(speed, fs, params)
+    rest_speed = speed if params.rest_cutoff_hz >= params.cutoff_hz else \
+        smoothed_track(t, pos, replace(params, cutoff_hz=params.rest_cutoff_hz))[2]
+    stretches = active_stretches(rest_speed, fs, params)
     regions = owned_regions(stretches, speed.size)
     first = [movement_in(speed, s, r, params.fraction, params.tail_fraction) for s, r in zip(stretches, regions)]
     raw = np.asarray(pos, dtype=float)

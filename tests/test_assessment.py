@@ -156,6 +156,23 @@ def test_short_pause_does_not_split_but_a_rest_does():
     assert len(assess_track(t, pos).movements) == 2
 
 
+def test_speed_jitter_does_not_split_a_slow_movement():
+    # one movement: a 0.38 m/s burst, then 4 s at 0.08 m/s (between the 0.05 exit and 0.10 enter
+    # levels), with 3 mm of white position noise (a Kinect wrist's jitter). Rests are found on the
+    # speed low-passed at rest_cutoff_hz = 2 Hz, whose noise is about 4 mm/s here (the 0.03 m/s
+    # margin to the exit level is 7 sigma): never split over 20 seeds. On the 6 Hz speed (noise about
+    # 20 mm/s) the same track falls below the exit level for longer than min_rest_s now and then
+    # (6 of 20 seeds split): the contrast shows what the rest filter is for
+    t = np.arange(0, 8, 1 / FS)
+    ramp = np.clip(np.minimum((t - 1.0) / 0.3, (6.0 - t) / 0.3), 0, 1)
+    v = (0.5 - 0.5 * np.cos(np.pi * ramp)) * (0.08 + 0.3 * np.exp(-((t - 1.8) / 0.2) ** 2))
+    pos = np.stack([np.cumsum(v) / FS, np.zeros_like(t), np.zeros_like(t)], axis=1)
+    counts = {rc: [len(assess_track(t, pos + 0.003 * np.random.default_rng(s).standard_normal(pos.shape),
+                                    params=SegmentationParams(rest_cutoff_hz=rc)).movements) for s in range(20)]
+              for rc in (2.0, 6.0)}
+    assert counts[2.0] == [1] * 20
+    assert sum(n > 1 for n in counts[6.0]) >= 3
+
 def test_reach_and_return_has_no_path_ratio():
     t, pos, _ = reaches(n=2, rest=0.0)
     padded = np.pad(pos, ((100, 100), (0, 0)), mode="edge")

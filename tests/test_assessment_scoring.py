@@ -62,7 +62,8 @@ def test_missed_and_spurious_movements(session):
     out = assessment_error(case, EstimatorResult("missing", Trajectory(t=t, pos=flat)))
     assert out["assess_found_pct"] == 75.0 and out["assess_spurious_pct"] == 0.0
     jittery = pos.copy()
-    jittery[(t > 0.2) & (t < 0.8)] += np.array([0.05, 0, 0]) * np.sin(np.pi * (t[(t > 0.2) & (t < 0.8)] - 0.2) / 0.6)[:, None]
+    bump = (t > 0.1) & (t < 0.6)  # 0.4 s of rest before the first reach: more than min_rest_s
+    jittery[bump] += np.array([0.05, 0, 0]) * np.sin(np.pi * (t[bump] - 0.1) / 0.5)[:, None]
     out = assessment_error(case, EstimatorResult("extra", Trajectory(t=t, pos=jittery)))
     assert out["assess_found_pct"] == 100.0 and out["assess_spurious_pct"] == 25.0  # one bump in the first rest
 

@@ -2,19 +2,21 @@
 every harness estimator's movement metrics against the truth's.
 
 Run:  python benchmarks/assessment.py [--seeds 2] [--scenarios reach-return-bmi160 ...] [--broad-window 150]
+      [--sections 1 2 3 4 5]
 
 1. Reference values: SPARC of the Gaussian exp(-5 t²) (t in [-1, 1), 100 Hz; the SPARC authors'
    -1.41403), of a minimum-jerk profile (≈ -1.40), of two equal minimum-jerk sub-movements 0.7 T
    apart (the scale behind the harness's "usable" SPARC error of 0.1), LDLJ of minimum jerk against
    -ln(720 / 1.875²).
-2. Targets on minimum-jerk reaches (0.3 m in 1.2 s, 1 mm white noise, 100 Hz), over ``--reach-seeds``
-   noise seeds: SPARC within 0.05 of -1.40, one velocity peak per reach, path ratio <= 1.02, peak
-   speed within 3 %.
+2. Targets on minimum-jerk reaches (1 mm white noise, 100 Hz), over ``--reach-seeds`` noise seeds
+   of 5 reaches, for every duration of ``REACH_DURATIONS`` (0.5-2 s) and distance of
+   ``REACH_DISTANCES`` (0.3 and 0.5 m; 0.2 m is run and reported too): SPARC within 0.05 of -1.40,
+   one velocity peak per reach, path ratio <= 1.02, peak speed within 3 %, each reach.
 3. Speed: a 10-minute 100 Hz session (repeated reaches with 1 mm noise) assessed by
    ``assess_track``, beside the anchor measured in the same run: the zero-phase 6 Hz low-pass and
    the speed alone (the work no segmentation can skip); fastest of ``--repeats`` runs; target < 1 s.
    The spread (``--draws`` draws) on the same session is timed too.
-4. Spread against the truth: for the fused track (``gated-kalman``) of each case with optical or
+4. Spread against the truth: for the fused track of the recommended estimator (``robust``) of each case with optical or
    simulated truth, the share of matched movements whose error |metric - truth's| is within 2
    stated sigma (95 % if the spread is calibrated and the error unbiased), and the 1/e time of the
    estimator's normalised position error (the correlation time behind
@@ -30,6 +32,7 @@ Run:  python benchmarks/assessment.py [--seeds 2] [--scenarios reach-return-bmi1
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -45,13 +48,13 @@ from limbtrack.assessment.segmentation import smoothed_track  # noqa: E402
 from limbtrack.assessment.uncertainty import DEFAULT_ERROR_CORRELATION_S  # noqa: E402
 from limbtrack.evaluation.assessment_scoring import assessment_error, assessment_table, truth_movements  # noqa: E402
 from limbtrack.evaluation.compare import compare  # noqa: E402
-from limbtrack.evaluation.estimator_runs import HARNESS_ESTIMATORS, run_estimator  # noqa: E402
+from limbtrack.evaluation.estimator_runs import HARNESS_ESTIMATORS, RECOMMENDED, run_estimator  # noqa: E402
 from limbtrack.evaluation.harness_scenarios import broad_case, build_case  # noqa: E402
 from limbtrack.evaluation.motion_profiles import piecewise_minimum_jerk  # noqa: E402
 from limbtrack.evaluation.summary import aggregate, markdown_table  # noqa: E402
 
-FUSED = "gated-kalman"
-FUSED_CHECKED = ("gated-kalman", "gated-kalman-rts")
+FUSED = RECOMMENDED
+FUSED_CHECKED = (RECOMMENDED, f"{RECOMMENDED}-rts")
 """Fused tracks whose issue-15 targets are checked: the causal filter and, where the harness has
 it, its offline RTS-smoothed form (an assessment is made after the session, so offline is allowed)."""
 KINECT_ALONE = ("kinect-hold", "kinect-interp")
@@ -94,9 +97,17 @@ def reference_values() -> None:
           f"{ldlj(min_jerk(1001), 1000.0):.4f}   (closed form {closed:.4f})")
 
 
-def targets(seeds: int) -> None:
-    print(f"2. minimum-jerk reaches, 1 mm noise, 100 Hz, {seeds} seeds x 5 reaches")
-    t, pos, v_peak = min_jerk_reaches(5)
+REACH_DURATIONS = (0.5, 0.8, 1.2, 1.6, 2.0)
+"""s, reach durations of the minimum-jerk targets (rehabilitation reaches take about 0.5-2 s)."""
+REACH_DISTANCES = (0.3, 0.5)
+"""m, reach distances on which the targets are claimed (a reach to a target at table or shoulder height)."""
+SHORT_DISTANCE = 0.2
+"""m, a shorter reach also run and reported (below the claimed set: its speed is lower against the same noise)."""
+
+
+def reach_rows(duration: float, distance: float, seeds: int) -> tuple[pd.DataFrame, float, list[int]]:
+    """(movements table over ``seeds`` noise seeds of 5 reaches, true peak speed m/s, one-sided peak counts)."""
+    t, pos, v_peak = min_jerk_reaches(5, duration=duration, distance=distance)
     rows, one_sided = [], []
     for seed in range(seeds):
         noisy = pos + 0.001 * np.random.default_rng(seed).standard_normal(pos.shape)
@@ -104,27 +115,36 @@ def targets(seeds: int) -> None:
         rows.append(result.movements)
         seg = result.segmentation
         one_sided += [n_velocity_peaks(seg.speed[m.start: m.end + 1], seg.fs, sides=1) for m in seg.movements]
-    table = pd.concat(rows)
-    err = 100 * np.abs(table.peak_speed_mps / v_peak - 1)
-    checks = [("movements found", f"{len(table)}/{5 * seeds}", len(table) == 5 * seeds),
-              ("|SPARC + 1.40| <= 0.05: share, median, max",
-               f"{100 * np.mean(np.abs(table.sparc + 1.40) <= 0.05):.1f} %, {np.median(np.abs(table.sparc + 1.40)):.4f}, "
-               f"{np.max(np.abs(table.sparc + 1.40)):.3f}", np.all(np.abs(table.sparc + 1.40) <= 0.05)),
-              ("reaches with one velocity peak", f"{100 * np.mean(table.n_velocity_peaks == 1):.0f} %",
-               np.all(table.n_velocity_peaks == 1)),
-              ("max path ratio", f"{table.path_ratio.max():.4f} (target 1.02)", table.path_ratio.max() <= 1.02),
-              ("peak speed error: median / 95th pct / max", f"{np.median(err):.2f} / {np.percentile(err, 95):.2f} / "
-               f"{err.max():.2f} % (target 3 %)", np.median(err) <= 3.0)]
-    for name, value, ok in checks:
-        print(f"   {name:<42} {value:<40} {'PASS' if ok else 'FAIL'}")
-    print(f"   (Murphy et al.'s one-sided peak rule, sides=1: {sum(n != 1 for n in one_sided)} of {len(one_sided)} "
-          "reaches with more than one peak)")
-    print(f"   (share of reaches with a peak-speed error above 3 %: {100 * np.mean(err > 3):.0f} %; the speed noise after "
-          "the 6 Hz filter is about 8 mm/s = 1.8 % of the peak)")
+    return pd.concat(rows), v_peak, one_sided
+
+
+def targets(seeds: int) -> None:
+    print(f"2. minimum-jerk reaches, 1 mm noise, 100 Hz, {seeds} seeds x 5 reaches per duration and distance")
+    print("   T s   D m   found     |SPARC+1.40|>0.05  max|dSPARC|  peaks!=1  max path ratio  peak err med/p95/max %  >3 %")
+    claimed, one_sided_all = [], []
+    for distance in (*REACH_DISTANCES, SHORT_DISTANCE):
+        for duration in REACH_DURATIONS:
+            table, v_peak, one_sided = reach_rows(duration, distance, seeds)
+            err = 100 * np.abs(table.peak_speed_mps / v_peak - 1)
+            off = np.abs(table.sparc + 1.40)
+            ok = (len(table) == 5 * seeds and np.all(off <= 0.05) and np.all(table.n_velocity_peaks == 1)
+                  and table.path_ratio.max() <= 1.02 and np.all(err <= 3.0))
+            if distance in REACH_DISTANCES:
+                claimed.append(ok)
+                one_sided_all += one_sided
+            print(f"   {duration:<5g} {distance:<5g} {len(table):>3}/{5 * seeds:<5} {int(np.sum(off > 0.05)):>8}"
+                  f"          {off.max():.3f}      {int(np.sum(table.n_velocity_peaks != 1)):>4}      "
+                  f"{table.path_ratio.max():.4f}       {np.median(err):.2f} / {np.percentile(err, 95):.2f} / "
+                  f"{err.max():.2f}       {int(np.sum(err > 3))}   {'PASS' if ok else 'FAIL'}"
+                  + ("" if distance in REACH_DISTANCES else "  (below the claimed set)"))
+    print(f"   every reach of D in {REACH_DISTANCES} m x T in {REACH_DURATIONS} s meets SPARC within 0.05 of -1.40, one "
+          f"velocity peak, path ratio <= 1.02, peak speed within 3 %: {'PASS' if all(claimed) else 'FAIL'}")
+    print(f"   (Murphy et al.'s one-sided peak rule, sides=1, on the claimed set: {sum(n != 1 for n in one_sided_all)} of "
+          f"{len(one_sided_all)} reaches with more than one peak)")
 
 
 def speed(repeats: int, draws: int) -> None:
-    print("3. speed: a 10-minute 100 Hz session")
+    print(f"3. speed: a 10-minute 100 Hz session (load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores)")
     t, pos, _ = min_jerk_reaches(int(600 / 2.2))
     pos = pos + 0.001 * np.random.default_rng(0).standard_normal(pos.shape)
     anchor, full = [], []
@@ -252,20 +272,27 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--seeds", type=int, default=2, help="harness seeds per scenario (default 2)")
     parser.add_argument("--reach-seeds", type=int, default=40, help="noise seeds of the minimum-jerk targets (5 reaches each)")
-    parser.add_argument("--scenarios", nargs="*", default=["reach-return-bmi160", "wrist-raise-bmi160", "broad-14", "broad-16"],
-                        help="harness scenarios of the validation (default: two synthetic, both BROAD)")
+    parser.add_argument("--scenarios", nargs="*",
+                        default=["reach-return-bmi160", "wrist-raise-bmi160", "broad-14", "broad-16", "broad-24"],
+                        help="harness scenarios of the validation (default: two synthetic, BROAD 14, 16 and 24)")
     parser.add_argument("--broad-window", type=float, default=150.0, help="s, window of the long semi-real cases")
     parser.add_argument("--repeats", type=int, default=5, help="timing repeats (fastest kept)")
     parser.add_argument("--draws", type=int, default=40, help="draws of the spreads")
+    parser.add_argument("--sections", nargs="*", type=int, default=[1, 2, 3, 4, 5], choices=[1, 2, 3, 4, 5],
+                        help="sections to run (default all)")
     args = parser.parse_args()
-    reference_values()
-    targets(args.reach_seeds)
-    speed(args.repeats, args.draws)
-    spread_cases = [build_case("reach-return-bmi160", s) for s in range(args.seeds)] + \
-                   [broad_case(14, s, window_s=args.broad_window) for s in range(args.seeds)]
-    spread_check(spread_cases, args.draws)
-    validation(args.scenarios, args.seeds, args.broad_window)
-
+    if 1 in args.sections:
+        reference_values()
+    if 2 in args.sections:
+        targets(args.reach_seeds)
+    if 3 in args.sections:
+        speed(args.repeats, args.draws)
+    if 4 in args.sections:
+        spread_cases = [build_case("reach-return-bmi160", s) for s in range(args.seeds)] + \
+                       [broad_case(14, s, window_s=args.broad_window) for s in range(args.seeds)]
+        spread_check(spread_cases, args.draws)
+    if 5 in args.sections:
+        validation(args.scenarios, args.seeds, args.broad_window)
 
 if __name__ == "__main__":
     main()

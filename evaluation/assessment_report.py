@@ -35,9 +35,11 @@ UNITS = {"duration_s": "s", "path_length_m": "m", "path_ratio": "", "peak_speed_
          "shoulder_flexion_max_deg": "deg", "shoulder_abduction_max_deg": "deg", "trunk_displacement_mm": "mm"}
 DEFINITIONS = (
     "movements: positions low-passed (Butterworth, order {filter_order}, {cutoff_hz:g} Hz, zero phase); speed by "
-    "central differences; active while the speed is above {enter_speed_mps:g} m/s until it falls below "
-    "{exit_speed_mps:g} m/s, pauses shorter than {min_rest_s:g} s merged, movements shorter than "
-    "{min_duration_s:g} s dropped; onset and offset where the speed crosses {fraction:g} of the movement's peak",
+    "central differences; rests found on the speed of the positions low-passed at {rest_cutoff_hz:g} Hz: active while "
+    "it is above {enter_speed_mps:g} m/s until it falls below {exit_speed_mps:g} m/s, pauses shorter than "
+    "{min_rest_s:g} s merged, movements shorter than {min_duration_s:g} s dropped; each movement low-passed again at "
+    "{band_factor:g} x its band edge (the last frequency SPARC uses), at most {cutoff_hz:g} Hz; onset and offset "
+    "where that speed crosses {fraction:g} of the movement's peak",
     "duration_s: offset minus onset; path_length_m: length of the filtered path between them; path_ratio: path "
     "length over the straight onset-to-offset line (empty when that line is under 2 cm)",
     "peak_speed_mps: largest speed; time_to_peak_pct: onset to peak as % of the duration",
@@ -50,7 +52,8 @@ DEFINITIONS = (
     "angles (with a skeleton): elbow flexion 180 deg minus the upper-arm/forearm angle; shoulder flexion and "
     "abduction: the upper arm projected on the trunk's sagittal and frontal planes, from hanging; elevation: its "
     "angle from the trunk's down axis; rom = max - min over the movement; trunk_displacement_mm: largest distance "
-    "of SpineShoulder from its onset position",
+    "of SpineShoulder from its onset position; their _std: standard deviation over draws of the skeleton with "
+    "white joint noise of the stated 1-sigma (assessment.angle_spread)",
 )
 
 
@@ -120,7 +123,7 @@ def speed_figure(result: Assessment, path: Path, panel_s: float = 60.0) -> Path:
     for k, ax in enumerate(axes[:, 0]):
         lo, hi = t0 + k * span, t0 + (k + 1) * span
         sel = (seg.t >= lo) & (seg.t <= hi)
-        ax.plot(seg.t[sel], seg.speed[sel], color="0.2", lw=0.8, label="speed (6 Hz low-pass)")
+        ax.plot(seg.t[sel], seg.speed[sel], color="0.2", lw=0.8)
         for i, m in enumerate(seg.movements):
             a, b = seg.t[m.start], seg.t[m.end]
             if b < lo or a > hi:
@@ -137,7 +140,7 @@ def speed_figure(result: Assessment, path: Path, panel_s: float = 60.0) -> Path:
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    handles = [Line2D([], [], color="0.2", lw=0.8, label="speed (6 Hz low-pass)"),
+    handles = [Line2D([], [], color="0.2", lw=0.8, label="speed (each movement at its own low-pass)"),
                Patch(color="tab:blue", alpha=0.15, label="movement"),
                Line2D([], [], marker="^", ls="", color="tab:green", label="onset"),
                Line2D([], [], marker="o", ls="", color="tab:blue", label="peak speed"),

@@ -93,6 +93,29 @@ def test_skeleton_adds_angles_and_trunk(tmp_path, capsys):
     assert (table.shoulder_flexion_rom_deg > 20).all() and (table.shoulder_flexion_rom_deg <= 60 + 1e-6).all()
     assert np.allclose(table.trunk_displacement_mm, 0, atol=1e-6)  # the trunk does not move
     assert np.allclose(table.elbow_flexion_rom_deg, 0, atol=1e-3)  # a straight arm
+    # a noise-free skeleton: the still trunk's jitter is estimated as zero, so no trunk spread (1e-9:
+    # float rounding); the moving arm's estimate holds only its own acceleration (0.6 m * (2 pi / 2.2 s)^2
+    # * 0.5 rad / 30² Hz² = 3 mm in the second differences at most, mostly far less; the MAD keeps
+    # a fraction of it): under 1 mm, so the elbow spread stays under 0.1 deg
+    assert np.all(table.trunk_displacement_mm_std <= 1e-9)
+    assert np.all(table.elbow_flexion_rom_deg_std < 0.1)
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "estimated from the skeleton" in report and "WristRight 0." in report
+    rc, _ = run(capsys, tmp_path / "fused.csv", "--out", tmp_path / "out2", "--skeleton", tmp_path / "skeleton.csv",
+                "--draws", 10, "--no-figures", "--joint-sigma", 5)
+    assert rc == 0
+    table = pd.read_csv(tmp_path / "out2" / "movements.csv")
+    assert np.all(table.shoulder_flexion_rom_deg_std > 0) and np.all(table.trunk_displacement_mm_std > 0)
+    assert "WristRight 5.0 mm" in (tmp_path / "out2" / "report.md").read_text()
+
+
+@pytest.mark.parametrize("extra, message", [(["--joint-sigma", "-1"], "--joint-sigma: a 1-sigma in mm >= 0"),
+                                            (["--joint-sigma", "3"], "only with --skeleton")])
+def test_bad_joint_sigma_is_one_clear_line(tmp_path, capsys, extra, message):
+    fused_csv(tmp_path / "fused.csv", n=2)
+    skeleton = ["--skeleton", tmp_path / "fused.csv"] if "-1" in extra else []
+    rc, cap = run(capsys, tmp_path / "fused.csv", "--out", tmp_path / "out", *skeleton, *extra)
+    assert rc == 2 and message in cap.err and len(cap.err.strip().splitlines()) == 1
 
 
 def test_track_without_movement_gives_an_empty_table_and_the_reason(tmp_path, capsys):

@@ -5,7 +5,8 @@ Input: ``TRAJ.csv``, a ``limbtrack fuse`` / ``live`` output (t, x, y, z and, whe
 tracked samples only; ``--joint`` picks the joint) or any t, x, y, z CSV (m). An irregularly sampled
 track (dropped Kinect frames) is put on a uniform grid first, bridging gaps up to 0.1 s.
 ``--skeleton JOINTS.csv`` (Kinect joints, camera frame, the track's clock) adds elbow and shoulder
-angles and trunk displacement per movement.
+angles and trunk displacement per movement, each with its spread from the joints' noise
+(``--joint-sigma`` mm, or estimated from the skeleton's own jitter).
 Output in ``--out DIR``: ``movements.csv`` (one row per movement), ``report.md`` (session summary,
 definitions) and ``figures/`` (speed profiles with onsets and offsets, metrics per movement).
 """
@@ -41,6 +42,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--error-correlation", type=float, default=None, metavar="S",
                         help="correlation time (s) of the track's error for the spreads (default 0.25)")
     parser.add_argument("--draws", type=int, default=40, help="draws for each metric's spread (default 40)")
+    parser.add_argument("--joint-sigma", type=float, default=None, metavar="MM",
+                        help="1-sigma (mm) of the skeleton's joint noise for the angles' spread "
+                             "(default: estimated from the skeleton's own jitter)")
     parser.add_argument("--no-figures", action="store_true", help="skip the figures")
     parser.set_defaults(func=run)
 
@@ -109,6 +113,10 @@ def run(args: argparse.Namespace) -> int:
     tau = DEFAULT_ERROR_CORRELATION_S if args.error_correlation is None else args.error_correlation
     if not tau >= 0:
         raise ValueError(f"--error-correlation: a correlation time in s >= 0, got {tau}")
+    if args.joint_sigma is not None and not args.joint_sigma >= 0:
+        raise ValueError(f"--joint-sigma: a 1-sigma in mm >= 0, got {args.joint_sigma}")
+    if args.joint_sigma is not None and args.skeleton is None:
+        raise ValueError("--joint-sigma: only with --skeleton JOINTS.csv (it sets the angles' spread)")
     out = check_output_folder(args.out, subfolders=() if args.no_figures else ("figures",))
     t, pos, sigma, source, notes, joint = load_track(args.track, args.joint)
     t, pos, sigma, note = uniform_track(t, pos, sigma)
@@ -119,7 +127,8 @@ def run(args: argparse.Namespace) -> int:
         skeleton_t, skeleton = load_skeleton(args.skeleton)
     side = args.side or ("left" if joint and joint.endswith("Left") else "right")
     result = assess_track(t, pos, sigma=sigma, params=params, skeleton=skeleton, skeleton_t=skeleton_t, side=side,
-                          correlation_time_s=tau, n_draws=args.draws)
+                          correlation_time_s=tau, n_draws=args.draws,
+                          joint_sigma=None if args.joint_sigma is None else args.joint_sigma / 1000.0)
     write_movements_csv(result.movements, out / "movements.csv")
     figures = []
     if not args.no_figures:

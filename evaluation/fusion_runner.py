@@ -366,12 +366,15 @@ def fused_trajectory(samples: list[FusedSample], name: str = "") -> Trajectory:
 
 def run_fusion(name: str, inputs: FusionInputs, saver: bool = False, **params: Any) -> FusionRun:
     """Run estimator ``name`` (one of ``ESTIMATOR_NAMES``) over ``inputs`` through the live pipeline
-    (``replay``); ``saver=True`` records the estimator with ``filterpy.common.Saver`` after every
-    output (``FusionRun.saver``); ``params`` go to the estimator's constructor."""
+    (``replay``) for its accuracy: the outputs at the IMU steps only (``kinect_outputs=False``; the
+    same rows and values as ``FusionRun.imu_rate_trajectory`` of a default replay, the time grid the
+    harness scores, whatever the Kinect latency); ``saver=True`` records the estimator with
+    ``filterpy.common.Saver`` after every output (``FusionRun.saver``); ``params`` go to the
+    estimator's constructor."""
     ESTIMATORS.kind(name)
     est = make_estimator(name, inputs, **params)
     rec = Saver(est) if saver else None
-    run = replay(est, inputs, saver=rec)
+    run = replay(est, inputs, saver=rec, tracker_params={"kinect_outputs": False})
     run.saver = rec
     return run
 
@@ -467,77 +470,19 @@ def run_offline(name: str, inputs: FusionInputs, smooth: bool = True, **params: 
     return traj, kf
 
 
-@dataclass(frozen=True, eq=False)
-class SimulatedCase:
-    """A simulated scenario ready for fusion, with its truth.
-
-    inputs : ``FusionInputs`` (camera frame). occlusions : intervals (s) where the Kinect loses the
-    wrist (the scenario's own, or the ones injected). orientation : how the IMU was rotated
-    into the earth frame (``"oracle"`` true orientation, ``"adapter"`` the AHRS adapter).
-    truth_t, truth_pos : (T,), (T, 3) true wrist positions in the camera frame (1 kHz).
-    """
-
-    inputs: FusionInputs
-    occlusions: tuple[tuple[float, float], ...]
-    orientation: str
-    truth_t: np.ndarray
-    truth_pos: np.ndarray
-
-    def truth_at(self, t: np.ndarray) -> np.ndarray:
-        """(K, 3) m true camera-frame positions at ``t`` (K,) s (linear interpolation of the 1 kHz truth)."""
-        return np.stack([np.interp(t, self.truth_t, self.truth_pos[:, a]) for a in range(3)], axis=1)
-
-
 def simulated_case(name: str, seed: int, orientation: str = "oracle",
                    occlusions: tuple[tuple[float, float], ...] | None = None,
-                   imu_preset: str = "bmi160", kinect_preset: str = "v2") -> SimulatedCase:
-    """Scenario ``name`` with seed ``seed``, both sensors simulated, turned into fusion inputs.
+                   imu_preset: str = "bmi160", kinect_preset: str = "v2") -> Any:
+    """Scenario ``name`` at ``seed``, both sensors simulated: the harness's one builder of simulated
+    cases (``evaluation.harness_scenarios.synthetic_case``, whose ``Case`` it returns: ``inputs``,
+    ``occlusions``, ``truth_at``...), with the orientation ``"oracle"`` by default (the true
+    orientation rotates the accelerometer, isolating the fusion from orientation errors;
+    ``"adapter"`` and ``"causal"`` as there). Rests come from the zero-velocity detector either way."""
+    from .harness_scenarios import synthetic_case
 
-    orientation : ``"oracle"`` rotates the accelerometer with the simulator's true orientation
-        (``ImuTruth.quat``), isolating the fusion from orientation errors; ``"adapter"`` uses
-        ``sensors.orientation.earth_frame_imu``, with its earth frame's heading (arbitrary
-        without a magnetometer) aligned to the true earth frame at the first sample, which an
-        IMU-camera calibration would provide.
-    occlusions : Kinect occlusion intervals; default the scenario's own.
-    Rests come from the zero-velocity detector either way (never from the truth).
-    """
-    from limbtrack.preprocessing.rotations import rotate, to_rotation
-    from limbtrack.sensors.imu_sim import simulate_imu
-    from limbtrack.sensors.kinect_sim import default_camera_pose, simulate_kinect
-    from limbtrack.sensors.orientation import earth_frame_imu
-    from limbtrack.sensors.validation import STANDARD_GRAVITY
-
-    from .scenarios import make_scenario
-
-    if orientation not in ("oracle", "adapter"):
-        raise ValueError(f"orientation: expected 'oracle' or 'adapter', got {orientation!r}")
-    scenario = make_scenario(name, seed)
-    occ = tuple(scenario.occlusions if occlusions is None else occlusions)
-    imu, imu_truth = simulate_imu(scenario.motion, imu_preset, seed=seed)
-    joints, kinect_truth = simulate_kinect(scenario.motion, kinect_preset, occ, seed=seed)
-    pose = default_camera_pose()
-    earth = earth_frame_imu(imu)
-    if orientation == "oracle":
-        lin_acc = rotate(np.array(imu_truth.quat), np.array(imu.acc)) - np.array([0.0, 0.0, STANDARD_GRAVITY])
-        align = np.eye(3)
-    else:
-        lin_acc = np.array(earth.lin_acc)
-        align = (to_rotation(np.array(imu_truth.quat[0])) * to_rotation(np.array(earth.quat[0])).inv()).as_matrix()
-        lin_acc = lin_acc @ align.T
-    stream = _EarthStream(t=np.array(imu.t), lin_acc=lin_acc, rest=np.array(earth.rest))
-    inputs = camera_frame_inputs(stream, joints, "WristRight", rotation=np.array(pose.rotation),
-                                 kinect_latency=float(kinect_truth.latency), recording=imu)
-    truth_pos = np.array(pose.to_camera(np.array(scenario.motion.pos)))
-    return SimulatedCase(inputs, occ, orientation, np.array(scenario.motion.t), truth_pos)
+    return synthetic_case(name, imu_preset, seed, kinect=kinect_preset, orientation=orientation, occlusions=occlusions)
 
 
-@dataclass(frozen=True)
-class _EarthStream:
-    t: np.ndarray
-    lin_acc: np.ndarray
-    rest: np.ndarray
-
-
-__all__ = ["ESTIMATOR_NAMES", "FusionInputs", "FusionRun", "SimulatedCase", "camera_frame_inputs", "fused_trajectory",
+__all__ = ["ESTIMATOR_NAMES", "FusionInputs", "FusionRun", "camera_frame_inputs", "fused_trajectory",
            "imu_rate", "make_estimator", "recording_inputs", "replay", "replay_calibration", "run_fusion", "run_offline", "kinect_only",
            "imu_only", "simulated_case"]

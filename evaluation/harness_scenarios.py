@@ -21,34 +21,42 @@ The rotation from the IMU's earth frame (z up, heading of its first rest) to the
 
 - ``"oracle-orientation"`` (synthetic cases; semi-real cases when no calibration is available):
   the chordal mean over all samples of ``R_true(q_k) R_est(q_k)ᵀ``, from the simulator's true
-  orientation or BROAD's optical orientation;
+  orientation or BROAD's optical orientation (``synthetic_case(orientation="causal")`` runs the
+  pipeline's own AHRS with it: ``"oracle-orientation, causal AHRS"``);
+- ``"true-orientation"`` (``synthetic_case(orientation="oracle")``): no AHRS, the accelerometer
+  rotated with the simulator's true orientation;
 - ``"calibration"`` (semi-real and real cases): the IMU-to-Kinect calibration
   (``sensors.calibration.calibrate_imu_to_kinect``, Wahba's problem on the two accelerations),
   with its own quality flags appended to the label when it raises any;
-- ``"kinect-acceleration"`` (real cases the calibration cannot handle, e.g. too short): the
-  Kabsch rotation between the IMU's earth-frame linear acceleration and the Kinect wrist's second
-  difference at the skeleton times (``kinect_acceleration_rotation``).
+  on a real case (UTD-MHAD, no rests) the windowed displacement fit
+  (``sensors.calibration.calibrate_by_windows``), which gives the time offset too, always used,
+  flagged or not (the flags go into the label; its stated uncertainty is ``robust``'s rotation
+  prior). ``kinect_acceleration_rotation`` (the Kabsch rotation between the IMU's earth-frame
+  linear acceleration and the Kinect wrist's second difference) stays for benchmarks that need a
+  whole-trial reference.
 
-The clocks are taken as shared (both simulators share one clock; BROAD has one clock; UTD-MHAD's
-streams share start and end).
+The clocks are taken as shared on the synthetic and semi-real cases (both simulators share one
+clock; BROAD has one clock); a UTD-MHAD trial's offset is its calibration's.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from typing import Callable, Sequence
 
 import numpy as np
 
-from limbtrack.preprocessing.rotations import to_rotation
+from limbtrack.preprocessing.rotations import rotate, to_rotation
 from limbtrack.sensors import ImuRecording, JointStream, Motion
 from limbtrack.sensors.imu_sim import simulate_imu
 from limbtrack.sensors.imu_tracking import integrate_earth_frame
 from limbtrack.sensors.kinect_sim import CLEAN, LOST, CameraPose, default_camera_pose, simulate_kinect
 from limbtrack.sensors.loaders import BroadTrial, broad_trial_path, load_broad_trial, load_utd_mhad_trial, shipped_utd_mhad_trials
+from limbtrack.sensors.calibration import calibrate_imu_to_kinect
 from limbtrack.sensors.model import NOT_TRACKED
 from limbtrack.sensors.orientation import EarthFrameImu, earth_frame_imu
+from limbtrack.sensors.validation import STANDARD_GRAVITY
 
 from .fusion_runner import FusionInputs, camera_frame_inputs
 from .scenarios import SCENARIO_NAMES, make_scenario
@@ -219,20 +227,51 @@ SYNTHETIC_FS = 100.0
 """Hz, IMU rate of the synthetic cases."""
 
 
-def synthetic_case(scenario: str, preset: str, seed: int, imu_fs: float = SYNTHETIC_FS,
-                   kinect: str = "v2") -> Case:
-    """Case for ground-truth scenario ``scenario`` with IMU preset ``preset`` at ``seed``."""
+SIMULATED_ORIENTATIONS = ("adapter", "oracle", "causal")
+"""How a synthetic case's IMU reaches the camera frame (``synthetic_case(orientation=...)``)."""
+
+
+def synthetic_case(scenario: str, preset: str, seed: int, imu_fs: float = SYNTHETIC_FS, kinect: str = "v2",
+                   orientation: str = "adapter", occlusions: Sequence[tuple[float, float]] | None = None) -> Case:
+    """Case for ground-truth scenario ``scenario`` with IMU preset ``preset`` at ``seed``: the one
+    builder of simulated cases (the harness's, ``fusion_runner.simulated_case``'s and the fault cases').
+
+    orientation : how the replay gets the camera-frame linear acceleration (``Case.alignment``):
+
+        - ``"adapter"`` (the harness's): the offline AHRS adapter (``sensors.orientation.earth_frame_imu``),
+          its earth frame rotated to the true one by the chordal mean over all samples of
+          ``R_true R_estᵀ`` (``orientation_rotation``), pushed with ``push_imu_linear``;
+        - ``"oracle"``: the accelerometer rotated with the simulator's true orientation
+          (``ImuTruth.quat``), isolating the fusion from orientation errors (rotation = the camera pose's);
+        - ``"causal"``: the live pipeline's own AHRS on the raw readings with the ``"adapter"``
+          rotation (``FusionInputs.earth_to_camera``), as ``limbtrack fuse``/``live`` replay the
+          same samples written to files (``tests/test_replay_cases.py``).
+
+        Rests come from the zero-velocity detector on the raw readings in every mode (the replay's
+        causal detector; the offline adapter's flags for the offline methods), never from the truth.
+    occlusions : Kinect occlusion intervals (s); default the scenario's own.
+    """
+    if orientation not in SIMULATED_ORIENTATIONS:
+        raise ValueError(f"orientation: expected one of {', '.join(SIMULATED_ORIENTATIONS)}, got {orientation!r}")
     sc = make_scenario(scenario, seed=seed)
+    occ = tuple(sc.occlusions if occlusions is None else (tuple(map(float, o)) for o in occlusions))
     imu, imu_truth = simulate_imu(sc.motion, preset=preset, fs=imu_fs, seed=seed)
-    joints, kin_truth = simulate_kinect(sc.motion, preset=kinect, occlusions=sc.occlusions, seed=seed)
+    joints, kin_truth = simulate_kinect(sc.motion, preset=kinect, occlusions=occ, seed=seed)
     earth = earth_frame_imu(imu)
     pose = default_camera_pose()
-    rotation = np.asarray(pose.rotation) @ orientation_rotation(np.asarray(imu_truth.quat), np.asarray(earth.quat))
-    inputs, tracks = _imu_tracks(earth, imu.fs, joints, rotation, kin_truth.latency, recording=imu)
+    if orientation == "oracle":
+        lin_acc = rotate(np.asarray(imu_truth.quat), np.asarray(imu.acc)) - np.array([0.0, 0.0, STANDARD_GRAVITY])
+        earth = replace(earth, lin_acc=lin_acc)
+        rotation, how = np.asarray(pose.rotation), "true-orientation"
+    else:
+        rotation = np.asarray(pose.rotation) @ orientation_rotation(np.asarray(imu_truth.quat), np.asarray(earth.quat))
+        how = "oracle-orientation" + (", causal AHRS" if orientation == "causal" else "")
+    inputs, tracks = _imu_tracks(earth, imu.fs, joints, rotation, kin_truth.latency, recording=imu,
+                                 causal_orientation=orientation == "causal")
     return Case(
         scenario=f"{scenario}-{preset}", seed=seed, group="synthetic", inputs=inputs, imu_tracks=tracks,
         truth_t=np.asarray(sc.motion.t), truth_pos=pose.to_camera(sc.motion.pos), dense_truth=True,
-        occlusions=tuple(sc.occlusions), artefact=_artefact_of(kin_truth), alignment="oracle-orientation",
+        occlusions=occ, artefact=_artefact_of(kin_truth), alignment=how,
         description=f"{sc.description}; IMU {preset} at {imu_fs:g} Hz, Kinect {kinect}",
         extras={"rests": tuple(sc.rests), "kinect_truth_t": np.asarray(kin_truth.t)},
     )
@@ -368,8 +407,12 @@ def holdout_stretches(t: np.ndarray, seed: int, n: int = 2, length: float = HOLD
     return tuple((lo + p * step, lo + p * step + length) for p in picks)
 
 
-UTD_ROBUST_PARAMS = {"meas_std": 0.02, "accel_std": 2.0, "bias_walk": 0.5, "rotation_std0": 0.3,
-                     "gate_probability": 0.999999}
+UTD_MAX_OFFSET = 0.2
+"""s, the calibration's offset search on a UTD-MHAD trial, ±0.2 s about the shared start: the
+streams share start and end, but the Kinect v1 skeleton lags its capture by tens of ms and the
+trials' offsets found by the windowed fit spread over about ±0.1 s."""
+
+UTD_ROBUST_PARAMS = {"meas_std": 0.02, "accel_std": 2.0, "bias_walk": 0.5, "gate_probability": 0.999999}
 """``RobustFusion`` noise levels for UTD-MHAD's sensors (``Case.extras["robust_params"]``):
 
 - ``meas_std`` 20 mm: Kinect v1 skeleton jitter. The wrist's second difference between frames,
@@ -378,8 +421,8 @@ UTD_ROBUST_PARAMS = {"meas_std": 0.02, "accel_std": 2.0, "bias_walk": 0.5, "rota
 - ``accel_std`` 2 m/s²: the camera-frame acceleration's error after the rotation error and bias
   states: a 50 Hz MPU-9150 through an AHRS without rests (a few degrees of tilt, ~20 m/s² peaks);
 - ``bias_walk`` 0.5 m/s^2.5: the earth-frame bias turns with the wrist (tilt residue of gravity);
-- ``rotation_std0`` 0.3 rad: the rotation of a 3-5 s trial is poorly determined (the calibration
-  flags most of them and the harness falls back to a Kabsch fit);
+- ``rotation_std0`` is not a constant: each case takes the calibration's own stated uncertainty
+  (the largest of its three principal-axis standard deviations, ``RotationFit.angle_std``);
 - ``gate_probability`` 1 - 1e-6: the jitter is heavy-tailed (with 0.999 the gate rejected ~15 % of
   the frames);
 Chosen on the shipped UTD-MHAD trials (a coarse grid of two values each, 2 seeds); the same
@@ -402,19 +445,21 @@ def utd_case(stem: str, seed: int, n_holdouts: int = 2) -> Case:
     truth_pos = positions[held, j, :].copy()
     positions[held, j, :] = np.nan
     kept = JointStream(t=t, positions=positions, joints=joints.joints, state=state, name=f"{stem} with hold-outs")
-    calibrated = calibration_rotation(earth, kept)  # on the kept samples only: the held-out ones are the truth
-    if calibrated is not None:
-        rotation, how = calibrated
-    else:
-        rotation, how = kinect_acceleration_rotation(earth, kept), "kinect-acceleration"
-    inputs, tracks = _imu_tracks(earth, imu.fs, kept, rotation, 0.0, recording=imu, causal_orientation=True)
+    # the calibration on the kept samples only (the held-out ones are the truth): without rests
+    # it is the windowed displacement fit, offset and rotation (sensors.calibration.calibrate_by_windows)
+    cal = calibrate_imu_to_kinect(earth, kept, joint=JOINT, max_offset=UTD_MAX_OFFSET)
+    how = f"calibration ({cal.domain}, offset {cal.offset:+.3f} s" + (f"; flagged: {'; '.join(cal.problems)})" if cal.problems else ")")
+    earth = replace(earth, t=np.asarray(earth.t) + cal.offset)  # IMU times on the Kinect's clock
+    imu = replace(imu, t=np.asarray(imu.t) + cal.offset)
+    inputs, tracks = _imu_tracks(earth, imu.fs, kept, cal.rotation, 0.0, recording=imu, causal_orientation=True)
+    params = dict(UTD_ROBUST_PARAMS, rotation_std0=float(np.max(cal.frame.angle_std)))
     artefact = np.where(held, LOST, CLEAN).astype(np.uint8)
     return Case(
         scenario=f"utd-{stem}", seed=seed, group="real", inputs=inputs, imu_tracks=tracks,
         truth_t=t[held], truth_pos=truth_pos, dense_truth=False, occlusions=stretches, artefact=artefact,
         alignment=how,
         description=f"UTD-MHAD {stem}: real IMU (50 Hz) and Kinect v1 (~19 fps), {len(stretches)} held-out stretch(es) of {HOLDOUT_S:g} s",
-        extras={"robust_params": dict(UTD_ROBUST_PARAMS)},
+        extras={"robust_params": params},
     )
 
 
@@ -488,6 +533,6 @@ def build_case(scenario: str, seed: int) -> Case:
     return HARNESS_SCENARIOS[scenario][1](int(seed))
 
 
-__all__ = ["Case", "HARNESS_SCENARIOS", "DEFAULT_SCENARIOS", "SCENARIO_GROUPS", "build_case", "resolve_scenarios",
-           "synthetic_case", "broad_case", "utd_case", "holdout_stretches", "orientation_rotation",
+__all__ = ["Case", "HARNESS_SCENARIOS", "DEFAULT_SCENARIOS", "SCENARIO_GROUPS", "SIMULATED_ORIENTATIONS", "build_case",
+           "resolve_scenarios", "synthetic_case", "broad_case", "utd_case", "holdout_stretches", "orientation_rotation",
            "kinect_acceleration_rotation", "chordal_mean_rotation"]

@@ -84,7 +84,7 @@ A result that fails a quality check carries the reasons in ``problems``;
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -119,7 +119,22 @@ reach-return fused with its calibration (bound 3-4 deg) stays within the 2 cm RM
 known-rotation run (tests/test_fuse_cli.py). ``MAX_ROTATION_ERROR_DEG`` remains the calibration's own target."""
 ERROR_CONFIDENCE = 0.95
 """Probability behind the rotation error bound (``RotationFit.angle_bound``)."""
-DOMAINS = ("auto", "acceleration", "velocity", "position")
+DOMAINS = ("auto", "acceleration", "velocity", "position", "window")
+WINDOW_S = 1.0
+"""s, length of the windows of the windowed displacement fit (``domain="window"``): long enough
+that the arm's acceleration shape within a window outweighs the Kinect's jitter, short enough
+that the double-integrated IMU's slow error (tilt residue, bias) stays small within one. Chosen on
+the shipped UTD-MHAD right-wrist trials (0.4, 0.7 and 1.0 s tried, 1.0 best)."""
+WINDOW_LAG_STEP = 0.02
+"""s, step of the window fit's lag scan (refined by a parabola through the best three)."""
+WINDOW_STRIDE_S = 0.1
+"""s, spacing of the windows' starts: windows overlap, so a frame serves in about
+``WINDOW_S / WINDOW_STRIDE_S`` of them (the fit's effective sample count is divided by that)."""
+MIN_WINDOW_MOTION = 3.0
+"""The window fit's motion check: the Kinect's windowed displacement RMS must exceed this many
+times the joint's frame-to-frame jitter, or the result is flagged as too little motion."""
+MAIN_LOBE_S = 0.1
+"""s, half-width of the lag scan's main lobe for its ``margin``."""
 LOW_FREQUENCY_DOF_PER_SEGMENT = 2.0
 """Independent values per motion segment of the position fit's slowly varying residual (the ZUPT
 displacement's own error, which the linear velocity-drift removal pins to zero at both of the
@@ -276,6 +291,27 @@ def calibrate_imu_to_kinect(
     if acc_bias_std is not None and not (np.isfinite(acc_bias_std) and acc_bias_std > 0):
         raise ValueError(f"acc_bias_std: must be a positive number of m/s² or None (no bias fit), got {acc_bias_std}")
     earth = imu if isinstance(imu, EarthFrameImu) else earth_frame_imu(imu, bias_response=acc_bias_std is not None)
+    if domain == "window" or (domain == "auto" and not _bounded_motion(earth.rest)):
+        if domain == "window":
+            return calibrate_by_windows(earth, joints, joint=joint, initial_offset=initial_offset, max_offset=max_offset,
+                                        acc_bias_std=acc_bias_std, max_rotation_error_deg=max_error, **rot_q)
+        try:  # without rests "auto" weighs the window fit against the acceleration fit
+            window = calibrate_by_windows(earth, joints, joint=joint, initial_offset=initial_offset,
+                                          max_offset=max_offset, acc_bias_std=acc_bias_std,
+                                          max_rotation_error_deg=max_error, **rot_q)
+        except ValueError:
+            window = None  # the acceleration fit's own checks name the problem
+        try:
+            accel = calibrate_imu_to_kinect(earth, joints, joint=joint, initial_offset=initial_offset,
+                                            max_offset=max_offset, dt=dt, cutoff=cutoff, min_motion=min_motion,
+                                            signal=signal, acc_bias_std=acc_bias_std, domain="acceleration",
+                                            max_rotation_error_deg=max_error, **time_q, **rot_q)
+        except ValueError as err:
+            if window is None:
+                raise
+            return replace(window, domain_reason=f"window: no motion between two rests, and the acceleration fit "
+                                                 f"failed ({err})")
+        return accel if window is None else _better_of(accel, window)
     pos = tracked_positions(joints, joint)
     if np.sum(np.all(np.isfinite(pos), axis=1)) < 8:
         raise ValueError(f"calibrate_imu_to_kinect: joint {joint!r} is tracked in fewer than 8 frames; nothing to align")
@@ -372,6 +408,15 @@ def calibrate_imu_to_kinect(
 _BOUND_PROBLEM = "rotation error bound"
 
 
+def _better_of(accel: ImuKinectCalibration, window: ImuKinectCalibration) -> ImuKinectCalibration:
+    """Of the acceleration and the window calibration of one recording, the one whose rotation has
+    the smaller stated uncertainty (``angle_std_deg``), its ``domain_reason`` naming both."""
+    stds = {c.domain: (c.frame.angle_std_deg if c.frame is not None else np.inf) for c in (accel, window)}
+    best = accel if stds["acceleration"] <= stds["window"] else window
+    return replace(best, domain_reason=f"{best.domain}: no motion between two rests; stated uncertainty "
+                                       f"window {stds['window']:.2f} deg against acceleration {stds['acceleration']:.2f} deg")
+
+
 def _bounded_motion(rest: np.ndarray) -> bool:
     """True when at least one motion segment lies between two rests (what ZUPT velocity needs)."""
     return rest_intervals(np.asarray(rest, dtype=bool)).shape[0] >= 2
@@ -452,8 +497,179 @@ def _position_pairs(earth: EarthFrameImu, response: np.ndarray | None, t_kinect:
     return a[:, :3], b, regressors, segment
 
 
+def _double_integral(t: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """(N, C) trapezoidal double integral from the first sample of ``values`` (N, C) on ``t`` (N,) s."""
+    dt = np.diff(t)[:, None]
+    vel = np.concatenate([np.zeros((1, values.shape[1])), np.cumsum(0.5 * (values[1:] + values[:-1]) * dt, axis=0)])
+    return np.concatenate([np.zeros((1, values.shape[1])), np.cumsum(0.5 * (vel[1:] + vel[:-1]) * dt, axis=0)])
+
+
+def _window_pairs(earth: EarthFrameImu, response: np.ndarray | None, t_kinect: np.ndarray, pos: np.ndarray,
+                  offset: float, window: float = WINDOW_S, stride: float = WINDOW_STRIDE_S,
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray]:
+    """Pairs of the windowed displacement fit (``domain="window"``), which needs no rests.
+
+    The IMU's earth-frame linear acceleration is integrated twice from the first sample (no
+    zero-velocity anchor) and interpolated at the tracked Kinect frames shifted by ``offset``;
+    the frames are cut into consecutive windows of ``window`` s, and in each window both sides
+    lose their least-squares line in time (a position and a velocity per window: the integration's
+    unknown start and its drift, which a rotation cannot explain). What is left is the shape the
+    arm's acceleration gives the path within a window, in both frames. Returns IMU (K, 3) m (earth
+    frame), Kinect (K, 3) m (camera frame), regressors (K, 3, 3) (-J through the same operator;
+    None without a response) and the window index (K,)."""
+    t = np.asarray(earth.t, dtype=float)
+    stacked = [np.asarray(earth.lin_acc, dtype=float)]
+    if response is not None:
+        stacked += [-response[:, :, k] for k in range(3)]
+    imu_pos = _double_integral(t, np.concatenate(stacked, axis=1))
+    tracked = np.all(np.isfinite(pos), axis=1)
+    query = np.asarray(t_kinect, dtype=float) - offset
+    tracked &= (query >= t[0]) & (query <= t[-1])
+    if tracked.sum() < 3:
+        return np.zeros((0, 3)), np.zeros((0, 3)), None, np.zeros(0, dtype=int)
+    tq, zq = query[tracked], pos[tracked]
+    starts = np.arange(tq[0], tq[-1] - window + 0.5 * stride, stride) if tq[-1] - tq[0] > window else np.array([tq[0]])
+    a_out, b_out, seg_out = [], [], []
+    for w, start in enumerate(starts):
+        sel = (tq >= start) & (tq < start + window)
+        if sel.sum() < 4:
+            continue
+        tw = tq[sel]
+        basis = np.column_stack([np.ones_like(tw), tw - tw.mean()])
+        projector = np.eye(tw.size) - basis @ np.linalg.pinv(basis)
+        a = np.column_stack([np.interp(tw, t, imu_pos[:, k]) for k in range(imu_pos.shape[1])])
+        a_out.append(projector @ a)
+        b_out.append(projector @ zq[sel])
+        seg_out.append(np.full(tw.size, w))
+    if not a_out:
+        return np.zeros((0, 3)), np.zeros((0, 3)), None, np.zeros(0, dtype=int)
+    a, b, segment = np.concatenate(a_out), np.concatenate(b_out), np.concatenate(seg_out)
+    regressors = None if response is None else np.stack([a[:, 3 * (k + 1):3 * (k + 2)] for k in range(3)], axis=2)
+    return a[:, :3], b, regressors, segment
+
+
+def _window_motion(b: np.ndarray, window_id: np.ndarray, pos: np.ndarray) -> tuple[float, float]:
+    """(motion, jitter) m: RMS of the Kinect's windowed displacement ``b`` (K, 3), and the white
+    jitter of the tracked positions ``pos`` (M, 3), ``sqrt(mean |Δ²p|² / 6)`` (a white noise σ
+    gives 6σ² per second difference; the arm's own acceleration adds a little)."""
+    tracked = pos[np.all(np.isfinite(pos), axis=1)]
+    second = np.diff(tracked, n=2, axis=0)
+    jitter = float(np.sqrt(np.mean(np.sum(second**2, axis=1)) / 6.0)) if second.shape[0] else 0.0
+    return float(np.sqrt(np.mean(np.sum(b**2, axis=1)))) if b.shape[0] else 0.0, jitter
+
+
+def window_lag_scan(earth: EarthFrameImu, t_kinect: np.ndarray, pos: np.ndarray, initial_offset: float,
+                    max_offset: float, step: float = WINDOW_LAG_STEP, window: float = WINDOW_S) -> TimeOffset:
+    """The offset in ``initial_offset ± max_offset`` whose windowed displacement pairs
+    (``_window_pairs``) leave the smallest Wahba residual, the rotation refitted at every lag.
+
+    The residual of positions, not the correlation of accelerations: on a short trial the Kinect's
+    second difference is mostly jitter (7-28 mm at 19 fps is 10-40 m/s² after differencing
+    twice), its positions are not. The score per lag is the share of the Kinect's windowed
+    displacement the rotated IMU explains, ``1 - Σ|b - R a|² / Σ|b|²`` (reported as
+    ``TimeOffset.correlation``); the best lag is refined by a parabola through its neighbours.
+    ``margin`` is the peak minus the best score more than ``MAIN_LOBE_S`` away from it.
+    Returns a ``TimeOffset`` whose ``offset`` is absolute (``initial_offset`` included)."""
+    lags = initial_offset + np.arange(-max_offset, max_offset + 0.5 * step, step)
+    score = np.full(lags.size, np.nan)
+    for i, lag in enumerate(lags):
+        a, b, _, _ = _window_pairs(earth, None, t_kinect, pos, lag, window)
+        if a.shape[0] >= 10 and float(np.sum(b**2)) > 0:
+            u, _, vt = np.linalg.svd(b.T @ a)
+            rot = u @ np.diag([1.0, 1.0, np.sign(np.linalg.det(u @ vt))]) @ vt
+            score[i] = 1.0 - float(np.sum((b - a @ rot.T) ** 2)) / float(np.sum(b**2))
+    if not np.any(np.isfinite(score)):
+        raise ValueError("calibrate_by_windows: fewer than 10 tracked frames in windows of at least 4 frames at "
+                         "every lag; the recording is too short or too gappy to calibrate")
+    best = int(np.nanargmax(score))
+    offset = float(lags[best])
+    if 0 < best < lags.size - 1 and np.all(np.isfinite(score[best - 1:best + 2])):
+        s0, s1, s2 = score[best - 1:best + 2]
+        curvature = s0 - 2 * s1 + s2
+        if curvature < 0:
+            offset += 0.5 * step * (s0 - s2) / curvature
+    far = np.abs(lags - lags[best]) > MAIN_LOBE_S
+    margin = float(score[best] - np.nanmax(score[far])) if np.any(far & np.isfinite(score)) else 1.0 + float(score[best])
+    at_edge = best in (0, lags.size - 1)
+    problems = []
+    if at_edge:
+        problems.append(f"the best lag lies at the edge of the {initial_offset:g} ± {max_offset:g} s search: widen max_offset")
+    t_imu = np.asarray(earth.t, dtype=float)
+    inside = np.asarray(t_kinect, dtype=float)[np.all(np.isfinite(pos), axis=1)] - offset
+    inside = inside[(inside >= t_imu[0]) & (inside <= t_imu[-1])]
+    overlap = float(np.ptp(inside)) if inside.size else 0.0
+    return TimeOffset(offset=offset, peak=float(score[best]), margin=margin, at_edge=at_edge, overlap=overlap,
+                      lags=lags, correlation=score, problems=tuple(problems))
+
+
+def calibrate_by_windows(
+    imu: ImuRecording | EarthFrameImu,
+    joints: JointStream,
+    joint: str = "WristRight",
+    initial_offset: float = 0.0,
+    max_offset: float = 0.2,
+    acc_bias_std: float | None = ACC_BIAS_STD,
+    window: float = WINDOW_S,
+    max_rotation_error_deg: float = MAX_ROTATION_ERROR_DEG,
+    **rot_q: float,
+) -> ImuKinectCalibration:
+    """Offset and rotation from the windowed displacement fit (``domain="window"``), which needs
+    no rests: what ``calibrate_imu_to_kinect`` does with ``domain="auto"`` on a recording without
+    a motion between two rests (UTD-MHAD's 3-5 s trials).
+
+    1. the offset from ``window_lag_scan`` (positions, not differentiated Kinect noise);
+    2. at that offset, Wahba's problem on ``_window_pairs`` (each ``window`` s window of tracked
+       frames loses its own position and velocity), jointly with the accelerometer bias when the
+       earth frame carries its response, with the effective sample count of ``_position_fit``
+       (windows in place of motion segments);
+    3. the rotation error bound at ``ERROR_CONFIDENCE`` against ``max_rotation_error_deg``.
+
+    Parameters as ``calibrate_imu_to_kinect``; ``window`` s (``WINDOW_S``); ``rot_q``:
+    ``min_condition``, ``max_angle_std_deg``. On the shipped UTD-MHAD right-wrist trials (31
+    trials x 5 seeds of the harness's held-out stretches, ``benchmarks/real_fusion.py``) the
+    windowed fit's rotation took ``robust`` from 1.07x to 0.7x the error of holding the last
+    Kinect sample. Raises ``ValueError`` when the joint is tracked in too few frames.
+    """
+    earth = imu if isinstance(imu, EarthFrameImu) else earth_frame_imu(imu, bias_response=acc_bias_std is not None)
+    if not (np.isfinite(window) and window > 0):
+        raise ValueError(f"window: must be a positive number of seconds, got {window}")
+    pos = tracked_positions(joints, joint)
+    if np.sum(np.all(np.isfinite(pos), axis=1)) < 8:
+        raise ValueError(f"calibrate_by_windows: joint {joint!r} is tracked in fewer than 8 frames; nothing to align")
+    still = [name for name, values in (("the IMU's linear acceleration", np.asarray(earth.lin_acc)),
+                                       (f"joint {joint!r}", pos[np.all(np.isfinite(pos), axis=1)]))
+             if values.size == 0 or np.ptp(values, axis=0).max() == 0.0]
+    if still:
+        raise ValueError(f"calibrate_by_windows: {' and '.join(still)} never change(s): too little motion to "
+                         "calibrate; record several seconds of varied movement")
+    fit_t = window_lag_scan(earth, joints.t, pos, initial_offset, max_offset, window=window)
+    response = None
+    if acc_bias_std is not None and earth.acc_bias_response is not None:
+        response = np.asarray(earth.acc_bias_response, dtype=float)
+    w_e, w_c, w_reg, window_id = _window_pairs(earth, response, joints.t, pos, fit_t.offset, window)
+    frames = int(np.sum(np.all(np.isfinite(pos), axis=1)))
+    fit_r = _position_fit(w_e, w_c, w_reg, window_id, acc_bias_std if response is not None else None, rot_q,
+                          multiplicity=max(w_e.shape[0] / max(frames, 1), 1.0))
+    problems = list(fit_t.problems) + list(fit_r.problems)
+    motion, jitter = _window_motion(w_c, window_id, pos)
+    if motion < MIN_WINDOW_MOTION * jitter:
+        problems.insert(0, f"windowed joint displacement RMS {1e3 * motion:.1f} mm < {MIN_WINDOW_MOTION:g} x its "
+                           f"frame-to-frame jitter ({1e3 * jitter:.1f} mm): too little motion to calibrate")
+    bound = fit_r.angle_bound_deg(ERROR_CONFIDENCE)
+    if bound > max_rotation_error_deg:
+        problems.append(f"{_BOUND_PROBLEM} {bound:.1f} deg ({100 * ERROR_CONFIDENCE:g} %, window fit) > "
+                        f"{max_rotation_error_deg:g} deg: the data cannot guarantee the rotation to {max_rotation_error_deg:g} deg")
+    vector_r, mag_r = agreement(w_e @ fit_r.rotation.T, w_c)
+    return ImuKinectCalibration(offset=fit_t.offset, rotation=fit_r.rotation, time=fit_t, frame=fit_r,
+                                vector_r=vector_r, magnitude_r=mag_r, joint=joint, magnitude_time=None,
+                                problems=tuple(problems), acc_bias=fit_r.nuisance, acc_bias_std=fit_r.nuisance_std,
+                                domain="window", domain_reason="window: no motion between two rests, so the windowed "
+                                "displacement fit (no zero-velocity anchor needed)" if not _bounded_motion(earth.rest)
+                                else "window requested", fits={"window": fit_r})
+
+
 def _position_fit(a: np.ndarray, b: np.ndarray, regressors: np.ndarray | None, segment: np.ndarray,
-                  bias_std: float | None, rot_q: dict) -> RotationFit:
+                  bias_std: float | None, rot_q: dict, multiplicity: float = 1.0) -> RotationFit:
     """Wahba fit of the displacement pairs with an effective sample count from the residual.
 
     The Kinect's white joint noise makes one independent residual per frame; the ZUPT
@@ -463,13 +679,14 @@ def _position_fit(a: np.ndarray, b: np.ndarray, regressors: np.ndarray | None, s
     variance); the fit is repeated with ``effective_samples = s² / (s_w² / K + s_l² / M)``,
     M = ``LOW_FREQUENCY_DOF_PER_SEGMENT`` times the number of segments. A ZUPT error that
     dominates the residual (a movement whose rests the detector missed) thus widens the stated
-    uncertainty instead of hiding in it."""
+    uncertainty instead of hiding in it. ``multiplicity``: how many pairs share one Kinect frame
+    (overlapping windows, ``_window_pairs``); the effective count is divided by it."""
     def fit(n_eff: float) -> RotationFit:
         if regressors is None:
             return wahba_rotation(a, b, effective_samples=n_eff, **rot_q)
         return wahba_rotation(a, b, effective_samples=n_eff, regressors=regressors, regressor_std=bias_std, **rot_q)
 
-    first = fit(float(a.shape[0]))
+    first = fit(max(a.shape[0] / multiplicity, 2.0))
     corrected = a if first.nuisance is None else a + np.einsum("nkp,p->nk", regressors, first.nuisance)
     resid = b - corrected @ first.rotation.T
     same = segment[1:] == segment[:-1]
@@ -478,7 +695,7 @@ def _position_fit(a: np.ndarray, b: np.ndarray, regressors: np.ndarray | None, s
     low_dof = LOW_FREQUENCY_DOF_PER_SEGMENT * np.unique(segment).size
     if total <= 0:
         return first
-    n_eff = total / (white / a.shape[0] + (total - white) / low_dof)
+    n_eff = total / (white / a.shape[0] + (total - white) / low_dof) / multiplicity
     return fit(max(n_eff, 2.0))
 
 
@@ -530,6 +747,9 @@ def _pearson(x: np.ndarray, y: np.ndarray) -> float:
 __all__ = [
     "ImuKinectCalibration",
     "calibrate_imu_to_kinect",
+    "calibrate_by_windows",
+    "window_lag_scan",
+    "WINDOW_S",
     "aligned_accelerations",
     "agreement",
     "tracked_positions",

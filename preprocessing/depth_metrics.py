@@ -10,7 +10,6 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 from typing import Mapping
 
-import cv2
 import numpy as np
 
 from .depth_checks import RoiLike, check_same_shape, roi_mask
@@ -110,6 +109,8 @@ def outline_band(person_mask: np.ndarray, width_px: int = 4) -> np.ndarray:
     """Pixels within ``width_px`` of the boundary of the bool ``person_mask`` (rows, columns), on
     either side: the person's outline, where shadows and edge dropouts gather."""
     mask = np.asarray(person_mask, dtype=np.uint8)
+    import cv2  # here, not at module level: the live pipeline imports this package and never scores depth
+
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * width_px + 1, 2 * width_px + 1))
     return (cv2.dilate(mask, kernel) != 0) & (cv2.erode(mask, kernel, borderType=cv2.BORDER_REPLICATE) == 0)
 

@@ -45,8 +45,9 @@ from __future__ import annotations
 from collections import deque
 from dataclasses import dataclass
 
+import math
+
 import numpy as np
-from numba import njit
 
 STANDARD_GRAVITY = 9.80665
 """m/s², g of ``shoe_statistic`` when none is given, and ``estimate_rest_reference``'s fallback."""
@@ -188,65 +189,78 @@ def estimate_rest_reference(
     return float(np.median(np.linalg.norm(mean_acc[quiet], axis=1))), np.median(mean_gyr[quiet], axis=0)
 
 
-@njit(cache=True)
-def _step(state, s1, s2, g2, count, rate, dt, sig_a2, sig_g2, enter, leave, recover_len, recover_after,
-          recover_rotation):  # pragma: no cover - compiled
-    """One sample of the reference-carrying hysteresis (module docstring, step 1).
+class HysteresisState:
+    """The reference-carrying hysteresis of one stream (module docstring, step 1), one sample at a time.
 
-    ``state`` (11,) float, updated in place:
-    [rest, quiet_run, ref_count, u (3), ref_sum (3), motion_run, rotation since the last rest].
-    ``s1`` (3,), ``s2``, ``g2``, ``count``: the sample's window sums; ``rate`` (3,) its
-    bias-corrected angular rate (rad/s); ``dt`` (s) since the previous sample. Returns rest.
+    The arithmetic of ``zero_velocity_kernels.hysteresis_step`` (the batch form's compiled kernel)
+    on Python floats, in the same order, so its decisions and state are bit-identical to it
+    (``tests/test_replay_kernels.py``) without importing numba. State: ``rest`` (1.0 or 0.0),
+    ``quiet_run`` and ``motion_run`` (samples), ``ref_count`` (rest samples in the reference),
+    ``u`` (3,) m/s² reference specific force, ``ref_sum`` (3,) m/s² its running sum, ``rotation``
+    (rad turned since the last rest).
     """
-    u = state[3:6]
-    if state[2] == 0.0:  # no reference yet: the window's own mean (the test is then SHOE's)
-        for k in range(3):
-            u[k] = s1[k] / count
-    elif state[0] == 0.0:  # in motion: carry the reference with the gyroscope, du/dt = -ω × u
-        size = np.sqrt(u[0] ** 2 + u[1] ** 2 + u[2] ** 2)
-        c0 = rate[1] * u[2] - rate[2] * u[1]
-        c1 = rate[2] * u[0] - rate[0] * u[2]
-        c2 = rate[0] * u[1] - rate[1] * u[0]
-        u[0] -= dt * c0
-        u[1] -= dt * c1
-        u[2] -= dt * c2
-        state[10] += dt * np.sqrt(rate[0] ** 2 + rate[1] ** 2 + rate[2] ** 2)
-        norm = np.sqrt(u[0] ** 2 + u[1] ** 2 + u[2] ** 2)
-        for k in range(3):
-            u[k] *= size / norm
-    gyro_term = g2 / sig_g2
-    norm_s1_sq = s1[0] ** 2 + s1[1] ** 2 + s1[2] ** 2
-    shoe = ((s2 - norm_s1_sq / count) / sig_a2 + gyro_term) / count
-    uu = u[0] ** 2 + u[1] ** 2 + u[2] ** 2
-    ref = ((s2 - 2.0 * (u[0] * s1[0] + u[1] * s1[1] + u[2] * s1[2]) + count * uu) / sig_a2 + gyro_term) / count
-    state[1] = state[1] + 1.0 if shoe < enter else 0.0
-    state[9] = 0.0 if state[0] == 1.0 else state[9] + 1.0
-    if state[0] == 1.0:
-        if ref >= leave:
-            state[0] = 0.0
-    elif ref < enter or (state[1] >= recover_len and (state[9] >= recover_after or state[10] >= recover_rotation)):
-        state[0] = 1.0
-        state[2] = 0.0
-        state[10] = 0.0
-        for k in range(3):
-            state[6 + k] = 0.0
-    if state[0] == 1.0:  # the reference is the mean specific force over this rest
-        state[2] += 1.0
-        for k in range(3):
-            state[6 + k] += s1[k] / count
-            u[k] = state[6 + k] / state[2]
-    return state[0] == 1.0
 
+    __slots__ = ("rest", "quiet_run", "ref_count", "u0", "u1", "u2", "r0", "r1", "r2", "motion_run", "rotation")
 
-@njit(cache=True)
-def _hysteresis(s1, s2, g2, count, rate, dt, sig_a2, sig_g2, enter, leave, recover_len, recover_after,
-                recover_rotation):  # pragma: no cover - compiled
-    state = np.zeros(11)
-    out = np.zeros(count.size, dtype=np.bool_)
-    for i in range(count.size):
-        out[i] = _step(state, s1[i], s2[i], g2[i], count[i], rate[i], dt[i], sig_a2, sig_g2,
-                       enter, leave, recover_len, recover_after, recover_rotation)
-    return out
+    def __init__(self) -> None:
+        self.rest = self.quiet_run = self.ref_count = self.motion_run = self.rotation = 0.0
+        self.u0 = self.u1 = self.u2 = self.r0 = self.r1 = self.r2 = 0.0
+
+    def step(self, s1, s2: float, g2: float, count: float, rate, dt: float, sig_a2: float, sig_g2: float,
+             enter: float, leave: float, recover_len: float, recover_after: float, recover_rotation: float) -> bool:
+        """One sample: window sums ``s1`` (3,) m/s², ``s2`` m²/s⁴, ``g2`` rad²/s², ``count``; the
+        sample's bias-corrected rate (3,) rad/s; ``dt`` s since the previous sample; the settings
+        of ``_settings``. Returns rest."""
+        s10, s11, s12 = float(s1[0]), float(s1[1]), float(s1[2])
+        if self.ref_count == 0.0:  # no reference yet: the window's own mean (the test is then SHOE's)
+            u0, u1, u2 = s10 / count, s11 / count, s12 / count
+        elif self.rest == 0.0:  # in motion: carry the reference with the gyroscope, du/dt = -ω × u
+            u0, u1, u2 = self.u0, self.u1, self.u2
+            w0, w1, w2 = float(rate[0]), float(rate[1]), float(rate[2])
+            size = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+            c0 = w1 * u2 - w2 * u1
+            c1 = w2 * u0 - w0 * u2
+            c2 = w0 * u1 - w1 * u0
+            u0 -= dt * c0
+            u1 -= dt * c1
+            u2 -= dt * c2
+            self.rotation += dt * math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+            norm = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+            u0 *= size / norm
+            u1 *= size / norm
+            u2 *= size / norm
+        else:
+            u0, u1, u2 = self.u0, self.u1, self.u2
+        gyro_term = g2 / sig_g2
+        norm_s1_sq = s10 * s10 + s11 * s11 + s12 * s12
+        shoe = ((s2 - norm_s1_sq / count) / sig_a2 + gyro_term) / count
+        uu = u0 * u0 + u1 * u1 + u2 * u2
+        ref = ((s2 - 2.0 * (u0 * s10 + u1 * s11 + u2 * s12) + count * uu) / sig_a2 + gyro_term) / count
+        self.quiet_run = self.quiet_run + 1.0 if shoe < enter else 0.0
+        self.motion_run = 0.0 if self.rest == 1.0 else self.motion_run + 1.0
+        if self.rest == 1.0:
+            if ref >= leave:
+                self.rest = 0.0
+        elif ref < enter or (self.quiet_run >= recover_len
+                             and (self.motion_run >= recover_after or self.rotation >= recover_rotation)):
+            self.rest = 1.0
+            self.ref_count = 0.0
+            self.rotation = 0.0
+            self.r0 = self.r1 = self.r2 = 0.0
+        if self.rest == 1.0:  # the reference is the mean specific force over this rest
+            self.ref_count += 1.0
+            self.r0 += s10 / count
+            self.r1 += s11 / count
+            self.r2 += s12 / count
+            u0, u1, u2 = self.r0 / self.ref_count, self.r1 / self.ref_count, self.r2 / self.ref_count
+        self.u0, self.u1, self.u2 = u0, u1, u2
+        return self.rest == 1.0
+
+    def as_array(self) -> np.ndarray:
+        """(11,) the state in the kernel's layout: [rest, quiet_run, ref_count, u (3), ref_sum (3),
+        motion_run, rotation]."""
+        return np.array([self.rest, self.quiet_run, self.ref_count, self.u0, self.u1, self.u2,
+                         self.r0, self.r1, self.r2, self.motion_run, self.rotation])
 
 
 def _runs(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -325,7 +339,9 @@ def detect_zero_velocity(
         raise ValueError(f"t: expected shape ({acc.shape[0]},), got {np.shape(t)}")
     dt[0] = 1.0 / fs
     s1, s2, g2, count = _sums(acc, rate, settings.half_window(fs))
-    rest = _hysteresis(s1, s2, g2, count, np.ascontiguousarray(rate), dt, *_settings(fs, settings))
+    from .zero_velocity_kernels import hysteresis  # numba, imported by the batch form only
+
+    rest = hysteresis(s1, s2, g2, count, np.ascontiguousarray(rate), dt, *_settings(fs, settings))
     m1, m2, m3 = settings.run_lengths(fs)
     return _erode_rest(_drop_short_rest(_fill_short_motion(rest, m1), m2), m3)
 
@@ -391,7 +407,7 @@ class ZeroVelocityDetector:
         self._acc_ring = np.zeros((2 * self._w, 3))
         self._rate_ring = np.zeros((2 * self._w, 3))
         self._received = 0
-        self._state = np.zeros(11)
+        self._state = HysteresisState()
         # stage 1 (fill short motion)
         self._seen_rest = False
         self._motion_pending = 0
@@ -418,8 +434,8 @@ class ZeroVelocityDetector:
         acc_window, rate_window = self._window()
         a = acc_window[lo:]
         w = rate_window[lo:]
-        rest = _step(self._state, a.sum(axis=0), float(np.einsum("ij,ij->", a, a)), float(np.einsum("ij,ij->", w, w)),
-                     float(a.shape[0]), rate_window[centre], 1.0 / self.fs, *self._settings)
+        rest = self._state.step(a.sum(axis=0), float(np.einsum("ij,ij->", a, a)), float(np.einsum("ij,ij->", w, w)),
+                                float(a.shape[0]), rate_window[centre], 1.0 / self.fs, *self._settings)
         self._stage1(bool(rest))
 
     def _stage1(self, rest: bool) -> None:
@@ -554,7 +570,7 @@ class ZeroLagRestDetector:
         self._acc_ring = np.zeros((2 * self._w, 3))
         self._rate_ring = np.zeros((2 * self._w, 3))
         self._received = 0
-        self._state = np.zeros(11)
+        self._state = HysteresisState()
         self._quiet_run = 0  # samples of the current quiet run (flickers shorter than min_motion kept)
         self._gap = 0  # non-quiet samples since the last quiet one
 
@@ -565,8 +581,8 @@ class ZeroLagRestDetector:
         end = (self._received - 1) % self._w + 1 + self._w
         a = self._acc_ring[end - size:end]
         w = self._rate_ring[end - size:end]
-        quiet = bool(_step(self._state, a.sum(axis=0), float(np.einsum("ij,ij->", a, a)),
-                           float(np.einsum("ij,ij->", w, w)), float(size), rate, 1.0 / self.fs, *self._settings))
+        quiet = self._state.step(a.sum(axis=0), float(np.einsum("ij,ij->", a, a)),
+                                 float(np.einsum("ij,ij->", w, w)), float(size), rate, 1.0 / self.fs, *self._settings)
         if quiet:
             self._quiet_run = self._quiet_run + 1 if self._gap < max(self._m1, 1) else 1
             self._gap = 0

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import cv2
 import numpy as np
 
 from ._files import existing_file, mat_variable, numeric_array, read_mat
@@ -88,6 +87,8 @@ def read_png16(path: str | Path) -> np.ndarray:
     if kind.startswith("a PNG") and not png_is_complete(path):  # told before libpng prints its own error
         raise ValueError(f"{path}: the PNG is truncated and cannot be decoded (its data stop before the closing IEND chunk, after "
                          f"{path.stat().st_size} bytes); copy it again from its source")
+    import cv2  # here, not at module level: importing the loaders (the live pipeline does) skips OpenCV
+
     image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
     if image is None:
         what = "a PNG whose data are cut short (truncated)" if kind.startswith("a PNG") else kind

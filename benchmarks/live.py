@@ -13,16 +13,19 @@ white noise (BMI160-like, 0.02 m/s², 0.002 rad/s), the Kinect the position plus
    estimator alone (``GatedKalman``: one predict per IMU sample, one update per Kinect frame),
    so the ratio shows what the pipeline (guards, rest detector, AHRS, ZUPT track, queues) adds.
 2. Latency of a Kinect frame, from its push to its fused output: the compute (wall time of its
-   own processing, p50/p99/max) and the stream wait (the rest detector's delay the frame waits
-   for, ``LiveTracker.delay_s``, and the wait for the next IMU sample, whose output carries the
-   frame); the same with ``kinect_outputs=True`` (each frame fused at arrival with an output of
-   its own); and of an IMU sample: the wall time of a ``push_imu`` call.
+   own processing, p50/p99/max) and the stream wait. By default (``kinect_outputs=True``) each
+   frame is fused at arrival and releases an output of its own: no wait. Beside it the same stream
+   with ``kinect_outputs=False`` (outputs at the IMU rate only: the frame waits for the next IMU
+   sample, whose output carries it). And of an IMU sample: the wall time of a ``push_imu`` call.
 3. Depth path: a rendered 512x424 frame (``sensors.depth_sim``) pushed with ``push_depth``
    (repair ``improved`` + lift + update) at 30 Hz with the IMU at 100 Hz: per-frame cost
    p50/p99/max and the real-time factor.
 4. Start-up: ``limbtrack live --speed 0`` as a subprocess on a 3-minute CSV recording (IMU
-   100 Hz, Kinect 30 Hz) with a calibration file: wall time including interpreter start-up and
-   imports, beside ``python -c pass`` and ``python -c "import limbtrack.tracking"`` in the same run.
+   100 Hz, Kinect 30 Hz) with a calibration file, with the CLI's default estimator (robust) and
+   with gated-kalman: wall time including interpreter start-up and imports, beside ``python -c
+   pass`` and ``python -c "import limbtrack.tracking"`` in the same run, and which of numba,
+   OpenCV, matplotlib and pandas the live command's modules import (no numba cache is involved
+   when numba is not imported).
 5. Memory over ``--hours`` of stream (RSS from /proc/self/statm, after 5 stream minutes and at the
    end): growth per hour of stream.
 
@@ -111,7 +114,7 @@ def estimator_alone(evs, imu_fs: float) -> float:
 def cost_and_rtf(seconds: float) -> None:
     print(f"\n### 1. Cost and real-time factor, skeleton path ({seconds:g} s of stream, Kinect 30 Hz, CPU time)")
     print(f"{'IMU Hz':>7}{'us/IMU sample':>15}{'RTF':>9}{'anchor us':>11}{'x anchor':>10}")
-    warm = LiveTracker(Calibration.given(fs=100.0))  # compile the detector's numba step before timing
+    warm = LiveTracker(Calibration.given(fs=100.0))  # first calls (imports done inside, caches) before timing
     push_all(warm, events(0.0, 2.0, 100.0, 30.0, np.random.default_rng(0)))
     for fs in (100.0, 200.0, 1000.0):
         evs = events(0.0, seconds, fs, 30.0, np.random.default_rng(1))
@@ -128,7 +131,7 @@ def cost_and_rtf(seconds: float) -> None:
 def latency(seconds: float) -> tuple[float, float, float]:
     print(f"\n### 2. Latency, skeleton path (IMU 100 Hz, Kinect 30 Hz, {seconds:g} s)")
     evs = events(0.0, seconds, 100.0, 30.0, np.random.default_rng(2))
-    tracker = LiveTracker(Calibration.given(fs=100.0), record_kinect=True)
+    tracker = LiveTracker(Calibration.given(fs=100.0), record_kinect=True, kinect_outputs=False)
     imu_walls: list[float] = []
     push_all(tracker, evs, imu_walls)
     compute = np.array([r.compute for r in tracker.kinect_records])
@@ -136,17 +139,19 @@ def latency(seconds: float) -> tuple[float, float, float]:
     p = lambda x, q: float(np.percentile(x, q))
     print(f"Kinect frame compute: p50 {1e3 * p(compute, 50):.3f} ms, p99 {1e3 * p(compute, 99):.3f} ms, "
           f"max {1e3 * compute.max():.3f} ms")
-    print(f"Kinect frame stream wait (rest detector delay {tracker.delay_s:.2f} s): p50 {1e3 * p(wait, 50):.1f} ms, "
+    print(f"kinect_outputs=False (IMU-rate outputs only): Kinect frame compute as above; stream wait "
+          f"(rest detector delay {tracker.delay_s:.2f} s, then the next IMU sample): p50 {1e3 * p(wait, 50):.1f} ms, "
           f"p99 {1e3 * p(wait, 99):.1f} ms; total p99 {1e3 * p(wait + compute, 99):.1f} ms")
     w = np.array(imu_walls)
     print(f"push_imu call (an IMU sample in, its step out {tracker.delay_s:.2f} s of stream later): p50 "
           f"{1e3 * p(w, 50):.3f} ms, p99 {1e3 * p(w, 99):.3f} ms, max {1e3 * w.max():.3f} ms")
-    eager = LiveTracker(Calibration.given(fs=100.0), record_kinect=True, kinect_outputs=True)
+    eager = LiveTracker(Calibration.given(fs=100.0), record_kinect=True)  # the default: kinect_outputs=True
     push_all(eager, evs)
     e_wait = np.array([r.wait for r in eager.kinect_records])
     e_total = e_wait + np.array([r.compute for r in eager.kinect_records])
-    print(f"with kinect_outputs (each frame fused at arrival with an output of its own): stream wait p99 "
-          f"{1e3 * p(e_wait, 99):.1f} ms; total p50 {1e3 * p(e_total, 50):.3f} ms, p99 {1e3 * p(e_total, 99):.3f} ms")
+    print(f"default (kinect_outputs=True: each frame fused at arrival with an output of its own): stream wait p99 "
+          f"{1e3 * p(e_wait, 99):.1f} ms; total p50 {1e3 * p(e_total, 50):.3f} ms, p99 {1e3 * p(e_total, 99):.3f} ms, "
+          f"max {1e3 * e_total.max():.3f} ms")
     return p(compute, 99), p(wait + compute, 99), p(e_total, 99)
 
 
@@ -179,7 +184,7 @@ def depth_path(seconds: float) -> float:
     return float(np.percentile(c, 99))
 
 
-def startup(minutes: float = 3.0) -> float:
+def startup(minutes: float = 3.0) -> dict[str, float]:
     from limbtrack.sensors import ImuRecording, JointStream, write_csv
 
     print(f"\n### 4. Start-up included: limbtrack live --speed 0 on a {minutes:g}-minute CSV recording (wall time)")
@@ -204,12 +209,19 @@ def startup(minutes: float = 3.0) -> float:
 
         t_pass = wall([sys.executable, "-c", "pass"])
         t_import = wall([sys.executable, "-c", "import limbtrack.tracking"])
-        t_live = wall([sys.executable, "-m", "limbtrack.evaluation.cli", "live", "--imu", str(d / "imu.csv"), "--kinect",
-                       str(d / "kinect.csv"), "--calibration", str(d / "cal.json"), "--speed", "0",
-                       "--status-every", "0", "--out", str(d / "out.csv")])
-    rtf = seconds / t_live
-    print(f"python -c pass {t_pass:.2f} s; import limbtrack.tracking {t_import:.2f} s; live {t_live:.2f} s "
-          f"-> real-time factor {rtf:.0f}x ({seconds:g} s of recording)")
+        probe = ("import sys, limbtrack.tracking, limbtrack.evaluation.commands.live, limbtrack.evaluation.fusion_runner; "
+                 "print(' '.join(m for m in ('numba', 'cv2', 'matplotlib', 'pandas') if m in sys.modules) or 'none')")
+        imported = subprocess.run([sys.executable, "-c", probe], check=True, capture_output=True, text=True).stdout.strip()
+        rtf = {}
+        for estimator in ("robust", "gated-kalman"):
+            t_live = wall([sys.executable, "-m", "limbtrack.evaluation.cli", "live", "--imu", str(d / "imu.csv"), "--kinect",
+                           str(d / "kinect.csv"), "--calibration", str(d / "cal.json"), "--speed", "0",
+                           "--status-every", "0", "--estimator", estimator, "--out", str(d / "out.csv")])
+            rtf[estimator] = seconds / t_live
+            print(f"live --estimator {estimator}: {t_live:.2f} s -> real-time factor {rtf[estimator]:.0f}x "
+                  f"({seconds:g} s of recording)")
+    print(f"python -c pass {t_pass:.2f} s; import limbtrack.tracking {t_import:.2f} s; of numba, cv2, matplotlib, "
+          f"pandas the live command imports: {imported}")
     return rtf
 
 
@@ -253,15 +265,15 @@ def main() -> None:
     rtf = None if args.skip_startup else startup()
     growth = memory(max(args.hours, 0.1))
     print("\n### Targets")
-    print(f"Kinect -> output p99, skeleton: compute {1e3 * p99_compute:.3f} ms (target <= 2 ms: "
-          f"{'met' if p99_compute <= 2e-3 else 'NOT met'}); with the wait for the output that carries the frame "
-          f"{1e3 * p99_total:.1f} ms ({'met' if p99_total <= 2e-3 else 'NOT met'}); with kinect_outputs "
-          f"{1e3 * p99_eager:.3f} ms ({'met' if p99_eager <= 2e-3 else 'NOT met'})")
+    print(f"Kinect -> output p99, skeleton, default (kinect_outputs): {1e3 * p99_eager:.3f} ms (target <= 2 ms: "
+          f"{'met' if p99_eager <= 2e-3 else 'NOT met'}); with kinect_outputs=False, compute "
+          f"{1e3 * p99_compute:.3f} ms plus the wait for the next IMU output: {1e3 * p99_total:.1f} ms")
     print(f"Kinect -> output p99, depth: compute {1e3 * p99_depth:.2f} ms (target <= 8 ms: "
           f"{'met' if p99_depth <= 8e-3 else 'NOT met'}), plus the same wait")
     if rtf is not None:
-        print(f"replay real-time factor incl. start-up, 3-minute recording: {rtf:.0f}x (target >= 100x: "
-              f"{'met' if rtf >= 100 else 'NOT met'})")
+        for estimator, value in rtf.items():
+            print(f"replay real-time factor incl. start-up, 3-minute recording, {estimator}: {value:.0f}x "
+                  f"(target >= 100x: {'met' if value >= 100 else 'NOT met'})")
     print(f"memory growth {growth:+.2f} MB/h (target < 1 MB/h: {'met' if growth < 1.0 else 'NOT met'})")
 
 

@@ -110,7 +110,8 @@ def assess_track(t: np.ndarray, pos: np.ndarray, sigma: np.ndarray | None = None
             arm = [n for n in used if n.endswith(side.capitalize()) and n[:-len(side)] in ("Shoulder", "Elbow", "Wrist")]
             told = "estimated from the skeleton's second differences" if joint_sigma is None else "given"
             notes.append(f"angle spread: {n_draws} draws of white joint noise, 1-sigma ({told}) "
-                         + ", ".join(f"{n} {1000 * used[n]:.1f} mm" for n in arm))
+                         + ", ".join(f"{n} {1000 * used[n]:.1f} mm" if np.isfinite(used[n]) else
+                                     f"{n} not estimated (fewer than 5 tracked frames)" for n in arm))
     return Assessment(segmentation=seg, movements=table, notes=tuple(notes))
 
 

@@ -109,6 +109,22 @@ def test_skeleton_adds_angles_and_trunk(tmp_path, capsys):
     assert "WristRight 5.0 mm" in (tmp_path / "out2" / "report.md").read_text()
 
 
+def test_untracked_skeleton_gives_empty_angle_cells_and_no_nan_in_the_report(tmp_path, capsys):
+    fused_csv(tmp_path / "fused.csv", n=2)
+    t = np.arange(100) / 30.0
+    names = ("ShoulderRight", "ShoulderLeft", "SpineShoulder", "SpineBase", "ElbowRight", "WristRight")
+    positions = np.random.default_rng(0).normal(size=(100, len(names), 3))
+    write_csv(JointStream(t=t, positions=positions, joints=names, state=np.zeros((100, len(names)), np.int8)),
+              tmp_path / "skeleton.csv")  # no joint ever tracked
+    rc, _ = run(capsys, tmp_path / "fused.csv", "--out", tmp_path / "out", "--skeleton", tmp_path / "skeleton.csv",
+                "--draws", 3, "--no-figures")
+    assert rc == 0
+    table = pd.read_csv(tmp_path / "out" / "movements.csv")
+    assert table.elbow_flexion_rom_deg.isna().all() and table.elbow_flexion_rom_deg_std.isna().all()  # empty cells
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "nan" not in report.lower() and "not estimated (fewer than 5 tracked frames)" in report
+
+
 @pytest.mark.parametrize("extra, message", [(["--joint-sigma", "-1"], "--joint-sigma: a 1-sigma in mm >= 0"),
                                             (["--joint-sigma", "3"], "only with --skeleton")])
 def test_bad_joint_sigma_is_one_clear_line(tmp_path, capsys, extra, message):

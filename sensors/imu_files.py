@@ -7,7 +7,10 @@
 - ``utd-mhad``: a UTD-MHAD ``*_inertial.mat`` (its ``*_skeleton.mat`` is looked up beside it or
   in the sibling ``Skeleton`` folder: the loader reads both files of a trial);
 - ``skip``: the phone recording ``accgyro_*.mat`` of the Kinect+phone skip session (its
-  ``metadata_*.mat`` beside it), gyro interpolated onto the accelerometer's times.
+  ``metadata_*.mat`` beside it), acceleration and gyro linearly interpolated onto a uniform grid
+  at the acceleration's median rate (50 Hz) over the gyro's span (``skip_uniform_imu``): the phone
+  delivers stretches at 50 Hz and at 12.6 Hz, and the IMU integrators refuse a recording with
+  gaps. Over the slow stretches the grid carries no content above about 6 Hz.
 
 ``auto`` tells text from MATLAB by the first bytes (``sensors.file_kinds``) and the MATLAB kinds
 apart by their names (``*_inertial.mat``, ``accgyro_*.mat``, else BROAD). A format given that the
@@ -18,6 +21,10 @@ naming what the file is and the format to use.
 from __future__ import annotations
 
 from pathlib import Path
+
+import numpy as np
+
+from limbtrack.preprocessing.time_offset import resample_on_grid
 
 from .csv_io import read_csv
 from .file_kinds import binary_kind, is_mat_file
@@ -83,6 +90,16 @@ def skip_metadata_path(accgyro: Path) -> Path:
     return candidate
 
 
+def skip_uniform_imu(session) -> ImuRecording:
+    """The skip session's phone IMU (``SkipSession``) on a uniform grid at the acceleration's
+    median rate: acc (m/s²) and gyro (rad/s) linearly interpolated; t s from ``phone_start``."""
+    phone = session.imu_with_gyro_interpolated_onto_acc_times()
+    dt = 1.0 / round(session.acc.fs)
+    grid = resample_on_grid(phone.t, np.hstack([phone.acc, phone.gyr]), dt)
+    return ImuRecording(t=grid.t, acc=grid.values[:, :3], gyr=grid.values[:, 3:], fs=1.0 / dt,
+                        name=f"skip phone, uniform {1.0 / dt:g} Hz (interpolated)")
+
+
 def read_imu_file(path: str | Path, fmt: str = "auto") -> ImuRecording:
     """The IMU recording in ``path`` of format ``fmt`` (one of ``IMU_FORMATS``); see the module doc."""
     path = Path(path)
@@ -106,8 +123,8 @@ def read_imu_file(path: str | Path, fmt: str = "auto") -> ImuRecording:
         return load_broad(path)[0]
     if fmt == "utd-mhad":
         return load_utd_mhad(path, utd_mhad_skeleton_path(path))[0]
-    session = load_skip_session(metadata_path=skip_metadata_path(path), accgyro_path=path)
-    return session.imu_with_gyro_interpolated_onto_acc_times()
+    return skip_uniform_imu(load_skip_session(metadata_path=skip_metadata_path(path), accgyro_path=path))
 
 
-__all__ = ["IMU_FORMATS", "detect_imu_format", "read_imu_file", "utd_mhad_skeleton_path", "skip_metadata_path"]
+__all__ = ["IMU_FORMATS", "detect_imu_format", "read_imu_file", "skip_uniform_imu", "utd_mhad_skeleton_path",
+           "skip_metadata_path"]

@@ -134,7 +134,7 @@ def test_skip_session_fuses_the_trunk_imu_with_spine_base(skip_fused):
 
 def test_skip_session_auto_calibration_is_refused_with_the_reasons(tmp_path):
     line = one_error_line(run("fuse", "--format", "skip", "--imu", str(SKIP_IMU), "--out", str(tmp_path / "x.csv")), "fuse")
-    assert "unreliable" in line and "too little motion" in line and "--calibrate none --rotation" in line
+    assert "calibration is unreliable: " in line and "--calibrate none --rotation" in line
     assert not (tmp_path / "x.csv").exists()
 
 
@@ -148,3 +148,19 @@ def test_utd_mhad_finds_its_skeleton_and_csv_needs_both(tmp_path):
     assert fused.t[0] >= 0 and np.all(np.isfinite(fused.pos))
     line = one_error_line(run("fuse", "--imu", str(tmp_path / "imu.csv"), "--out", str(tmp_path / "y.csv")), "fuse")
     assert "--kinect: missing" in line and "joint CSV" in line
+
+
+def test_imu_track_reads_the_skip_session_on_a_uniform_grid(tmp_path):
+    # the phone delivers stretches at 50 Hz and at 12.6 Hz; imu-track integrates it on a 50 Hz grid
+    # over the gyro's span (naive: the phone on a skipping trunk has no still moment for zupt)
+    out = tmp_path / "skip.csv"
+    result = run("imu-track", str(SKIP_IMU), "--method", "naive", "--max-reach", "1e6", "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    track = read_csv(out)
+    phone = load_skip_session().imu_with_gyro_interpolated_onto_acc_times().t  # acc times inside the gyro's span
+    assert np.allclose(np.diff(track.t), 0.02, atol=1e-6)  # 1e-6: the CSV's 9 significant digits
+    # the grid covers the phone's span: its first and last points within one grid step of its ends
+    assert 0 <= track.t[0] - phone[0] < 0.02 and 0 <= phone[-1] - track.t[-1] < 0.02
+    line = one_error_line(run("imu-track", str(SKIP_IMU), "--out", str(tmp_path / "z.csv")), "imu-track")
+    assert "--method zupt needs a rest" in line and "limbtrack fuse" in line
+

@@ -76,7 +76,8 @@ def rest_problem(rest: np.ndarray, duration: float, method: str, threshold: floa
     """Why ``method`` cannot run on a recording of ``duration`` s with rests ``rest`` (N,) bool,
     in command-line terms, or None when the rests are not the problem."""
     settings = f"--rest-threshold {threshold:g}, --min-rest {min_rest:g}"
-    loosen = ("loosen the detector (e.g. --rest-threshold 20 or --min-rest 0.2) if the recording does hold a still "
+    looser = f"--rest-threshold {max(20.0, 4 * threshold):g} or --min-rest {min(0.2, min_rest / 2):g}"
+    loosen = (f"loosen the detector (e.g. {looser}) if the recording does hold a still "
               "moment; or fuse the IMU with Kinect joints (limbtrack fuse), which anchors the position; --method "
               "naive, a plain double integral without any anchor, runs but drifts metres within seconds (raise "
               "--max-reach to keep such a track)")

@@ -34,6 +34,7 @@ is skipped, and the raw sample still drives the rest detector.
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass
 
@@ -169,6 +170,10 @@ class CausalImuStage:
         self._check_mode("raw" if lin_acc is None else "linear")
         acc = np.array(acc, dtype=float)
         gyr = np.array(gyr, dtype=float)
+        if self.delay == 0 and not self._pending and not self._decided and (self._ahrs is not None or lin_acc is not None):
+            # the zero-lag detector past the start-up: the sample is decided and processed at once
+            # (what the queues below do for it, without them)
+            return [self._process(float(t), acc, gyr, lin_acc, bool(ok), track, self.detector.update(acc, gyr))]
         self._pending.append((float(t), acc, gyr, lin_acc, bool(ok), track))
         decision = self.detector.update(acc, gyr)
         if decision is not None:
@@ -207,7 +212,7 @@ class CausalImuStage:
             self._seen_rest = True
             self._motion_start = None
             self._rest_gyr = self._rest_gyr + gyr
-            self._rest_norm += float(np.linalg.norm(acc))
+            self._rest_norm += math.sqrt(acc.dot(acc))  # np.linalg.norm's arithmetic for a (3,) vector
             self._rest_count += 1
             self._bias = self._rest_gyr / self._rest_count
             self._gravity = self._rest_norm / self._rest_count

@@ -88,6 +88,8 @@ def test_broad_imu_fused_with_joints_from_a_csv_follows_the_optical_truth(broad_
     # a fusion of 5 mm-per-axis fixes (8.7 mm in 3-D) with the IMU sits closer to the truth than one
     # fix: its median error below the fixes' 3-D noise
     assert np.median(err) < np.sqrt(3) * KINECT_NOISE, np.median(err)
+    print(f"BROAD 21 cut, fuse --format broad: offset {offset_ms:+.1f} ms, 3-D error against the optical truth "
+          f"median {1e3 * np.median(err):.1f} mm, RMS {1e3 * np.sqrt(np.mean(err ** 2)):.1f} mm")
 
 
 def test_broad_without_a_joint_csv_says_what_is_missing(broad_files, tmp_path):
@@ -109,7 +111,7 @@ def test_broad_with_a_mat_file_as_joints_is_refused(broad_files, tmp_path):
 def skip_fused(tmp_path_factory):
     out = tmp_path_factory.mktemp("skip") / "fused.csv"
     result = run("fuse", "--format", "skip", "--imu", str(SKIP_IMU), "--calibrate", "none",
-                 "--rotation", "kinect-default", "--out", str(out))
+                 "--rotation", "kinect-default", "--imu-rate-only", "--out", str(out))
     return result, out
 
 
@@ -118,17 +120,20 @@ def test_skip_session_fuses_the_trunk_imu_with_spine_base(skip_fused):
     assert result.returncode == 0, result.stderr
     session = load_skip_session()
     fused = read_csv(out)
-    # the clock: every output is at an IMU time moved onto the Kinect's time base by the wall-clock
-    # offset, or at a Kinect frame's time (tolerance: the CSV's 9 significant digits)
+    # the clock: every output (--imu-rate-only: no rows at the Kinect frames' arrival) is at an IMU
+    # time moved onto the Kinect's time base by the wall-clock offset (tolerance: the CSV's 9
+    # significant digits)
     phone = session.imu_with_gyro_interpolated_onto_acc_times().t - session.wall_clock_offset
-    times = np.concatenate([phone, session.joints.t])
-    nearest = np.min(np.abs(fused.t[:, None] - times[None, :]), axis=1)
+    nearest = np.min(np.abs(fused.t[:, None] - phone[None, :]), axis=1)
     assert np.max(nearest) < 1e-6
     assert fused.t[0] < 1.0 and fused.t[-1] > session.joints.t[-1]  # from the first fixes to the IMU's end
-    # the joint: SpineBase by default; the track stays with it: median distance within fuse's own
-    # disagreement bound (DISAGREEMENT_FACTOR x the Kinect's 3-D noise), so no warning
+    # the joint: SpineBase by default; the IMU-rate track stays with it: median distance within
+    # fuse's own disagreement bound (DISAGREEMENT_FACTOR x the Kinect's 3-D noise), so no warning
+    # (a rotation guessed, not calibrated: the session cannot determine one, see the next test)
     distance, noise = kinect_disagreement(fused, session.joints, "SpineBase")
     assert distance < DISAGREEMENT_FACTOR * noise, (distance, noise)
+    print(f"skip session, fuse --format skip: median distance from SpineBase {1e3 * distance:.1f} mm, bound "
+          f"{DISAGREEMENT_FACTOR:g} x {1e3 * noise:.1f} mm")
     assert "warning" not in result.stderr
 
 

@@ -1,11 +1,13 @@
-"""Where fused samples go: a CSV file written as they arrive, stdout, UDP datagrams.
+"""Where fused samples go: a CSV file written as they arrive, stdout, UDP datagrams, a live plot.
 
 One row format for all of them (``TRACK_COLUMNS``: t, x, y, z in m on the Kinect clock and in
 the camera frame, sx, sy, sz the 1-sigma in m, source): numbers as ``%.9g`` (the project's CSV
 precision, ``sensors.write_csv``), so ``limbtrack fuse`` and ``limbtrack live`` write the same
 bytes for the same samples. ``CsvFileSink`` writes to a temporary file beside the target and
 renames it on ``close()``: an interrupted run leaves a complete file of the samples released
-before the interrupt (the tracker flushed first) and never a half-written one.
+before the interrupt (the tracker flushed first) and never a half-written one. ``PlotSink``
+(``limbtrack live --plot``) draws the last seconds of the track with matplotlib, imported only
+when the sink is made.
 """
 
 from __future__ import annotations
@@ -108,4 +110,93 @@ class UdpSink:
     abort = close
 
 
-__all__ = ["CsvFileSink", "HEADER", "StreamSink", "TRACK_COLUMNS", "UdpSink", "parse_host_port", "track_row"]
+class PlotSink:
+    """A live plot of the fused track: x, y, z (m) and their 1-sigma bands against stream time,
+    over the last ``window_s`` s of stream, redrawn at most every ``refresh_s`` s of wall time.
+
+    matplotlib is imported here (the other sinks never need it); with an interactive backend the
+    window is shown and kept responsive with ``plt.pause``, with a non-interactive one (``Agg``,
+    ``MPLBACKEND=Agg``) the canvas is drawn only. Memory: the samples of the window (at most
+    ``max_points``). ``updates`` counts the redraws; ``close()`` draws the last state, and saves it
+    to ``save_to`` (PNG) when given, then closes the figure.
+    """
+
+    def __init__(self, window_s: float = 10.0, refresh_s: float = 0.1, max_points: int = 20000,
+                 save_to: str | Path | None = None) -> None:
+        import matplotlib.pyplot as plt
+        from collections import deque
+
+        if not window_s > 0 or not refresh_s >= 0:
+            raise ValueError(f"--plot: window must be > 0 s and refresh >= 0 s, got {window_s}, {refresh_s}")
+        self.window_s, self.refresh_s = float(window_s), float(refresh_s)
+        self.save_to = None if save_to is None else Path(save_to)
+        self._plt = plt
+        self._points: deque = deque(maxlen=int(max_points))
+        self.fig, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 6))
+        self.axes = list(axes)
+        self.lines = []
+        self.bands: list = [None, None, None]
+        for ax, label in zip(self.axes, "xyz"):
+            (line,) = ax.plot([], [], lw=1.2)
+            ax.set_ylabel(f"{label} (m)")
+            self.lines.append(line)
+        self.axes[-1].set_xlabel("t (s, Kinect clock)")
+        self.fig.suptitle("limbtrack live: fused wrist, camera frame (band: 1-sigma)")
+        self.interactive = plt.get_backend().lower() not in ("agg", "pdf", "svg", "ps", "cairo", "template")
+        if self.interactive:
+            plt.show(block=False)
+        self._last_draw = -float("inf")
+        self.updates = 0
+        self.rows = 0
+
+    def write(self, samples: Iterable) -> None:
+        import time
+
+        for s in samples:
+            self._points.append((float(s.t), *map(float, s.position), *map(float, s.sigma)))
+            self.rows += 1
+        now = time.perf_counter()
+        if self._points and now - self._last_draw >= self.refresh_s:
+            self._last_draw = now
+            self.draw()
+
+    def draw(self) -> None:
+        """Redraw the window of samples now."""
+        import numpy as np
+
+        data = np.array(self._points)
+        data = data[data[:, 0] >= data[-1, 0] - self.window_s]
+        t = data[:, 0]
+        for k, (ax, line) in enumerate(zip(self.axes, self.lines)):
+            line.set_data(t, data[:, 1 + k])
+            if self.bands[k] is not None:
+                self.bands[k].remove()
+            self.bands[k] = ax.fill_between(t, data[:, 1 + k] - data[:, 4 + k], data[:, 1 + k] + data[:, 4 + k],
+                                            alpha=0.25, lw=0, color=line.get_color())
+            ax.relim()
+            ax.autoscale_view()
+        self.axes[-1].set_xlim(t[0], max(t[-1], t[0] + 1e-3))
+        if self.interactive:
+            self._plt.pause(0.001)
+        else:
+            self.fig.canvas.draw()
+        self.updates += 1
+
+    def close(self) -> None:
+        """The last state drawn (and saved to ``save_to``), the figure closed."""
+        if self.fig is None:
+            return
+        if self._points:
+            self.draw()
+        if self.save_to is not None:
+            from .cli_io import write_atomic
+
+            fig = self.fig
+            write_atomic(self.save_to, lambda tmp: fig.savefig(tmp, dpi=100, format="png"))
+        self._plt.close(self.fig)
+        self.fig = None
+
+    abort = close
+
+
+__all__ = ["CsvFileSink", "HEADER", "PlotSink", "StreamSink", "TRACK_COLUMNS", "UdpSink", "parse_host_port", "track_row"]

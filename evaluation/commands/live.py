@@ -14,8 +14,9 @@ Sources:
   ``evaluation.lsl_io``), read until both fall silent for ``--lsl-timeout`` s; needs ``--calibration``.
 
 Sinks: ``--out FILE`` (CSV, t,x,y,z,sx,sy,sz,source: ``evaluation.track_sinks``; without it,
-stdout), ``--udp HOST:PORT`` (one datagram per sample, the same row) and ``--lsl-out NAME``
-(an LSL outlet). Ctrl-C (or SIGTERM)
+stdout), ``--udp HOST:PORT`` (one datagram per sample, the same row), ``--lsl-out NAME``
+(an LSL outlet) and ``--plot`` (a live matplotlib plot of the last ``--plot-window`` s, off by
+default; matplotlib is imported only then; ``--plot-save PNG`` keeps its last state). Ctrl-C (or SIGTERM)
 flushes the pipeline into the sinks and closes them: ``--out`` then holds every sample released
 before the interrupt and is never half-written. A status line goes to stderr every
 ``--status-every`` s and at the end: samples/s, Kinect-frame latency p50/p99 (stream wait,
@@ -60,6 +61,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--lsl-out", default=None, metavar="NAME", help="also publish the fused samples as an LSL outlet")
     parser.add_argument("--lsl-timeout", type=float, default=5.0, metavar="S",
                         help="LSL: seconds to find the streams, and of silence after which the run ends (default 5)")
+    parser.add_argument("--plot", action="store_true", help="show a live plot of the fused track (matplotlib)")
+    parser.add_argument("--plot-window", type=float, default=10.0, metavar="S",
+                        help="with --plot: seconds of stream shown (default 10)")
+    parser.add_argument("--plot-save", type=Path, default=None, metavar="PNG",
+                        help="with --plot: save the plot's last state to this PNG when the run ends")
     parser.add_argument("--reorder-window", type=float, default=0.0, metavar="S",
                         help="hold samples this long to reorder late packets (default 0: no reordering)")
     add_fusion_arguments(parser)
@@ -123,6 +129,10 @@ def open_sinks(args: argparse.Namespace) -> list:
     from ..cli_io import check_output_file
 
     sinks: list = []
+    if args.plot:
+        from limbtrack.evaluation.track_sinks import PlotSink
+
+        sinks.append(PlotSink(window_s=args.plot_window, save_to=args.plot_save))
     if args.udp is not None:
         sinks.append(UdpSink(args.udp))
     if args.lsl_out is not None:
@@ -234,6 +244,16 @@ def run(args: argparse.Namespace) -> int:
         from ..cli_io import check_output_file
 
         check_output_file(args.out, inputs=[p for p in (args.imu, args.kinect) if p is not None], suffix=".csv")
+    if args.plot_save is not None or args.plot_window != 10.0:
+        if not args.plot:
+            raise ValueError("--plot-save/--plot-window: only used with --plot; add --plot")
+        if not args.plot_window > 0:
+            raise ValueError(f"--plot-window: must be a positive number of seconds, got {args.plot_window}")
+    if args.plot_save is not None:
+        from ..cli_io import check_output_file
+
+        check_output_file(args.plot_save, option="--plot-save",
+                          inputs=[p for p in (args.imu, args.kinect) if p is not None], suffix=".png")
     status = Status(args.status_every)
     if not files:
         sinks = open_sinks(args)

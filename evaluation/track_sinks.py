@@ -23,10 +23,14 @@ TRACK_COLUMNS = ("t", "x", "y", "z", "sx", "sy", "sz", "source")
 HEADER = ",".join(TRACK_COLUMNS)
 
 
+ROW_FORMAT = ",".join(["%.9g"] * 7) + ",%s"
+"""t, x, y, z, sx, sy, sz as ``%.9g``, then the source."""
+
+
 def track_row(sample) -> str:
-    """One CSV row (no newline) of a ``tracking.FusedSample``."""
-    values = (sample.t, *sample.position, *sample.sigma)
-    return ",".join("%.9g" % float(v) for v in values) + "," + sample.source
+    """One CSV row (no newline) of a ``tracking.FusedSample``: one format of seven ``%.9g`` numbers
+    and the source (the bytes of formatting each number alone and joining them)."""
+    return ROW_FORMAT % (float(sample.t), *map(float, sample.position), *map(float, sample.sigma), sample.source)
 
 
 class CsvFileSink:

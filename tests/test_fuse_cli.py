@@ -166,6 +166,28 @@ def test_a_wrong_rotation_is_reported_with_its_likely_cause(wrist_raise, capsys)
     assert rc == 0 and "from its own Kinect input" in err and "wrong IMU-to-camera rotation" in err
 
 
+def test_the_warning_judges_the_imu_rate_rows_alone(wrist_raise, capsys):
+    # the rows that Kinect frames release at their arrival sit on the fixes and the check
+    # interpolates the track at the fixes' times, so it reads the IMU-rate rows only. kalman with
+    # the identity rotation (measured: 34 mm on the IMU-rate rows, 31 mm with the arrival rows too,
+    # against a 29 mm bound): the warning quotes the IMU-rate figure, to the mm it prints
+    from limbtrack.evaluation.commands.fuse import kinect_disagreement
+
+    d = wrist_raise
+    joints = read_csv(d / "kinect.csv")
+    figures = {}
+    for name, extra in (("rows_all", []), ("rows_imu", ["--imu-rate-only"])):
+        rc = main(["fuse", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--calibrate", "none",
+                   "--estimator", "kalman", "--rotation", "identity", *extra, "--out", str(d / f"{name}.csv")])
+        err = capsys.readouterr().err
+        assert rc == 0 and "from its own Kinect input" in err
+        figures[name] = int(err.split("the fused track is ")[1].split(" mm")[0])
+    imu_rows = 1e3 * kinect_disagreement(read_csv(d / "rows_imu.csv"), joints, "WristRight")[0]
+    all_rows = 1e3 * kinect_disagreement(read_csv(d / "rows_all.csv"), joints, "WristRight")[0]
+    assert figures["rows_all"] == figures["rows_imu"] == round(imu_rows)
+    assert abs(all_rows - imu_rows) > 1.5  # the arrival rows would have lowered the figure
+
+
 def test_the_default_calibrates_and_does_not_warn(wrist_raise, capsys):
     d = wrist_raise
     rc = main(["fuse", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--estimator", "gated-kalman",

@@ -21,8 +21,8 @@ default: estimated from these recordings, ``sensors.calibration_file.estimate_ca
 refused, naming the reasons, when the recording cannot determine it, including a rotation error
 bound (95 %) above 5 deg), or ``--calibrate none`` with an explicit ``--rotation`` (``identity``,
 ``kinect-default`` or nine numbers; shared clocks). After fusing, a track that disagrees with its
-own Kinect input where the Kinect tracks the joint (median distance above ``DISAGREEMENT_FACTOR``
-times the Kinect's noise) is reported as a warning with the likely cause.
+own Kinect input where the Kinect tracks the joint (median distance of its IMU-rate rows above
+``DISAGREEMENT_FACTOR`` times the Kinect's noise) is reported as a warning with the likely cause.
 """
 
 from __future__ import annotations
@@ -212,5 +212,7 @@ def run(args: argparse.Namespace) -> int:
         raise
     sink.close()
     print(f"limbtrack fuse: {len(out)} samples ({args.estimator}) written to {args.out}")
-    warn_if_disagreeing(out, joints, joint, "fuse")
+    # judged on the IMU-rate rows: a row a Kinect frame released at its arrival sits on that frame's
+    # fix, and the check interpolates the track at the frames' times
+    warn_if_disagreeing(result.imu_rate_trajectory, joints, joint, "fuse")
     return 0

@@ -12,7 +12,7 @@ The pipeline (defaults in ``SegmentationParams``):
 3. **Active stretches, split at rests**: found on the speed of the positions low-passed at
    ``rest_cutoff_hz`` = 2 Hz (the same filter, lower cut-off): a half period of that cut-off is
    ``min_rest_s``, so dips and jitter shorter than a rest are averaged out before the thresholds
-   see them (a fused track's or a Kinect's speed noise is 5x smaller there than at 6 Hz). A
+   see them (the speed noise of white position noise is 5x smaller there than at 6 Hz). A
    stretch starts when that speed rises above ``enter_speed_mps`` and ends when it falls below
    ``exit_speed_mps`` (hysteresis, so jitter around one threshold does not chop a movement);
    stretches separated by less than ``min_rest_s`` are merged, stretches shorter than
@@ -22,18 +22,20 @@ The pipeline (defaults in ``SegmentationParams``):
    with several velocity peaks. The 2 Hz was compared with 1, 1.5, 4 and 6 Hz on the shipped
    data (BROAD trials 14, 16, 21, 24, 27 and four synthetic scenarios, two seeds, the tracks of
    ``robust``, ``robust-rts``, ``gated-kalman`` and ``kinect-interp`` against the truth's
-   movements; ``docs/assessment.md``): 1.5-2 Hz found the most movements with the fewest spurious
-   ones; 2 Hz is kept for its tie to ``min_rest_s``.
+   movements; ``benchmarks/assessment.py`` section 6, ``docs/assessment.md``): 1-2 Hz found
+   91-98 % of the truth's movements on the fused tracks, 6 Hz 71 % on ``robust``; no cut-off in
+   1-2 Hz won on every track, and 2 Hz is kept for its tie to ``min_rest_s``.
 4. **Onset and offset**: inside its own samples, a movement runs from the first to the last
    sample whose speed (6 Hz) is at least ``fraction`` of the movement's peak speed (``fraction``
    = 0.10, the common choice; the drinking-task protocol of Murphy et al. 2011 uses 0.02,
    ``DRINKING_TASK``). A movement still above that level at the edge of the track or of a gap
    was cut by it; it is dropped and a note says so.
 5. **The movement's own cut-off**: a fixed 6 Hz passes speed noise that matters for a slow
-   movement (1 mm of white position noise leaves about 8 mm/s of speed noise, 3 % of the peak
-   of a 0.3 m reach in 2 s), while a movement of duration T has its speed spectrum within about
-   2/T Hz (the minimum-jerk profile's falls below 0.05 of its DC value at 1.95/T and stays
-   there). Each movement's positions are therefore low-passed again (same filter) at
+   movement (1 mm of white position noise at 100 Hz leaves 6.7 mm/s of speed noise per axis,
+   2.4 % of the peak of a 0.3 m reach in 2 s), while a movement of duration T has its speed
+   spectrum within about 2/T Hz (the minimum-jerk profile's falls below 0.05 of its DC value at
+   1.67/T Hz and its sidelobes stay under it: the first is 0.041 at 2.22/T;
+   ``benchmarks/assessment.py`` sections 1 and 2). Each movement's positions are therefore low-passed again (same filter) at
    ``band_factor`` (2.5) times its band edge, the last frequency SPARC uses
    (``smoothness.sparc_band`` of its 6 Hz speed: magnitude >= 0.05, at most 10 Hz), at most
    ``cutoff_hz``; the zero-phase filter's gain there is 1 / (1 + 0.4^4) = 0.975. A movement

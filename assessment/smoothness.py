@@ -79,9 +79,10 @@ def sparc(speed: np.ndarray, fs: float, cutoff_hz: float = SPARC_CUTOFF_HZ,
     Sampling effects: the zero padding sets the frequency resolution (fs / 2^(ceil(log2 N)+4)),
     so the value depends slightly on N; a Gaussian profile exp(-5 t²) on t in [-1, 1) at 100 Hz
     gives -1.41403 (the reference value of the SPARC authors' code). The adaptive band makes SPARC
-    jump where a sidelobe of the spectrum crosses the amplitude threshold: a minimum-jerk profile
-    cut at 10 % of its peak, or one noise realisation in a hundred at 1 mm (``benchmarks/assessment.py``),
-    gives about -1.51 instead of -1.40.
+    jump where a sidelobe of the spectrum crosses the amplitude threshold (the minimum-jerk
+    profile's first, 0.041 at 2.22/T Hz): a minimum-jerk profile cut at 10 % of its peak, or with
+    1 mm of position noise 7 of 1000 reaches of 0.2 m in 0.5-2 s (``benchmarks/assessment.py``
+    section 2), gives about -1.51 instead of -1.40.
     """
     f_sel, m_sel = sparc_band(speed, fs, cutoff_hz, amplitude_threshold, padding)
     width = f_sel[-1] - f_sel[0]
@@ -132,9 +133,11 @@ def velocity_peaks(speed: np.ndarray, fs: float, rise_mps: float = PEAK_RISE_MPS
     peak (or the movement's start). ``sides=2`` (the default) also asks the speed to fall back by
     more than ``rise_mps`` after it (or by the movement's end) before the next peak: a shoulder on
     a flank that never falls back is part of the next peak, not a sub-movement. With 1 mm of
-    position noise at 100 Hz the one-sided rule finds two peaks in about 1 % of minimum-jerk
-    reaches (a noise shoulder on a flank; 1 of 200 reaches over 40 noise seeds,
-    ``benchmarks/assessment.py``), the two-sided rule none.
+    position noise at 100 Hz and one 6 Hz filter for every movement, the one-sided rule finds two
+    peaks in 226 of 2000 minimum-jerk reaches of 0.3-0.5 m in 0.5-2 s (noise shoulders on the
+    flanks of the slow ones), the two-sided rule in 11; with each movement's own cut-off (the
+    segmentation's default) neither finds any (``benchmarks/assessment.py`` section 2, with and
+    without ``--band-factor 0``).
     In both, a peak less than ``separation_s`` after the previous counted one is merged with it
     (the higher one kept).
     """

@@ -27,6 +27,10 @@ Run:  python benchmarks/assessment.py [--seeds 2] [--scenarios reach-return-bmi1
    Kinect v2), where the issue-15 targets are checked: >= 80 % of the truth's movements found on
    the fused track, its median SPARC error and peak-speed error below the Kinect alone's, and its
    peak-speed error <= 10 %.
+6. The rest filter (``SegmentationParams.rest_cutoff_hz``): for each cut-off of ``REST_CUTOFFS_HZ``, the
+   share of the truth's movements found and of spurious ones on the tracks of ``REST_ESTIMATORS``, mean
+   over every BROAD trial (harness window, and ``--broad-window`` s for 14 and 16) and four synthetic
+   scenarios, ``--seeds`` seeds each: what the default 2 Hz was chosen on.
 """
 
 from __future__ import annotations
@@ -44,12 +48,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from limbtrack.assessment import (assess_track, ldlj, match_by_overlap, n_velocity_peaks,  # noqa: E402
                                   sparc, uniform_track)
-from limbtrack.assessment.segmentation import smoothed_track  # noqa: E402
+from limbtrack.assessment.segmentation import SegmentationParams, smoothed_track  # noqa: E402
 from limbtrack.assessment.uncertainty import DEFAULT_ERROR_CORRELATION_S  # noqa: E402
-from limbtrack.evaluation.assessment_scoring import assessment_error, assessment_table, truth_movements  # noqa: E402
+from limbtrack.evaluation.assessment_scoring import TRUTH_FS, assessment_error, assessment_table, truth_movements  # noqa: E402
 from limbtrack.evaluation.compare import compare  # noqa: E402
 from limbtrack.evaluation.estimator_runs import HARNESS_ESTIMATORS, RECOMMENDED, run_estimator  # noqa: E402
-from limbtrack.evaluation.harness_scenarios import broad_case, build_case  # noqa: E402
+from limbtrack.evaluation.harness_scenarios import BROAD_TRIALS, broad_case, build_case  # noqa: E402
 from limbtrack.evaluation.motion_profiles import piecewise_minimum_jerk  # noqa: E402
 from limbtrack.evaluation.summary import aggregate, markdown_table  # noqa: E402
 
@@ -79,6 +83,13 @@ def reference_values() -> None:
     tau = np.linspace(0, 1, 121)
     mj = 30 * tau**2 * (1 - tau) ** 2
     print(f"   SPARC minimum jerk (121 samples):   {sparc(mj, 100.0):.4f}    (reference about -1.40)")
+    fine = np.linspace(0, 1, 1001)  # 1 s at 1 kHz: the spectrum of 30 t^2 (1 - t)^2 in units of 1/T
+    spectrum = np.abs(np.fft.rfft(30 * fine**2 * (1 - fine) ** 2, 2**18))
+    freq, spectrum = np.fft.rfftfreq(2**18, 1e-3), spectrum / spectrum[0]
+    lobe = 1 + int(np.flatnonzero((spectrum[1:-1] > spectrum[:-2]) & (spectrum[1:-1] > spectrum[2:]))[0])
+    edge = freq[int(np.flatnonzero(spectrum < 0.05)[0])]
+    print(f"   minimum-jerk speed spectrum: first below 0.05 at {edge:.2f}/T Hz, first sidelobe {spectrum[lobe]:.3f} "
+          f"at {freq[lobe]:.2f}/T Hz (SPARC's amplitude threshold 0.05)")
     grid = np.arange(0, 2.5, 0.01)
 
     def sub(t0):
@@ -105,26 +116,34 @@ SHORT_DISTANCE = 0.2
 """m, a shorter reach also run and reported (below the claimed set: its speed is lower against the same noise)."""
 
 
-def reach_rows(duration: float, distance: float, seeds: int) -> tuple[pd.DataFrame, float, list[int]]:
+def reach_rows(duration: float, distance: float, seeds: int, params: SegmentationParams = SegmentationParams()
+               ) -> tuple[pd.DataFrame, float, list[int]]:
     """(movements table over ``seeds`` noise seeds of 5 reaches, true peak speed m/s, one-sided peak counts)."""
     t, pos, v_peak = min_jerk_reaches(5, duration=duration, distance=distance)
     rows, one_sided = [], []
     for seed in range(seeds):
         noisy = pos + 0.001 * np.random.default_rng(seed).standard_normal(pos.shape)
-        result = assess_track(t, noisy)
+        result = assess_track(t, noisy, params=params)
         rows.append(result.movements)
         seg = result.segmentation
         one_sided += [n_velocity_peaks(seg.speed[m.start: m.end + 1], seg.fs, sides=1) for m in seg.movements]
     return pd.concat(rows), v_peak, one_sided
 
 
-def targets(seeds: int) -> None:
-    print(f"2. minimum-jerk reaches, 1 mm noise, 100 Hz, {seeds} seeds x 5 reaches per duration and distance")
+def targets(seeds: int, band_factor: float = SegmentationParams().band_factor) -> None:
+    print(f"2. minimum-jerk reaches, 1 mm noise, 100 Hz, {seeds} seeds x 5 reaches per duration and distance"
+          f" (band_factor {band_factor:g}{': one 6 Hz filter for every movement' if band_factor == 0 else ''})")
+    params = SegmentationParams(band_factor=band_factor)
+    still = 0.001 * np.random.default_rng(0).standard_normal((60000, 3))
+    noise = {fc: 1e3 * np.sqrt(np.mean(smoothed_track(np.arange(60000) / 100.0, still, SegmentationParams(cutoff_hz=fc))[2]
+                                       ** 2) / 3) for fc in (6.0, 4.0, 2.0)}
+    print("   speed noise of 1 mm white position noise at 100 Hz, rms per axis: "
+          + ", ".join(f"{v:.1f} mm/s after a {fc:g} Hz low-pass" for fc, v in noise.items()))
     print("   T s   D m   found     |SPARC+1.40|>0.05  max|dSPARC|  peaks!=1  max path ratio  peak err med/p95/max %  >3 %")
     claimed, one_sided_all = [], []
     for distance in (*REACH_DISTANCES, SHORT_DISTANCE):
         for duration in REACH_DURATIONS:
-            table, v_peak, one_sided = reach_rows(duration, distance, seeds)
+            table, v_peak, one_sided = reach_rows(duration, distance, seeds, params)
             err = 100 * np.abs(table.peak_speed_mps / v_peak - 1)
             off = np.abs(table.sparc + 1.40)
             ok = (len(table) == 5 * seeds and np.all(off <= 0.05) and np.all(table.n_velocity_peaks == 1)
@@ -268,6 +287,50 @@ def broad_checks(agg: pd.DataFrame, scen: str) -> None:
             print(f"     {name:<52} {value:<26} {'PASS' if ok else 'FAIL'}")
 
 
+REST_CUTOFFS_HZ = (1.0, 1.5, 2.0, 4.0, 6.0)
+"""Hz, rest-filter cut-offs compared in section 6 (6 Hz: rests on the metrics' own speed)."""
+REST_ESTIMATORS = (RECOMMENDED, f"{RECOMMENDED}-rts", "gated-kalman", "kinect-interp")
+REST_SYNTHETIC = ("reach-return-bmi160", "wrist-raise-bmi160", "x-move-bmi160", "z-line-occlusion-bmi160")
+
+
+def rest_cutoff_comparison(seeds: int, broad_window: float) -> None:
+    """Section 6: the truth's movements found (one-to-one by overlap) and spurious ones, mean over the
+    cases, on every BROAD trial (harness window and ``broad_window`` s for 14 and 16) and four synthetic
+    scenarios, for each rest-filter cut-off of ``REST_CUTOFFS_HZ`` (``SegmentationParams.rest_cutoff_hz``)."""
+    print(f"6. rest filter: movements found / spurious, % of the truth's, mean over cases ({seeds} seed(s))")
+    makers = [(f"broad-{n}", s, lambda n=n, s=s: build_case(f"broad-{n}", s)) for n in BROAD_TRIALS for s in range(seeds)]
+    makers += [(f"broad-{n}-{broad_window:g}s", s, lambda n=n, s=s: broad_case(n, s, window_s=broad_window))
+               for n in (14, 16) for s in range(seeds)]
+    makers += [(name, s, lambda name=name, s=s: build_case(name, s)) for name in REST_SYNTHETIC for s in range(seeds)]
+    tracks = []
+    for _, _, make in makers:
+        case = make()
+        grid = np.arange(case.truth_t[0], case.truth_t[-1], 1.0 / TRUTH_FS)
+        runs = {}
+        for name in REST_ESTIMATORS:
+            traj = run_estimator(name, case).trajectory
+            runs[name] = uniform_track(traj.t, traj.pos)[:2]
+        tracks.append((grid, case.truth_at(grid), runs))
+    print("   cut-off Hz  " + "  ".join(f"{name:>22}" for name in REST_ESTIMATORS))
+    for cutoff in REST_CUTOFFS_HZ:
+        params = SegmentationParams(rest_cutoff_hz=cutoff)
+        found = {name: [] for name in REST_ESTIMATORS}
+        spurious = {name: [] for name in REST_ESTIMATORS}
+        for grid, truth_pos, runs in tracks:
+            truth = assess_track(grid, truth_pos, params=params).movements
+            for name, (t, pos) in runs.items():
+                inside = truth[(truth.start_s >= t[0]) & (truth.end_s <= t[-1])]
+                if inside.empty:
+                    continue
+                est = assess_track(t, pos, params=params).movements
+                pairs = match_by_overlap(inside[["start_s", "end_s"]].to_numpy(), est[["start_s", "end_s"]].to_numpy())
+                found[name].append(100 * len(pairs) / len(inside))
+                spurious[name].append(100 * (len(est) - len(pairs)) / len(inside))
+        cases = len(found[REST_ESTIMATORS[0]])
+        print(f"   {cutoff:<11g} " + "  ".join(f"{np.mean(found[n]):>10.1f} / {np.mean(spurious[n]):>9.1f}"
+                                          for n in REST_ESTIMATORS) + f"   ({cases} cases with truth movements)")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--seeds", type=int, default=2, help="harness seeds per scenario (default 2)")
@@ -276,15 +339,17 @@ def main() -> None:
                         default=["reach-return-bmi160", "wrist-raise-bmi160", "broad-14", "broad-16", "broad-24"],
                         help="harness scenarios of the validation (default: two synthetic, BROAD 14, 16 and 24)")
     parser.add_argument("--broad-window", type=float, default=150.0, help="s, window of the long semi-real cases")
+    parser.add_argument("--band-factor", type=float, default=SegmentationParams().band_factor,
+                        help="section 2's SegmentationParams.band_factor (0: one 6 Hz filter for every movement)")
     parser.add_argument("--repeats", type=int, default=5, help="timing repeats (fastest kept)")
     parser.add_argument("--draws", type=int, default=40, help="draws of the spreads")
-    parser.add_argument("--sections", nargs="*", type=int, default=[1, 2, 3, 4, 5], choices=[1, 2, 3, 4, 5],
+    parser.add_argument("--sections", nargs="*", type=int, default=[1, 2, 3, 4, 5, 6], choices=[1, 2, 3, 4, 5, 6],
                         help="sections to run (default all)")
     args = parser.parse_args()
     if 1 in args.sections:
         reference_values()
     if 2 in args.sections:
-        targets(args.reach_seeds)
+        targets(args.reach_seeds, args.band_factor)
     if 3 in args.sections:
         speed(args.repeats, args.draws)
     if 4 in args.sections:
@@ -293,6 +358,8 @@ def main() -> None:
         spread_check(spread_cases, args.draws)
     if 5 in args.sections:
         validation(args.scenarios, args.seeds, args.broad_window)
+    if 6 in args.sections:
+        rest_cutoff_comparison(args.seeds, args.broad_window)
 
 if __name__ == "__main__":
     main()

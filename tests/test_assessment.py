@@ -127,7 +127,7 @@ def test_minimum_jerk_reaches_meet_the_targets():
 def test_noise_free_reaches_are_exact():
     t, pos, v_peak = reaches(n=3)
     table = assess_track(t, pos).movements
-    # the movement's own cut-off, 2.5 x its band edge (about 4 Hz for a 1.2 s reach; the zero-phase
+    # the movement's own cut-off, 2.5 x its band edge (about 3.5 Hz for a 1.2 s reach; the zero-phase
     # filter's gain there is 1 / (1 + 0.4^4) = 0.975), lowers the peak by 0.1 %: 0.2 % allowed
     assert np.allclose(table.peak_speed_mps, v_peak, rtol=2e-3)
     assert np.allclose(table.path_length_m, 0.3 * 0.983, rtol=0.01)  # the path between the 10 % points

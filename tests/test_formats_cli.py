@@ -169,3 +169,24 @@ def test_imu_track_reads_the_skip_session_on_a_uniform_grid(tmp_path):
     line = one_error_line(run("imu-track", str(SKIP_IMU), "--out", str(tmp_path / "z.csv")), "imu-track")
     assert "--method zupt needs a rest" in line and "limbtrack fuse" in line
 
+
+
+def test_an_imu_file_that_contradicts_the_format_is_named(tmp_path, capsys):
+    from limbtrack.evaluation.cli import main
+    from limbtrack.sensors import simulate_imu, write_csv
+    from limbtrack.evaluation.scenarios import make_scenario
+
+    csv = tmp_path / "imu.csv"
+    write_csv(simulate_imu(make_scenario("x-move").motion, seed=0)[0], csv)
+    trial = utd_mhad_paths("a9_s1_t1")
+    metadata = dataset_path("kinect-imu-skip", "data", "metadata_skip.mat")
+    for args, said in (
+        (["--format", "skip", "--imu", str(csv)], "is a text table (CSV), not the skip session's accgyro_*.mat; use --format csv"),
+        (["--format", "csv", "--imu", str(trial.inertial), "--kinect", str(csv)], "is a MATLAB .mat file, not an IMU CSV"),
+        (["--format", "utd-mhad", "--imu", str(trial.skeleton)], "is a UTD-MHAD skeleton (Kinect joints), not an IMU recording"),
+        (["--format", "skip", "--imu", str(metadata)], "is the skip session's Kinect metadata, not an IMU recording"),
+    ):
+        assert main(["fuse", *args, "--out", str(tmp_path / "x.csv")]) == 2
+        err = capsys.readouterr().err
+        assert said in err and err.count("\n") == 1, err
+    assert not (tmp_path / "x.csv").exists()

@@ -174,15 +174,35 @@ def kinect_file(imu_path: Path, kinect_path: Path | None, fmt: str) -> Path:
     return spec.find_kinect(Path(imu_path))
 
 
+def check_imu_kind(imu_path: Path, fmt: str) -> None:
+    """Refuse an ``--imu`` file whose content contradicts ``--format``: a text table for a MATLAB
+    format or the reverse, an image, or a shipped file that holds no IMU (``sensors.imu_files``)."""
+    from limbtrack.sensors.imu_files import detect_imu_format
+
+    try:
+        found = detect_imu_format(imu_path)
+    except ValueError as err:
+        raise ValueError(f"--imu {err}") from None
+    if (found == "csv") != (fmt == "csv"):
+        what = "a text table (CSV)" if found == "csv" else "a MATLAB .mat file"
+        raise ValueError(f"--imu {imu_path}: is {what}, not {RECORDING_FORMATS[fmt].imu}; use --format {found}")
+
+
 def read_recordings(imu_path: Path, kinect_path: Path | None, fmt: str, joint: str | None):
     """(ImuRecording, JointStream, joint name) from the two files in format ``fmt``
     (``RECORDING_FORMATS``); ``kinect_path`` None: found from ``imu_path`` where the format can."""
     if fmt not in RECORDING_FORMATS:
         raise ValueError(f"--format: expected one of {', '.join(FORMATS)}, got {fmt!r}")
+    require_file(imu_path, "--imu")
+    check_imu_kind(Path(imu_path), fmt)
     kinect_path = kinect_file(imu_path, kinect_path, fmt)
-    for option, p in (("--imu", imu_path), ("--kinect", kinect_path)):
-        if not Path(p).is_file():
-            raise FileNotFoundError(f"{option} {p}: no such file" + (" (it is a folder)" if Path(p).is_dir() else ""))
+    require_file(kinect_path, "--kinect")
     spec = RECORDING_FORMATS[fmt]
     imu, joints = spec.read(Path(imu_path), kinect_path)
     return imu, joints, pick_joint(joints, joint, spec.default_joint)
+
+
+def require_file(path: Path, option: str) -> None:
+    """Refuse a missing file (or a folder) given as ``option``."""
+    if not Path(path).is_file():
+        raise FileNotFoundError(f"{option} {path}: no such file" + (" (it is a folder)" if Path(path).is_dir() else ""))

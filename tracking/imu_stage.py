@@ -242,10 +242,10 @@ def rotate_one(quat: np.ndarray, v: np.ndarray) -> np.ndarray:
     (v' = v + 2w (u x v) + 2 u x (u x v), u the vector part) because building a scipy
     ``Rotation`` costs about 100 µs per sample, a third of the stage's budget.
     """
-    w, x, y, z = (float(c) for c in quat)
+    w, x, y, z = np.asarray(quat, dtype=float).tolist()
     n = (w * w + x * x + y * y + z * z) ** 0.5
     w, x, y, z = w / n, x / n, y / n, z / n
-    vx, vy, vz = float(v[0]), float(v[1]), float(v[2])
+    vx, vy, vz = np.asarray(v, dtype=float).tolist()
     cx, cy, cz = y * vz - z * vy, z * vx - x * vz, x * vy - y * vx
     dx, dy, dz = y * cz - z * cy, z * cx - x * cz, x * cy - y * cx
     return np.array([vx + 2.0 * (w * cx + dx), vy + 2.0 * (w * cy + dy), vz + 2.0 * (w * cz + dz)])

@@ -46,7 +46,6 @@ from __future__ import annotations
 import time
 from collections import deque
 from dataclasses import dataclass, field
-from functools import cached_property
 from typing import Any, Sequence
 
 import numpy as np
@@ -95,10 +94,15 @@ class FusedSample:
     source: str
     on_kinect: bool = False
 
-    @cached_property
+    @property
     def sigma(self) -> np.ndarray:
-        """(3,) m, 1-sigma per axis (computed once: the file, UDP and trajectory sinks all read it)."""
-        return np.sqrt(np.maximum(np.diag(self.cov), 0.0))
+        """(3,) m, 1-sigma per axis (computed once: the file, UDP and trajectory sinks all read it;
+        kept in the instance's ``__dict__`` without ``functools.cached_property``'s lock)."""
+        sigma = self.__dict__.get("_sigma")
+        if sigma is None:
+            sigma = np.sqrt(np.maximum(np.diag(self.cov), 0.0))
+            object.__setattr__(self, "_sigma", sigma)
+        return sigma
 
 
 @dataclass

@@ -2,6 +2,14 @@
 
 Every check copies its input (the caller's array is never modified), returns a read-only float
 array, and raises ``ValueError`` whose message names the field, the problem and the fix.
+
+Gyro units (``check_rate_units``: peak, rest and tilt tests), measured on the shipped recordings
+(``tests/test_gyro_units.py``, ``pytest -s`` prints the counts): in rad/s none of the 215
+UTD-MHAD trials, 5 BROAD trials and the skip session is refused (the rest statistic at most
+0.081 rad/s against the 0.5 limit); converted to deg/s all 221 are refused. The two tests that do
+not need a fast motion catch UTD-MHAD 91 of 215 (rest 20: every trial with a still window; tilt
+89), BROAD 3 of 5 (rest 2, tilt 2) and the skip session 0 of 1; a slow deg/s recording with
+neither a still moment (offset above 0.5 deg/s) nor enough tilt passes.
 """
 
 from __future__ import annotations

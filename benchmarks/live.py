@@ -1,6 +1,6 @@
 """Live pipeline benchmark (issue 14): per-sample cost, latency, real-time factor, memory.
 
-Run:  python benchmarks/live.py [--seconds 60] [--hours 1.0] [--depth-seconds 10] [--skip-startup]
+Run:  python benchmarks/live.py [--seconds 60] [--hours 1.0] [--depth-seconds 10] [--skip-startup] [--stages]
 
 The stream is synthetic and procedural (so an hour needs no file): a wrist at rest 1 s, then a
 2 s reach of 0.3 m and back, repeated; the IMU sees gravity plus the linear acceleration plus
@@ -28,6 +28,10 @@ white noise (BMI160-like, 0.02 m/s², 0.002 rad/s), the Kinect the position plus
    when numba is not imported).
 5. Memory over ``--hours`` of stream (RSS from /proc/self/statm, after 5 stream minutes and at the
    end): growth per hour of stream.
+
+``--stages``: where the cost per IMU sample goes, skeleton path, 100 Hz: the replay of ``--seconds``
+of stream under ``cProfile``, each stage's inclusive time as a share of the whole (the profiler's
+own overhead inflates every call alike, so the shares, not the times, are the figure).
 
 Targets (issue 14): Kinect-to-output p99 <= 2 ms (skeleton) and <= 8 ms (depth), 100 Hz IMU,
 30 Hz Kinect, one core; replay real-time factor >= 100x including start-up on a 3-minute
@@ -126,6 +130,37 @@ def cost_and_rtf(seconds: float) -> None:
         cpu = time.process_time() - start
         anchor = estimator_alone(evs, fs)
         print(f"{fs:>7.0f}{1e6 * cpu / n_imu:>15.1f}{seconds / cpu:>8.0f}x{1e6 * anchor / n_imu:>11.1f}{cpu / anchor:>9.2f}x")
+
+
+STAGES = {
+    "stream guards": ("stream_guard.py", "push"),
+    "sample checks (LiveTracker)": ("live_tracker.py", "_imu_sample"),
+    "IMU fault detector": ("imu_faults.py", "push"),
+    "rest detector": ("zero_velocity.py", "update"),
+    "AHRS + gravity removal": ("imu_stage.py", "_orientation_step"),
+    "ZUPT track": ("zupt.py", "step"),
+    "estimator, IMU steps (driver + predict)": ("estimator_drivers.py", "imu"),
+    "estimator, Kinect frames (driver + update)": ("estimator_drivers.py", "kinect"),
+    "outputs (FusedSample)": ("live_tracker.py", "_output"),
+}
+"""Stage -> (file, function) whose inclusive profiled time is the stage's cost (``--stages``)."""
+
+
+def stages(seconds: float) -> None:
+    import cProfile
+    import pstats
+
+    print(f"\n### Where the cost goes: skeleton path, IMU 100 Hz, Kinect 30 Hz, {seconds:g} s, gated-kalman (cProfile shares)")
+    evs = events(0.0, seconds, 100.0, 30.0, np.random.default_rng(1))
+    tracker = LiveTracker(Calibration.given(fs=100.0))
+    prof = cProfile.Profile()
+    prof.runcall(push_all, tracker, evs)
+    stats = pstats.Stats(prof).stats
+    total = sum(v[2] for v in stats.values())  # every function's own time
+    for stage, (file, func) in STAGES.items():
+        cum = sum(v[3] for (f, _, name), v in stats.items() if f.endswith(file) and name == func)
+        print(f"{stage:<45}{100 * cum / total:>6.1f} %")
+    print("(the rest: the tracker's and the IMU stage's own bookkeeping, queues and the push calls)")
 
 
 def latency(seconds: float) -> tuple[float, float, float]:
@@ -258,8 +293,11 @@ def main() -> None:
     ap.add_argument("--depth-seconds", type=float, default=10.0)
     ap.add_argument("--hours", type=float, default=1.0, help="stream hours for the memory figure (>= 0.1)")
     ap.add_argument("--skip-startup", action="store_true")
+    ap.add_argument("--stages", action="store_true", help="also profile where the cost per IMU sample goes")
     args = ap.parse_args()
     cost_and_rtf(args.seconds)
+    if args.stages:
+        stages(args.seconds)
     p99_compute, p99_total, p99_eager = latency(args.seconds)
     p99_depth = depth_path(args.depth_seconds)
     rtf = None if args.skip_startup else startup()

@@ -35,12 +35,18 @@ The pipeline (defaults in ``SegmentationParams``):
    2.4 % of the peak of a 0.3 m reach in 2 s), while a movement of duration T has its speed
    spectrum within about 2/T Hz (the minimum-jerk profile's falls below 0.05 of its DC value at
    1.67/T Hz and its sidelobes stay under it: the first is 0.041 at 2.22/T;
-   ``benchmarks/assessment.py`` sections 1 and 2). Each movement's positions are therefore low-passed again (same filter) at
-   ``band_factor`` (2.5) times its band edge, the last frequency SPARC uses
-   (``smoothness.sparc_band`` of its 6 Hz speed: magnitude >= 0.05, at most 10 Hz), at most
-   ``cutoff_hz``; the zero-phase filter's gain there is 1 / (1 + 0.4^4) = 0.975. A movement
-   with sub-movements has a wider band and keeps a higher cut-off, so its velocity peaks and
-   SPARC are not smoothed away; a Kinect stream's jitter widens the band to the 6 Hz cap. The
+   ``benchmarks/assessment.py`` sections 1 and 2). Each movement's positions are therefore
+   low-passed again (same filter) at ``band_factor`` (2.5) times its band edge, at most
+   ``cutoff_hz``: the last frequency (at most 10 Hz) where the magnitude spectrum of its 6 Hz
+   velocity over its smoothness support (the root of the power summed over the axes, normalised
+   to its maximum, zero-padded as SPARC's; ``smoothness.band_edge``) is at least 0.05. For a
+   straight reach this is the edge of SPARC's band of its speed; the velocity rather than the
+   speed because a long movement going back and forth (a BROAD translation phase) has a speed
+   spectrum dominated by its mean speed, whose edge would be far too low, while its velocity's
+   spectrum peaks at the back-and-forth rate. The zero-phase filter's gain at the edge is
+   1 / (1 + 0.4^4) = 0.975. A movement with faster sub-movements has a wider band and keeps a
+   higher cut-off, so its velocity peaks and SPARC are not smoothed away; a Kinect stream's
+   jitter widens the band to the 6 Hz cap. The
    onset, offset and peak are then found again (step 4) on that speed; a minimum-jerk reach
    loses 0.1 % of its peak speed to it.
 6. **Smoothness support**: SPARC and LDLJ see the speed profile from the onset and offset
@@ -64,7 +70,7 @@ import numpy as np
 
 from limbtrack.preprocessing.time_offset import low_pass
 
-from .smoothness import sparc_band
+from .smoothness import band_edge
 
 
 @dataclass(frozen=True)
@@ -82,7 +88,7 @@ class SegmentationParams:
     min_rest_s : s, shorter pauses do not split a movement.
     min_duration_s : s, shorter active stretches are dropped (a jerk of jitter is not a movement).
     sampling_tolerance : largest relative deviation of a sampling interval from the median one.
-    band_factor : each movement is filtered again at ``band_factor`` times its band edge (step 5),
+    band_factor : each movement is filtered again at ``band_factor`` times its velocity's band edge (step 5),
         at most ``cutoff_hz``; 2.5 passes the band with at least 97.5 % of its amplitude. 0 keeps
         the one ``cutoff_hz`` filter for every movement.
     rest_cutoff_hz : Hz, low-pass of the speed on which rests are found (step 3); at or above
@@ -293,12 +299,13 @@ def onsets_offsets(speed: np.ndarray, stretches: list[tuple[int, int]], fraction
     return [m for m in found if m is not None], sum(m is None for m in found)
 
 
-def band_cutoff(profile: np.ndarray, fs: float, params: SegmentationParams = DEFAULT_PARAMS) -> float:
-    """Hz, the low-pass cut-off of one movement (step 5): ``band_factor`` times the band edge of its
-    speed ``profile`` (N,) m/s (the last frequency of ``smoothness.sparc_band``), at most ``cutoff_hz``."""
+def band_cutoff(velocity: np.ndarray, fs: float, params: SegmentationParams = DEFAULT_PARAMS) -> float:
+    """Hz, the low-pass cut-off of one movement (step 5): ``band_factor`` times the band edge
+    (``smoothness.band_edge``) of its velocity ``velocity`` (N, 3) m/s over its smoothness support,
+    at most ``cutoff_hz``."""
     if params.band_factor <= 0:
         return params.cutoff_hz
-    edge = float(sparc_band(profile, fs)[0][-1])
+    edge = band_edge(velocity, fs)
     return min(params.cutoff_hz, params.band_factor * edge) if edge > 0 else params.cutoff_hz
 
 
@@ -331,7 +338,8 @@ def refine_movement(pos: np.ndarray, filtered: np.ndarray, speed: np.ndarray, fs
     Returns the refined movement (None when it is now cut by a gap or edge); the movement itself
     when its cut-off is the first pass's.
     """
-    cutoff = band_cutoff(speed[movement.tail_start: movement.tail_end + 1], fs, params)
+    support = filtered[movement.tail_start: movement.tail_end + 1]
+    cutoff = band_cutoff(np.gradient(support, 1.0 / fs, axis=0), fs, params)
     if cutoff >= params.cutoff_hz:
         return movement
     lo, hi = max(region[0], run[0]), min(region[1], run[1])

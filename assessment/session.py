@@ -148,7 +148,8 @@ def assess_windows(t: np.ndarray, pos: np.ndarray, windows: np.ndarray, params: 
         run = next(r for r in runs if r[0] <= a < r[1])
         lo, hi = max(run[0], a - (b - a)), min(run[1], b + 1 + (b - a))  # room for the flanks
         first = window_movement(speed[lo:hi], a - lo, b - lo, params)
-        cutoff = band_cutoff(speed[lo:hi][first.tail_start: first.tail_end + 1], fs, params)
+        support = filtered[lo:hi][first.tail_start: first.tail_end + 1]
+        cutoff = band_cutoff(np.gradient(support, 1.0 / fs, axis=0), fs, params)
         if cutoff < params.cutoff_hz:  # the window's own cut-off (segmentation step 5)
             p_reg, v_reg = refiltered(raw, fs, run, (lo, hi), cutoff, params.filter_order)
         else:

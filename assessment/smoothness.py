@@ -45,25 +45,43 @@ def _speed(speed: np.ndarray, fs: float, least: int = 3) -> np.ndarray:
     return v
 
 
+def magnitude_spectrum(signal: np.ndarray, fs: float, padding: int = SPARC_PADDING) -> tuple[np.ndarray, np.ndarray]:
+    """(frequencies (F,) Hz, magnitudes (F,) normalised to their maximum) of ``signal`` (N,) or
+    (N, D) at ``fs`` Hz, zero-padded to ``2^(ceil(log2 N) + padding)`` points; for (N, D) the
+    magnitude is the root of the power summed over the D columns (a vector's spectrum)."""
+    x = np.asarray(signal, dtype=float)
+    x2 = x.reshape(x.shape[0], -1)
+    _speed(x2[:, 0], fs)
+    if not np.all(np.isfinite(x2)):
+        raise ValueError("signal: holds NaN or inf; assess only the finite stretch of a track")
+    n_fft = int(2 ** (np.ceil(np.log2(x2.shape[0])) + padding))
+    magnitude = np.sqrt(np.sum(np.abs(np.fft.rfft(x2, n_fft, axis=0)) ** 2, axis=1))
+    if magnitude.max() <= 0:
+        raise ValueError("signal: zero everywhere; a spectrum needs a movement")
+    return np.arange(n_fft // 2 + 1) * (fs / n_fft), magnitude / magnitude.max()
+
+
 def sparc_band(speed: np.ndarray, fs: float, cutoff_hz: float = SPARC_CUTOFF_HZ,
                amplitude_threshold: float = SPARC_AMPLITUDE_THRESHOLD, padding: int = SPARC_PADDING
                ) -> tuple[np.ndarray, np.ndarray]:
     """(frequencies (B,) Hz, normalised magnitudes (B,)) of the band SPARC measures (``sparc``):
     the zero-padded magnitude spectrum of ``speed`` (N,) m/s at ``fs`` Hz over ``[0, ω_c]``, ``ω_c``
-    the last frequency at most ``cutoff_hz`` whose magnitude is at least ``amplitude_threshold``.
-    Its last frequency is the movement's band edge (``assessment.segmentation`` step 5 sets the
-    per-movement low-pass from it)."""
-    v = _speed(speed, fs)
-    n_fft = int(2 ** (np.ceil(np.log2(v.size)) + padding))
-    freq = np.arange(n_fft // 2 + 1) * (fs / n_fft)
-    magnitude = np.abs(np.fft.rfft(v, n_fft))
-    if magnitude.max() <= 0:
-        raise ValueError("speed: the profile is zero everywhere; SPARC needs a movement")
-    magnitude = magnitude / magnitude.max()
+    the last frequency at most ``cutoff_hz`` whose magnitude is at least ``amplitude_threshold``."""
+    freq, magnitude = magnitude_spectrum(speed, fs, padding)
     band = freq <= cutoff_hz
     f_sel, m_sel = freq[band], magnitude[band]
     above = np.flatnonzero(m_sel >= amplitude_threshold)
     return f_sel[above[0]: above[-1] + 1], m_sel[above[0]: above[-1] + 1]
+
+
+def band_edge(signal: np.ndarray, fs: float, cutoff_hz: float = SPARC_CUTOFF_HZ,
+              amplitude_threshold: float = SPARC_AMPLITUDE_THRESHOLD, padding: int = SPARC_PADDING) -> float:
+    """Hz, the last frequency at most ``cutoff_hz`` where the normalised magnitude spectrum
+    (``magnitude_spectrum``) of ``signal`` (N,) or (N, D) is at least ``amplitude_threshold``: for
+    a speed, the edge of SPARC's band; ``assessment.segmentation`` step 5 takes it of the velocity."""
+    freq, magnitude = magnitude_spectrum(signal, fs, padding)
+    above = np.flatnonzero((magnitude >= amplitude_threshold) & (freq <= cutoff_hz))
+    return float(freq[above[-1]]) if above.size else 0.0
 
 
 def sparc(speed: np.ndarray, fs: float, cutoff_hz: float = SPARC_CUTOFF_HZ,
@@ -185,5 +203,5 @@ def n_velocity_peaks(speed: np.ndarray, fs: float, rise_mps: float = PEAK_RISE_M
     return int(velocity_peaks(speed, fs, rise_mps, separation_s, sides).size)
 
 
-__all__ = ["sparc", "sparc_band", "ldlj", "velocity_peaks", "n_velocity_peaks", "SPARC_CUTOFF_HZ", "SPARC_AMPLITUDE_THRESHOLD",
+__all__ = ["sparc", "sparc_band", "magnitude_spectrum", "band_edge", "ldlj", "velocity_peaks", "n_velocity_peaks", "SPARC_CUTOFF_HZ", "SPARC_AMPLITUDE_THRESHOLD",
            "SPARC_PADDING", "PEAK_RISE_MPS", "PEAK_SEPARATION_S"]

@@ -173,6 +173,28 @@ def test_speed_jitter_does_not_split_a_slow_movement():
     assert counts[2.0] == [1] * 20
     assert sum(n > 1 for n in counts[6.0]) >= 3
 
+def test_long_irregular_movement_keeps_its_cut_off():
+    # a 54 s movement going back and forth, its velocity random in 0.5-4 Hz (a BROAD translation phase):
+    # the speed's spectrum is ruled by its mean speed, so its 0.05 band edge is erratic and low (0.42 Hz
+    # for this seed, a 1 Hz cut-off that would flatten every sub-movement), while the velocity's edge
+    # stays at the motion's band (5.3 Hz, so the cut-off stays at the 6 Hz cap): the movement is
+    # assessed exactly as with one 6 Hz filter
+    from scipy.signal import butter, sosfiltfilt
+
+    from limbtrack.assessment.smoothness import band_edge
+
+    t = np.arange(0, 58, 1 / FS)
+    sos = butter(4, [0.5, 4.0], btype="band", fs=FS, output="sos")
+    ramp = np.clip(np.minimum((t - 2.0) / 1.0, (56.0 - t) / 1.0), 0, 1)
+    v = sosfiltfilt(sos, np.random.default_rng(0).standard_normal((t.size, 3)), axis=0) * (0.5 - 0.5 * np.cos(np.pi * ramp))[:, None]
+    v *= 2.0 / np.abs(v).max()
+    inside = (t > 3.0) & (t < 55.0)
+    assert band_edge(np.linalg.norm(v[inside], axis=1), FS) < 1.0 and band_edge(v[inside], FS) > 4.5
+    pos = np.cumsum(v, axis=0) / FS
+    own = assess_track(t, pos).movements
+    fixed = assess_track(t, pos, params=SegmentationParams(band_factor=0)).movements
+    assert len(own) == 1 and own.peak_speed_mps.iloc[0] == fixed.peak_speed_mps.iloc[0]
+
 def test_reach_and_return_has_no_path_ratio():
     t, pos, _ = reaches(n=2, rest=0.0)
     padded = np.pad(pos, ((100, 100), (0, 0)), mode="edge")

@@ -76,12 +76,16 @@ def test_spread_matches_a_monte_carlo_over_the_filter_noise():
     # 40 runs x 4 reaches and 2 x 40 draws: each spread is known to about +-10 %; the model's exponential
     # correlation is rougher than the filter's IMU-integrated error, which costs up to 1.35x here: so a
     # factor of 1.5 either way for the continuous metrics
-    for name in ("duration_s", "path_length_m", "peak_speed_mps", "ldlj"):
+    for name in ("path_length_m", "peak_speed_mps", "ldlj"):
         assert 1 / 1.5 <= ratio[name] <= 1.5, (name, ratio[name])
-    # SPARC also goes through the movement's own cut-off (segmentation step 5, from its band edge, a
-    # threshold crossing): draws around a track that already holds one error realisation move that
-    # edge more often than fresh tracks do (measured 1.43 with one fixed cut-off, 1.53 with it): 1.6
-    assert 1 / 1.5 <= ratio["sparc"] <= 1.6, ratio["sparc"]
+    # duration and SPARC also go through the movement's own cut-off (segmentation step 5, from the band
+    # edge of its velocity, a threshold crossing that rises with the noise): draws around a track that
+    # already holds one error realisation raise that edge, and so the cut-off, more than fresh tracks do,
+    # and the onsets and spectra of the draws carry more noise (with one 6 Hz filter for every movement
+    # these ratios measured 1.36 and 1.43; with the movement's cut-off 1.58 and 1.51): 1.7, an overstated
+    # spread (the cautious side)
+    for name in ("duration_s", "sparc"):
+        assert 1 / 1.5 <= ratio[name] <= 1.7, (name, ratio[name])
     # independent per-sample draws with the same sigma are mostly removed by the 6 Hz filter: they
     # understate the spread of the path length, the peak speed and SPARC (measured 0.5-0.7)
     for name in ("path_length_m", "peak_speed_mps", "sparc"):

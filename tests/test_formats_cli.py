@@ -151,6 +151,10 @@ def test_utd_mhad_finds_its_skeleton_and_csv_needs_both(tmp_path):
     assert result.returncode == 0, result.stderr
     fused = read_csv(out)
     assert fused.t[0] >= 0 and np.all(np.isfinite(fused.pos))
+    from limbtrack.evaluation.scenarios import make_scenario
+    from limbtrack.sensors import simulate_imu, write_csv
+
+    write_csv(simulate_imu(make_scenario("x-move").motion, seed=0)[0], tmp_path / "imu.csv")
     line = one_error_line(run("fuse", "--imu", str(tmp_path / "imu.csv"), "--out", str(tmp_path / "y.csv")), "fuse")
     assert "--kinect: missing" in line and "joint CSV" in line
 

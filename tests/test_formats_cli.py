@@ -149,8 +149,12 @@ def test_utd_mhad_finds_its_skeleton_and_csv_needs_both(tmp_path):
     result = run("fuse", "--format", "utd-mhad", "--imu", str(paths.inertial), "--calibrate", "none",
                  "--rotation", "kinect-default", "--out", str(out))
     assert result.returncode == 0, result.stderr
-    fused = read_csv(out)
-    assert fused.t[0] >= 0 and np.all(np.isfinite(fused.pos))
+    # the skeleton found beside the inertial file (in ../Skeleton) is the one given explicitly
+    given = tmp_path / "given.csv"
+    result = run("fuse", "--format", "utd-mhad", "--imu", str(paths.inertial), "--kinect", str(paths.skeleton),
+                 "--calibrate", "none", "--rotation", "kinect-default", "--out", str(given))
+    assert result.returncode == 0, result.stderr
+    assert out.read_bytes() == given.read_bytes()
     from limbtrack.evaluation.scenarios import make_scenario
     from limbtrack.sensors import simulate_imu, write_csv
 

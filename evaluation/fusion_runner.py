@@ -339,8 +339,9 @@ def replay(estimator: str | Any, inputs: FusionInputs, saver: Saver | None = Non
 
 
 def _push_events(tracker, inputs, times, kinds, idx, raw, causal_orientation, given, before_push, sink, out) -> None:
-    """Push every sample of ``inputs`` in event order (``replay``'s loop)."""
-    for t, kind, i in zip(times, kinds, idx):
+    """Push every sample of ``inputs`` in event order (``replay``'s loop; the event arrays read as
+    Python numbers once, not as numpy scalars per event)."""
+    for t, kind, i in zip(times.tolist(), kinds.tolist(), idx.tolist()):
         if before_push is not None:
             before_push(float(t))
         track = inputs.imu_pos[i] if given and kind == 0 else None

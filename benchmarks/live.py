@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -237,10 +238,17 @@ def startup(minutes: float = 3.0) -> dict[str, float]:
                               state=np.full((tk.size, 1), 2)), d / "kinect.csv")
         Calibration.given(fs=100.0).save(d / "cal.json")
 
+        cpu: dict[str, float] = {}
+
         def wall(cmd) -> float:
+            """Wall s of ``cmd``; its CPU s (user + sys, from the children's rusage) in ``cpu["last"]``."""
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
             start = time.perf_counter()
             subprocess.run(cmd, check=True, capture_output=True)
-            return time.perf_counter() - start
+            elapsed = time.perf_counter() - start
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu["last"] = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+            return elapsed
 
         t_pass = wall([sys.executable, "-c", "pass"])
         t_import = wall([sys.executable, "-c", "import limbtrack.tracking"])
@@ -253,8 +261,9 @@ def startup(minutes: float = 3.0) -> dict[str, float]:
                            str(d / "kinect.csv"), "--calibration", str(d / "cal.json"), "--speed", "0",
                            "--status-every", "0", "--estimator", estimator, "--out", str(d / "out.csv")])
             rtf[estimator] = seconds / t_live
-            print(f"live --estimator {estimator}: {t_live:.2f} s -> real-time factor {rtf[estimator]:.0f}x "
-                  f"({seconds:g} s of recording)")
+            print(f"live --estimator {estimator}: {t_live:.2f} s wall -> real-time factor {rtf[estimator]:.0f}x "
+                  f"({seconds:g} s of recording); its CPU time {cpu['last']:.2f} s -> {seconds / cpu['last']:.0f}x "
+                  f"(wall exceeds CPU when other jobs hold the cores)")
     print(f"python -c pass {t_pass:.2f} s; import limbtrack.tracking {t_import:.2f} s; of numba, cv2, matplotlib, "
           f"pandas the live command imports: {imported}")
     return rtf
@@ -295,6 +304,8 @@ def main() -> None:
     ap.add_argument("--skip-startup", action="store_true")
     ap.add_argument("--stages", action="store_true", help="also profile where the cost per IMU sample goes")
     args = ap.parse_args()
+    print(f"load average at the start (1, 5, 15 min): {', '.join(f'{v:.2f}' for v in os.getloadavg())} "
+          f"on {os.cpu_count()} cores")
     cost_and_rtf(args.seconds)
     if args.stages:
         stages(args.seconds)
@@ -302,6 +313,7 @@ def main() -> None:
     p99_depth = depth_path(args.depth_seconds)
     rtf = None if args.skip_startup else startup()
     growth = memory(max(args.hours, 0.1))
+    print(f"\nload average at the end (1, 5, 15 min): {', '.join(f'{v:.2f}' for v in os.getloadavg())}")
     print("\n### Targets")
     print(f"Kinect -> output p99, skeleton, default (kinect_outputs): {1e3 * p99_eager:.3f} ms (target <= 2 ms: "
           f"{'met' if p99_eager <= 2e-3 else 'NOT met'}); with kinect_outputs=False, compute "

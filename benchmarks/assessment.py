@@ -106,6 +106,12 @@ def reference_values() -> None:
 
     print(f"   LDLJ minimum jerk: 101 samples {ldlj(min_jerk(101), 100.0):.4f}, 1001 samples "
           f"{ldlj(min_jerk(1001), 1000.0):.4f}   (closed form {closed:.4f})")
+    t_r, pos_r, _ = min_jerk_reaches(5)
+    clean = assess_track(t_r, pos_r).movements.ldlj
+    noisy = pd.concat([assess_track(t_r, pos_r + 0.001 * np.random.default_rng(s).standard_normal(pos_r.shape)).movements
+                       for s in range(10)]).ldlj
+    print(f"   LDLJ of 0.3 m reaches in 1.2 s as segmented (on their smoothness support): {clean.median():.2f} noise-free, "
+          f"{noisy.median():.2f} median with 1 mm white noise (10 seeds x 5 reaches)")
 
 
 REACH_DURATIONS = (0.5, 0.8, 1.2, 1.6, 2.0)

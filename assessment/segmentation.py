@@ -302,50 +302,77 @@ def onsets_offsets(speed: np.ndarray, stretches: list[tuple[int, int]], fraction
 def band_cutoff(velocity: np.ndarray, fs: float, params: SegmentationParams = DEFAULT_PARAMS) -> float:
     """Hz, the low-pass cut-off of one movement (step 5): ``band_factor`` times the band edge
     (``smoothness.band_edge``) of its velocity ``velocity`` (N, 3) m/s over its smoothness support,
-    at most ``cutoff_hz``."""
+    rounded up to a multiple of ``CUTOFF_STEP_HZ``, at most ``cutoff_hz``."""
     if params.band_factor <= 0:
         return params.cutoff_hz
     edge = band_edge(velocity, fs)
-    return min(params.cutoff_hz, params.band_factor * edge) if edge > 0 else params.cutoff_hz
+    if edge <= 0:
+        return params.cutoff_hz
+    return min(params.cutoff_hz, float(np.ceil(params.band_factor * edge / CUTOFF_STEP_HZ)) * CUTOFF_STEP_HZ)
 
 
-def refiltered(pos: np.ndarray, fs: float, span: tuple[int, int], region: tuple[int, int], cutoff_hz: float,
-               order: int) -> tuple[np.ndarray, np.ndarray]:
-    """(positions (n, 3) m, speed (n,) m/s) over ``region`` (lo, hi) of the raw positions ``pos``
-    (K, 3) m low-passed at ``cutoff_hz`` (zero phase, Butterworth ``order``). The filter runs over
-    ``span`` (a finite stretch holding the region) cut to the region plus ``REFILTER_PAD_PERIODS``
-    periods of the cut-off on each side, so its edge transients stay outside the region."""
-    pad = int(np.ceil(REFILTER_PAD_PERIODS * fs / cutoff_hz))
-    a, b = max(span[0], region[0] - pad), min(span[1], region[1] + pad)
-    filtered = low_pass(pos[a:b], fs, cutoff_hz, order=order)
-    speed = np.linalg.norm(np.gradient(filtered, 1.0 / fs, axis=0), axis=1)
-    return filtered[region[0] - a: region[1] - a], speed[region[0] - a: region[1] - a]
-
-
+CUTOFF_STEP_HZ = 0.25
+"""Hz, a movement's own cut-off is rounded up to a multiple of this (so its band keeps at least the
+stated gain) and movements with the same cut-off are filtered in one pass (``refiltered``)."""
 REFILTER_PAD_PERIODS = 3.0
 """Periods of a movement's cut-off filtered on each side of its region beyond it (``refiltered``)."""
 
 
-def refine_movement(pos: np.ndarray, filtered: np.ndarray, speed: np.ndarray, fs: float, movement: Movement,
-                    stretch: tuple[int, int], region: tuple[int, int], run: tuple[int, int],
-                    params: SegmentationParams = DEFAULT_PARAMS) -> Movement | None:
-    """Step 5: re-filter one movement's ``region`` (lo, hi) at its own cut-off (``band_cutoff`` of
-    its smoothness support) and find its onset, offset and support again on that speed.
+def refiltered(pos: np.ndarray, fs: float, pieces: list[tuple[tuple[int, int], tuple[int, int]]], cutoff_hz: float,
+               order: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    """[(positions (n, 3) m, speed (n,) m/s)] over each ``region`` (lo, hi) of ``pieces``
+    [(span, region)] of the raw positions ``pos`` (K, 3) m, low-passed at ``cutoff_hz`` (zero
+    phase, Butterworth ``order``; ``preprocessing.time_offset.low_pass``). Each region is cut from
+    its ``span`` (the finite stretch holding it) with ``REFILTER_PAD_PERIODS`` periods of the cut-off
+    on each side, so the filter's edge transients stay outside the region; the cuts are filtered
+    in one pass side by side (a shorter cut continued by its last sample)."""
+    pad = int(np.ceil(REFILTER_PAD_PERIODS * fs / cutoff_hz))
+    cuts = [(max(span[0], region[0] - pad), min(span[1], region[1] + pad)) for span, region in pieces]
+    stack = np.empty((max(b - a for a, b in cuts), 3 * len(cuts)))
+    for k, (a, b) in enumerate(cuts):
+        stack[: b - a, 3 * k: 3 * k + 3] = pos[a:b]
+        stack[b - a:, 3 * k: 3 * k + 3] = pos[b - 1]
+    filtered = low_pass(stack, fs, cutoff_hz, order=order)
+    velocity = np.gradient(filtered, 1.0 / fs, axis=0)
+    out = []
+    for k, ((a, _), (_, (lo, hi))) in enumerate(zip(cuts, pieces)):
+        rows, cols = slice(lo - a, hi - a), slice(3 * k, 3 * k + 3)
+        out.append((filtered[rows, cols], np.linalg.norm(velocity[rows, cols], axis=1)))
+    return out
+
+
+def refine_movements(pos: np.ndarray, filtered: np.ndarray, speed: np.ndarray, fs: float,
+                     movements: list[Movement | None], stretches: list[tuple[int, int]],
+                     regions: list[tuple[int, int]], params: SegmentationParams = DEFAULT_PARAMS) -> list[Movement | None]:
+    """Step 5: re-filter each movement's region (lo, hi) at its own cut-off (``band_cutoff`` of its
+    smoothness support) and find its onset, offset and support again on that speed.
 
     pos : (K, 3) m raw positions; filtered (K, 3) m and speed (K,) m/s of the first pass are
-    updated in place over the region (the caller's own arrays, made by ``segment_movements``);
-    run : (a, b) the finite stretch of the track holding the movement.
-    Returns the refined movement (None when it is now cut by a gap or edge); the movement itself
-    when its cut-off is the first pass's.
+    updated in place over the refined regions (the caller's own arrays, made by
+    ``segment_movements``); movements, stretches, regions : one per active stretch (None for a
+    movement cut by an edge or gap, left as it is). Returns the movements, a refined one None when
+    it is now cut by a gap or edge.
     """
-    support = filtered[movement.tail_start: movement.tail_end + 1]
-    cutoff = band_cutoff(np.gradient(support, 1.0 / fs, axis=0), fs, params)
-    if cutoff >= params.cutoff_hz:
-        return movement
-    lo, hi = max(region[0], run[0]), min(region[1], run[1])
-    filtered[lo:hi], speed[lo:hi] = refiltered(pos, fs, run, (lo, hi), cutoff, params.filter_order)
-    return movement_in(speed, (max(stretch[0], lo), min(stretch[1], hi)), (lo, hi), params.fraction,
-                       params.tail_fraction)
+    runs = finite_runs(np.isfinite(speed))
+    starts = np.array([a for a, _ in runs])
+    groups: dict[float, list[int]] = {}
+    for k, m in enumerate(movements):
+        if m is not None:
+            support = filtered[m.tail_start: m.tail_end + 1]
+            cutoff = band_cutoff(np.gradient(support, 1.0 / fs, axis=0), fs, params)
+            if cutoff < params.cutoff_hz:
+                groups.setdefault(cutoff, []).append(k)
+    out = list(movements)
+    for cutoff, members in groups.items():
+        pieces = []
+        for k in members:
+            run = runs[int(np.searchsorted(starts, movements[k].peak, "right")) - 1]
+            pieces.append((run, (max(regions[k][0], run[0]), min(regions[k][1], run[1]))))
+        for k, (_, (lo, hi)), (p, v) in zip(members, pieces, refiltered(pos, fs, pieces, cutoff, params.filter_order)):
+            filtered[lo:hi], speed[lo:hi] = p, v
+            out[k] = movement_in(speed, (max(stretches[k][0], lo), min(stretches[k][1], hi)), (lo, hi),
+                                 params.fraction, params.tail_fraction)
+    return out
 
 
 def segment_movements(t: np.ndarray, pos: np.ndarray, params: SegmentationParams = DEFAULT_PARAMS) -> Segmentation:
@@ -360,13 +387,7 @@ def segment_movements(t: np.ndarray, pos: np.ndarray, params: SegmentationParams
     stretches = active_stretches(rest_speed, fs, params)
     regions = owned_regions(stretches, speed.size)
     first = [movement_in(speed, s, r, params.fraction, params.tail_fraction) for s, r in zip(stretches, regions)]
-    raw = np.asarray(pos, dtype=float)
-    runs = finite_runs(np.isfinite(speed))
-    starts = np.array([a for a, _ in runs])
-    movements = [m if m is None else
-                 refine_movement(raw, filtered, speed, fs, m, s, r, runs[int(np.searchsorted(starts, m.peak, "right")) - 1],
-                                 params)
-                 for m, s, r in zip(first, stretches, regions)]
+    movements = refine_movements(np.asarray(pos, dtype=float), filtered, speed, fs, first, stretches, regions, params)
     cut = sum(m is None for m in movements)
     if cut:
         notes.append(f"{cut} movement(s) cut by the start or end of the track or by a gap were left out")
@@ -379,4 +400,5 @@ def segment_movements(t: np.ndarray, pos: np.ndarray, params: SegmentationParams
 
 __all__ = ["SegmentationParams", "DEFAULT_PARAMS", "DRINKING_TASK", "Movement", "Segmentation", "sample_rate",
            "finite_runs", "smoothed_track", "descend_flank", "active_stretches", "owned_regions", "movement_in",
-           "onsets_offsets", "band_cutoff", "refiltered", "REFILTER_PAD_PERIODS", "refine_movement", "segment_movements"]
+           "onsets_offsets", "band_cutoff", "CUTOFF_STEP_HZ", "refiltered", "REFILTER_PAD_PERIODS", "refine_movements",
+           "segment_movements"]

@@ -151,7 +151,7 @@ def assess_windows(t: np.ndarray, pos: np.ndarray, windows: np.ndarray, params: 
         support = filtered[lo:hi][first.tail_start: first.tail_end + 1]
         cutoff = band_cutoff(np.gradient(support, 1.0 / fs, axis=0), fs, params)
         if cutoff < params.cutoff_hz:  # the window's own cut-off (segmentation step 5)
-            p_reg, v_reg = refiltered(raw, fs, run, (lo, hi), cutoff, params.filter_order)
+            p_reg, v_reg = refiltered(raw, fs, [(run, (lo, hi))], cutoff, params.filter_order)[0]
         else:
             p_reg, v_reg = filtered[lo:hi], speed[lo:hi]
         local = Segmentation(t=t[lo:hi], fs=fs, pos=p_reg, speed=v_reg, movements=(), notes=tuple(notes))

@@ -43,8 +43,9 @@ The pipeline (defaults in ``SegmentationParams``):
    straight reach this is the edge of SPARC's band of its speed; the velocity rather than the
    speed because a long movement going back and forth (a BROAD translation phase) has a speed
    spectrum dominated by its mean speed, whose edge would be far too low, while its velocity's
-   spectrum peaks at the back-and-forth rate. The zero-phase filter's gain at the edge is
-   1 / (1 + 0.4^4) = 0.975. A movement with faster sub-movements has a wider band and keeps a
+   spectrum peaks at the back-and-forth rate. The cut-off is rounded up to a multiple of
+   ``CUTOFF_STEP_HZ`` (0.25 Hz), and movements sharing one are filtered in one pass; the
+   zero-phase filter's gain at the edge is at least 1 / (1 + 0.4^4) = 0.975. A movement with faster sub-movements has a wider band and keeps a
    higher cut-off, so its velocity peaks and SPARC are not smoothed away; a Kinect stream's
    jitter widens the band to the 6 Hz cap. The
    onset, offset and peak are then found again (step 4) on that speed; a minimum-jerk reach

@@ -38,8 +38,9 @@ DEFINITIONS = (
     "central differences; rests found on the speed of the positions low-passed at {rest_cutoff_hz:g} Hz: active while "
     "it is above {enter_speed_mps:g} m/s until it falls below {exit_speed_mps:g} m/s, pauses shorter than "
     "{min_rest_s:g} s merged, movements shorter than {min_duration_s:g} s dropped; each movement low-passed again at "
-    "{band_factor:g} x its band edge (the last frequency SPARC uses), at most {cutoff_hz:g} Hz; onset and offset "
-    "where that speed crosses {fraction:g} of the movement's peak",
+    "{band_factor:g} x the band edge of its velocity (the last frequency where its magnitude spectrum is at least 0.05 "
+    "of its maximum), rounded up to 0.25 Hz, at most {cutoff_hz:g} Hz; onset and offset where that speed crosses "
+    "{fraction:g} of the movement's peak",
     "duration_s: offset minus onset; path_length_m: length of the filtered path between them; path_ratio: path "
     "length over the straight onset-to-offset line (empty when that line is under 2 cm)",
     "peak_speed_mps: largest speed; time_to_peak_pct: onset to peak as % of the duration",

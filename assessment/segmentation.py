@@ -55,7 +55,7 @@ The pipeline (defaults in ``SegmentationParams``):
    peak or the flank's trough (the noise floor). Cutting the profile at 10 % of its peak puts a
    step into its spectrum: a minimum-jerk reach cut at 10 % has SPARC -1.53 instead of -1.40,
    while cut at 5 % or below it keeps -1.400. LDLJ depends on where the profile is cut whatever
-   the level (its (t2 - t1)^3 and the end jerk): a 0.3 m minimum-jerk reach in 1.2 s gives -4.75
+   the level (its (t2 - t1)^3 and the end jerk): a 0.3 m minimum-jerk reach in 1.2 s gives -4.76
    as segmented against -5.32 for the whole profile (closed form; ``benchmarks/assessment.py``
    section 1), so compare LDLJ only between tracks segmented alike.
 

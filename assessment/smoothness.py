@@ -99,7 +99,7 @@ def sparc(speed: np.ndarray, fs: float, cutoff_hz: float = SPARC_CUTOFF_HZ,
     gives -1.41403 (the reference value of the SPARC authors' code). The adaptive band makes SPARC
     jump where a sidelobe of the spectrum crosses the amplitude threshold (the minimum-jerk
     profile's first, 0.041 at 2.22/T Hz): a minimum-jerk profile cut at 10 % of its peak, or with
-    1 mm of position noise 8 of 1000 reaches of 0.2 m in 0.5-2 s (``benchmarks/assessment.py``
+    1 mm of position noise 10 of 1000 reaches of 0.2 m in 0.5-2 s (``benchmarks/assessment.py``
     section 2), gives about -1.51 instead of -1.40.
     """
     f_sel, m_sel = sparc_band(speed, fs, cutoff_hz, amplitude_threshold, padding)

@@ -82,7 +82,7 @@ def test_spread_matches_a_monte_carlo_over_the_filter_noise():
     # edge of its velocity, a threshold crossing that rises with the noise): draws around a track that
     # already holds one error realisation raise that edge, and so the cut-off, more than fresh tracks do,
     # and the onsets and spectra of the draws carry more noise (with one 6 Hz filter for every movement
-    # these ratios measured 1.36 and 1.43; with the movement's cut-off 1.58 and 1.51): 1.7, an overstated
+    # these ratios measured 1.36 and 1.43; with the movement's cut-off 1.57 and 1.50): 1.7, an overstated
     # spread (the cautious side)
     for name in ("duration_s", "sparc"):
         assert 1 / 1.5 <= ratio[name] <= 1.7, (name, ratio[name])

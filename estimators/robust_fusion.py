@@ -56,6 +56,27 @@ inside the issue's 0.5 s recovery bound. Fewer re-anchor on the simulated Kinect
 artefacts (harness broad-16, 2 seeds, mean RMSE: 6 frames 133 mm, 8 frames 11.3 mm against
 gated-kalman's 11.4 mm; 4 frames broke broad-14 too, 42 mm against 6.6 mm).
 
+**A run that starts with a Kinect jump** (its first frame farther from the last frame the filter
+took than ``max_speed`` allows in the time between: the Kinect's own stream jumped, a wrist swap or
+another person's joint, rather than the filter drifting off a continuous stream) re-anchors only
+at ``reanchor_after_jump`` frames (default 60: 2 s at 30 fps, 3.2 s at 19 fps), the filter
+bridging on the IMU meanwhile; when the true wrist comes back it lands inside the gate. The
+bound stays finite, so a Kinect that really moved on is followed. On the harness's fault cases
+(``limbtrack compare --scenario faults``, 2 seeds) this took the wrist swap from 1.37 s to 0.02 s
+to recover within 2x the Kinect's clear-view error, another person's wrist from 0.67 s to 0.02 s
+(worst 2 s window against kinect-hold 8.3x and 19x -> 0.32x), with no change on the BROAD,
+UTD-MHAD or synthetic cases.
+
+**Fading** (``adapt_frames``, ``fading_margin``, ``max_fading``; ``_fade``): when the averaged
+normalised innovation of the accepted frames stays above ``fading_margin`` (2: the model is
+clearly too confident), the predicted position and velocity covariance is scaled up so that the
+innovation covariance matches what the frames show (a strong tracking filter's fading factor);
+the increment is added to the step's ``Q``. Measured: a simulated circle whose control
+acceleration carries 30x the stated white error is tracked 0.73x as far off with it
+(``tests/test_robust_fusion.py``); on the harness's fault cases the worst 2 s window after dropped
+IMU samples went from 2.24x to 1.90x kinect-hold; on BROAD, UTD-MHAD and the synthetic cases the
+figures moved by at most 0.01.
+
 **Zero velocity.** ``update_zero_velocity()`` fuses ``v = 0`` with σ ``zupt_std`` at rests.
 
 **What the sample rests on** (``source_``): ``"both"`` (IMU trusted, a Kinect frame accepted within
@@ -151,6 +172,10 @@ class RobustFusion(KalmanFilter):
     run_gap : s, longest gap between two frames of one run (0.12 s: two missed frames at 19 fps;
         a re-anchoring run is of consecutive frames).
     pos_std0, vel_std0 : m, m/s, initial σ of position and velocity.
+    adapt_frames : frames of the innovation average behind the fading (0: no fading).
+    max_fading : largest covariance scale of one frame's fading. fading_margin : the averaged
+        normalised innovation (1 when the model is right) above which the filter fades.
+    reanchor_after_jump : frames a run that began with a Kinect jump needs to re-anchor (>= ``reanchor_after``).
     """
 
     accepts_imu_faults = True
@@ -162,7 +187,9 @@ class RobustFusion(KalmanFilter):
                  fault_accel_std: float = 3.0,
                  gate_probability: float = 0.999, reanchor_after: int = 8, max_speed: float = 5.0,
                  inferred_scale: float = 9.0, zupt_std: float = 0.01, kinect_timeout: float = 0.15,
-                 run_gap: float = 0.12, soft_after_reanchor: int = 30, pos_std0: float = 0.05, vel_std0: float = 0.1) -> None:
+                 run_gap: float = 0.12, soft_after_reanchor: int = 30, pos_std0: float = 0.05, vel_std0: float = 0.1,
+                 adapt_frames: int = 10, max_fading: float = 100.0, fading_margin: float = 2.0,
+                 reanchor_after_jump: int = 60) -> None:
         super().__init__(dim_x=12, dim_z=3, dim_u=3)
         for name, val in (("accel_std", accel_std), ("meas_std", meas_std), ("bias_walk", bias_walk),
                           ("bias_std0", bias_std0), ("rotation_std0", rotation_std0),
@@ -173,6 +200,10 @@ class RobustFusion(KalmanFilter):
                 raise ValueError(f"{name}: must be finite and > 0, got {val}")
         if not 0.0 < gate_probability < 1.0:
             raise ValueError(f"gate_probability: must be in (0, 1), got {gate_probability}")
+        if int(adapt_frames) < 0 or not (np.isfinite(max_fading) and max_fading >= 1.0):
+            raise ValueError(f"adapt_frames must be >= 0 (0: no adaptation) and max_fading >= 1, got {adapt_frames}, {max_fading}")
+        if int(reanchor_after_jump) < int(reanchor_after):
+            raise ValueError(f"reanchor_after_jump: must be >= reanchor_after ({reanchor_after}), got {reanchor_after_jump}")
         if int(reanchor_after) < 2:
             raise ValueError(f"reanchor_after: must be >= 2 frames (a slope needs two), got {reanchor_after}")
         self.accel_std, self.meas_std = float(accel_std), float(meas_std)
@@ -185,6 +216,10 @@ class RobustFusion(KalmanFilter):
         self.kinect_timeout, self.run_gap = float(kinect_timeout), float(run_gap)
         self.vel_reset_var = float(vel_std0) ** 2
         self.soft_after_reanchor = int(soft_after_reanchor)
+        self.adapt_frames, self.max_fading = int(adapt_frames), float(max_fading)
+        self.fading_margin = float(fading_margin)
+        self._innovation_nis: float | None = None
+        self.fading_ = 1.0
         self.pos_index, self.vel_index = np.arange(0, 3), np.arange(3, 6)
         self.bias_index, self.rot_index = np.arange(6, 9), np.arange(9, 12)
         self.H = np.zeros((3, 12))
@@ -209,7 +244,11 @@ class RobustFusion(KalmanFilter):
         self.source_ = "imu"
         self._t_kinect = -math.inf
         self._last_z = [math.nan] * 3
-        self._run = FrameRun(self.reanchor_after)
+        self.reanchor_after_jump = int(reanchor_after_jump)
+        self._run = FrameRun(self.reanchor_after_jump)
+        self._run_jumped = False
+        self._z_accepted: np.ndarray | None = None
+        self._t_accepted = -math.inf
         self._soft_left = 0
         self._steps = 0
         self.decisions_ = DecisionLog()
@@ -363,6 +402,8 @@ class RobustFusion(KalmanFilter):
             raise ValueError(f"H: expected shape (3, 12), got {Hm.shape}")
         if st == INFERRED:
             R0 = R0 * self.inferred_scale
+        if self.adapt_frames and self._innovation_nis is not None:
+            self._fade(R0)
         if H is None:  # H picks the position: slices instead of products
             y = zc - self.x[0:3]
             S = self.P[0:3, 0:3] + R0
@@ -373,8 +414,10 @@ class RobustFusion(KalmanFilter):
         m2 = float((y.T @ SI @ y).item())
         if m2 <= self.threshold:
             self._run.clear()
+            if self.adapt_frames:
+                self._learn_innovation(m2)
             self._kalman(y, S, R0, Hm, zc, SI)
-            self._accepted(m2, st)
+            self._accepted(m2, st, zc)
             return
         if st == INFERRED:  # the Kinect's own guess: rejected, and never a reason to re-anchor
             self._record("reject", m2, math.inf, st)
@@ -389,12 +432,16 @@ class RobustFusion(KalmanFilter):
             S1 = (self.P[0:3, 0:3] if H is None else Hm @ self.P @ Hm.T) + R1
             self._run.clear()
             self._kalman(y, S1, R1, Hm, zc, kinematics_only=True)
+            self._z_accepted, self._t_accepted = zc.ravel().copy(), self.time_
             self._record("soft", m2, scale, st)
             self._t_kinect = self.time_
             self._set_source()
             return
         self._extend_run(zc.ravel())
-        if len(self._run) >= self.reanchor_after:
+        if len(self._run) == 1:  # a new run: did the Kinect itself jump away from its last accepted frame?
+            self._run_jumped = self._kinect_jumped(zc.ravel())
+        if len(self._run) >= (self.reanchor_after_jump if self._run_jumped else self.reanchor_after):
+            self._z_accepted, self._t_accepted = zc.ravel().copy(), self.time_
             self._reanchor(R0)
             self._soft_left = self.soft_after_reanchor
             self._record("reanchor", m2, 1.0, st)
@@ -403,10 +450,62 @@ class RobustFusion(KalmanFilter):
             return
         self._record("reject", m2, math.inf, st)
 
-    def _accepted(self, m2: float, st: int) -> None:
+    def _learn_innovation(self, m2: float) -> None:
+        """Exponential average (over ``adapt_frames`` frames) of the accepted frames' normalised
+        innovation squared per degree of freedom, ``m² / 3`` (1 on average when the model is right)."""
+        if self._innovation_nis is None:
+            self._innovation_nis = m2 / 3.0
+        else:
+            beta = 1.0 / self.adapt_frames
+            self._innovation_nis = (1.0 - beta) * self._innovation_nis + beta * m2 / 3.0
+
+    def _fade(self, R: np.ndarray) -> None:
+        """Innovation-based fading of the kinematic covariance (the fading factor of a strong
+        tracking filter, Zhou & Frank 1996, restricted to position and velocity).
+
+        With ``ν`` the averaged normalised innovation of the accepted frames (``_learn_innovation``;
+        1 when the model is right), nothing happens while ``ν <= fading_margin``. Above it the
+        Kinect keeps disagreeing with the prediction by more than the filter's covariance and the
+        Kinect's noise explain: the arm's true acceleration error is larger than ``accel_std`` says
+        (a poor AHRS, a wrong rotation). The predicted position covariance ``P_pp`` is then
+        scaled so that the innovation covariance grows by ``ν``:
+        ``λ = clip((ν tr S - tr R) / tr P_pp, 1, max_fading)``, ``S = P_pp + R``; position and
+        velocity are scaled by λ and their cross-covariances with bias and rotation by √λ (the
+        scaling ``D P D``, positive definite). The increment is added to this step's ``Q``, so the
+        RTS smoother sees it as process noise. Each innovation is normalised by its own S, so the
+        large but expected innovations of the first frames after an occlusion do not trigger it."""
+        nis = self._innovation_nis
+        if nis <= self.fading_margin:
+            self.fading_ = 1.0
+            return
+        P = self.P
+        tr_p, tr_r = float(np.trace(P[0:3, 0:3])), float(np.trace(R))
+        lam = (nis * (tr_p + tr_r) - tr_r) / max(tr_p, 1e-12)
+        lam = min(max(lam, 1.0), self.max_fading)
+        self.fading_ = lam
+        if lam > 1.0:
+            d = math.sqrt(lam)
+            P_new = P.copy()
+            P_new[0:6, :] *= d
+            P_new[:, 0:6] *= d
+            self.Q = self.Q + (P_new - P)
+            self.P = P_new
+            self.P_prior = P_new.copy()
+
+    def _accepted(self, m2: float, st: int, z: np.ndarray) -> None:
+        self._z_accepted, self._t_accepted = z.ravel().copy(), self.time_
         self._record("accept", m2, 1.0, st)
         self._t_kinect = self.time_
         self._set_source()
+
+    def _kinect_jumped(self, z: np.ndarray) -> bool:
+        """True when ``z`` (3,) m lies farther from the last frame the filter took than the arm can
+        move in the time between (``max_speed``): the Kinect's own stream jumped (a wrist swap,
+        another person's joint), rather than the filter drifting away from a continuous stream."""
+        if self._z_accepted is None:
+            return False
+        gap = max(self.time_ - self._t_accepted, 1e-3)
+        return float(np.linalg.norm(z - self._z_accepted)) > self.max_speed * gap
 
     def _extend_run(self, z: np.ndarray) -> None:
         """Append a rejected frame to the run; restart the run at a jump faster than ``max_speed``
@@ -425,8 +524,8 @@ class RobustFusion(KalmanFilter):
         covariance ``R / Σ(t_i - t̄)²`` (a slope's variance). Their cross-covariances with the bias
         and rotation error are cleared: those states keep their own estimate and variance.
         """
-        t = np.array(self._run.times)
-        zs = np.array(self._run.positions)
+        t = np.array(self._run.times[-self.reanchor_after:])  # the slope of the run's last frames
+        zs = np.array(self._run.positions[-self.reanchor_after:])
         tc = t - t.mean()
         spread = float(tc @ tc)
         self.x[0:3, 0] = zs[-1]
@@ -475,11 +574,11 @@ class RobustFusion(KalmanFilter):
             ok = True if imu_ok is None else bool(imu_ok[k])
             u = None if us is None else us[k]
             self.predict(u=u, dt=None if dts is None else dts[k], imu_ok=ok)
-            Fs[k], Qs[k] = self.F, self.Q
             if u is not None and ok:
                 controls[k] = self.B @ as_column(u, 3, "u")
-            means_p[k], covs_p[k] = self.x, self.P
             self.update(zs[k], R=None if Rs is None else Rs[k], state=None if states is None else states[k])
+            Fs[k], Qs[k] = self.F, self.Q  # Q after the update: it holds the step's fading increment
+            means_p[k], covs_p[k] = self.x_prior, self.P_prior
             if rests is not None and rests[k]:
                 self.update_zero_velocity()
             means[k], covs[k] = self.x, self.P

@@ -53,6 +53,7 @@ from limbtrack.sensors.imu_sim import simulate_imu
 from limbtrack.sensors.imu_tracking import integrate_earth_frame
 from limbtrack.sensors.kinect_sim import CLEAN, LOST, CameraPose, default_camera_pose, simulate_kinect
 from limbtrack.sensors.loaders import BroadTrial, broad_trial_path, load_broad_trial, load_utd_mhad_trial, shipped_utd_mhad_trials
+from limbtrack.estimators.robust_profiles import robust_profile
 from limbtrack.sensors.calibration import calibrate_imu_to_kinect
 from limbtrack.sensors.model import NOT_TRACKED
 from limbtrack.sensors.orientation import EarthFrameImu, earth_frame_imu
@@ -172,14 +173,10 @@ def kinect_acceleration_rotation(earth: EarthFrameImu, joints: JointStream, join
 
 def calibration_rotation(earth: EarthFrameImu, joints: JointStream, max_offset: float = 0.2) -> tuple[np.ndarray, str] | None:
     """(rotation, label) from ``sensors.calibration.calibrate_imu_to_kinect`` (the IMU-to-Kinect
-    calibration: Wahba's problem on the two accelerations), or None when that module is not
-    installed or cannot estimate a rotation here. Only the rotation is used: the harness's
+    calibration: Wahba's problem on the two accelerations), or None when it cannot estimate a
+    rotation here. Only the rotation is used: the harness's
     streams share one clock. The label says ``"calibration"``, with the calibration's own
     quality problems appended when it flags any."""
-    try:
-        from limbtrack.sensors.calibration import calibrate_imu_to_kinect
-    except ImportError:
-        return None
     try:
         cal = calibrate_imu_to_kinect(earth, joints, joint=JOINT, max_offset=max_offset)
     except ValueError:
@@ -282,11 +279,9 @@ def synthetic_case(scenario: str, preset: str, seed: int, imu_fs: float = SYNTHE
 BROAD_TRIALS = (14, 16, 21, 24, 27)
 """Shipped BROAD trial numbers: 14 slow and 16 fast translations, 21 fast combined rotation and
 translation, 24 tapped IMU (shocks), 27 a phone vibrating on the IMU (``datasets/broad/SOURCE.md``)."""
-BROAD_ROBUST_PARAMS = {"accel_std": 1.0}
-"""``RobustFusion`` noise level for BROAD's real IMU through the pipeline's causal AHRS: 1 m/s²
-of white control error (the simulated-IMU default 0.1 made the filter reject 630 of 790 Kinect
-frames on the fast trial 21, 428 mm RMSE; 1.0 gave 20.5 mm; 0.5 gave 325 mm). Chosen on trial 21,
-seed 0, and checked on the other four trials (2 seeds)."""
+BROAD_ROBUST_PARAMS = robust_profile("broad")
+"""``RobustFusion`` noise level for BROAD's real IMU through the pipeline's causal AHRS: the
+``"broad"`` profile of ``estimators.robust_profiles``."""
 BROAD_DECIMATE = 3
 """Block-average factor for the 285.714 Hz BROAD IMU (to ~95 Hz, the rate of the synthetic IMUs)."""
 
@@ -412,21 +407,10 @@ UTD_MAX_OFFSET = 0.2
 streams share start and end, but the Kinect v1 skeleton lags its capture by tens of ms and the
 trials' offsets found by the windowed fit spread over about ±0.1 s."""
 
-UTD_ROBUST_PARAMS = {"meas_std": 0.02, "accel_std": 2.0, "bias_walk": 0.5, "gate_probability": 0.999999}
-"""``RobustFusion`` noise levels for UTD-MHAD's sensors (``Case.extras["robust_params"]``):
-
-- ``meas_std`` 20 mm: Kinect v1 skeleton jitter. The wrist's second difference between frames,
-  against the IMU's velocity change over the same frames, leaves 0.6-3 m/s per frame
-  (``benchmarks/real_fusion.py``' notes), i.e. 7-28 mm of position noise per axis;
-- ``accel_std`` 2 m/s²: the camera-frame acceleration's error after the rotation error and bias
-  states: a 50 Hz MPU-9150 through an AHRS without rests (a few degrees of tilt, ~20 m/s² peaks);
-- ``bias_walk`` 0.5 m/s^2.5: the earth-frame bias turns with the wrist (tilt residue of gravity);
-- ``rotation_std0`` is not a constant: each case takes the calibration's own stated uncertainty
-  (the largest of its three principal-axis standard deviations, ``RotationFit.angle_std``);
-- ``gate_probability`` 1 - 1e-6: the jitter is heavy-tailed (with 0.999 the gate rejected ~15 % of
-  the frames);
-Chosen on the shipped UTD-MHAD trials (a coarse grid of two values each, 2 seeds); the same
-for every trial."""
+UTD_ROBUST_PARAMS = robust_profile("utd-mhad")
+"""``RobustFusion`` noise levels for UTD-MHAD's sensors (``Case.extras["robust_params"]``): the
+``"utd-mhad"`` profile of ``estimators.robust_profiles`` (its docstring gives the values and how
+they were chosen); each case adds its calibration's stated rotation uncertainty as ``rotation_std0``."""
 
 
 def utd_case(stem: str, seed: int, n_holdouts: int = 2) -> Case:

@@ -6,7 +6,7 @@ import pytest
 from filterpy.common import Saver
 
 from limbtrack.estimators import ESTIMATORS, RobustFusion
-from limbtrack.estimators.robust_fusion import skew
+from limbtrack.estimators.robust_fusion import ACTIONS, skew
 
 DT = 0.01          # 100 Hz IMU
 KINECT_EVERY = 3   # a Kinect frame every 3 IMU steps (33 Hz)
@@ -78,8 +78,9 @@ def test_reanchors_at_the_documented_frame_and_not_before():
     p, a = still_target()
     f = RobustFusion(dt=DT, x0=p[0])
     run(f, p[:150], a[:150], noise=0.002, seed=2)
+    f.x[0:3, 0] -= [0.25, 0.0, 0.0]  # the filter is knocked 0.25 m off (a shock integrated); the Kinect is continuous
     old = f.position
-    moved = p[0] + [0.25, 0.0, 0.0]  # the wrist really is 0.25 m away (the filter was wrong)
+    moved = p[0]  # the wrist really is where the Kinect keeps seeing it
     positions, actions = [], []
     for frame in range(1, f.reanchor_after + 1):
         for _ in range(KINECT_EVERY):
@@ -92,6 +93,36 @@ def test_reanchors_at_the_documented_frame_and_not_before():
     assert np.linalg.norm(positions[-1] - (moved + [0.0, 0.001 * f.reanchor_after, 0.0])) < 1e-9
     # velocity: the run's slope, 1 mm per 30 ms frame = 0.033 m/s along y
     np.testing.assert_allclose(f.x[3:6, 0], [0.0, 0.001 / (KINECT_EVERY * DT), 0.0], atol=1e-9)
+
+
+def test_a_run_that_starts_with_a_kinect_jump_reanchors_later():
+    # the Kinect itself jumps 0.3 m between two frames 30 ms apart (10 m/s, beyond max_speed): a
+    # wrist swap or another person; the filter waits reanchor_after_jump frames, bridging on the IMU
+    p, a = still_target()
+    f = RobustFusion(dt=DT, x0=p[0], reanchor_after_jump=20)
+    run(f, p[:150], a[:150], noise=0.002, seed=4)
+    old = f.position
+    other = p[0] + [0.3, 0.0, 0.0]
+    actions = []
+    for frame in range(1, 21):
+        for _ in range(KINECT_EVERY):
+            f.predict(u=np.zeros(3), dt=DT)
+        f.update(other + 0.001 * frame * np.array([0.0, 1.0, 0.0]), state=2)
+        actions.append(f.decisions_.last().action)
+        if frame < 20:
+            assert np.linalg.norm(f.position - old) < 0.01  # still on the IMU: the other wrist is not taken
+    assert actions == ["reject"] * 19 + ["reanchor"]
+    # and when the true wrist comes back (near the IMU-bridged estimate) it is accepted at once
+    g = RobustFusion(dt=DT, x0=p[0], reanchor_after_jump=20)
+    run(g, p[:150], a[:150], noise=0.002, seed=4)
+    for frame in range(10):
+        for _ in range(KINECT_EVERY):
+            g.predict(u=np.zeros(3), dt=DT)
+        g.update(other, state=2)
+    for _ in range(KINECT_EVERY):
+        g.predict(u=np.zeros(3), dt=DT)
+    g.update(p[0], state=2)
+    assert g.decisions_.last().action == "accept"
 
 
 def test_a_jumping_run_never_reanchors():
@@ -223,7 +254,8 @@ def test_after_a_reanchor_frames_outside_the_gate_are_soft_and_leave_bias_and_ro
     p, a = still_target()
     f = RobustFusion(dt=DT, x0=p[0], soft_after_reanchor=3)
     run(f, p[:150], a[:150], noise=0.002, seed=9)
-    moved = p[0] + [0.25, 0.0, 0.0]
+    f.x[0:3, 0] -= [0.25, 0.0, 0.0]  # the filter knocked off; the Kinect continuous
+    moved = p[0].copy()
     for _ in range(f.reanchor_after):
         for _ in range(KINECT_EVERY):
             f.predict(u=np.zeros(3), dt=DT)
@@ -238,3 +270,36 @@ def test_after_a_reanchor_frames_outside_the_gate_are_soft_and_leave_bias_and_ro
         actions.append(f.decisions_.last().action)
     assert actions == ["soft"] * 3 + ["reject"] * 2  # soft_after_reanchor frames, then the gate again
     np.testing.assert_array_equal(f.x[6:12], bias_rot)  # a soft frame moves position and velocity only
+
+
+def test_fading_loosens_a_filter_whose_imu_is_worse_than_it_thinks():
+    # the control acceleration carries 3 m/s² of white error per sample, the filter is told 0.1:
+    # its innovations run far above their stated covariance, and the fading factor takes it back
+    # towards the Kinect (6 mm noise); with adaptation off it stays overconfident
+    t, p, v, a = circle(8.0)
+    rng = np.random.default_rng(11)
+    a_noisy = a + 3.0 * rng.standard_normal(a.shape)
+    errs, rejected = {}, {}
+    for frames in (0, 10):
+        f = RobustFusion(dt=DT, x0=p[0], accel_std=0.1, meas_std=0.006, adapt_frames=frames)
+        est = run(f, p, a_noisy, noise=0.006, seed=12)
+        errs[frames] = np.sqrt(np.mean(np.sum((est[200:] - p[201:]) ** 2, axis=1)))
+        actions = f.decision_arrays()["action"]
+        rejected[frames] = int(np.sum(actions != ACTIONS.index("accept")))
+    assert errs[10] < 0.85 * errs[0]  # measured 35 against 48 mm (0.73x); the margin is for the seed
+    assert rejected[10] < rejected[0]  # the overconfident filter rejects (and re-anchors on) good frames
+
+
+def test_fading_stays_off_when_the_model_is_right():
+    # white control error exactly as stated (0.1 m/s²), Kinect noise as stated (6 mm): the
+    # averaged normalised innovation hovers around 1, below the margin of 2, on (nearly) every frame
+    t, p, v, a = circle(8.0)
+    rng = np.random.default_rng(13)
+    f = RobustFusion(dt=DT, x0=p[0], accel_std=0.1, meas_std=0.006)
+    faded = []
+    for k in range(1, p.shape[0]):
+        f.predict(u=a[k] + 0.1 * rng.standard_normal(3), dt=DT)
+        if k % KINECT_EVERY == 0:
+            f.update(p[k] + 0.006 * rng.standard_normal(3), state=2)
+            faded.append(f.fading_ > 1.0)
+    assert np.mean(faded[20:]) < 0.02  # the average of ~20 frames passing 2 is a 5-sigma event

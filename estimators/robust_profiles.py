@@ -1,0 +1,56 @@
+"""Sensor noise profiles of ``RobustFusion``: its noise parameters for the recordings of one data set.
+
+A profile names the sensors, not a trial: the same values serve every recording made with them.
+The harness builds its real and semi-real cases with them (``evaluation.harness_scenarios``),
+and ``limbtrack fuse`` / ``limbtrack live`` pass the profile of the recording's ``--format``
+(``evaluation.commands.recordings``). Values not in a profile are the class defaults, which
+describe a BMI160-class IMU at 100 Hz and a Kinect v2 (6 mm joint noise): the simulated cases
+and the ``csv`` format.
+
+``"utd-mhad"`` (a 50 Hz wearable IMU, InvenSense MPU-9150, with a Kinect v1 skeleton at about
+19 fps; no rests in a 3-5 s trial):
+
+- ``meas_std`` 20 mm: Kinect v1 skeleton jitter; the wrist's second difference between frames,
+  against the IMU's velocity change over the same frames, leaves 0.6-3 m/s per frame, i.e.
+  7-28 mm of position noise per axis;
+- ``accel_std`` 10 m/s²: the white part of the camera-frame acceleration's error is large (an
+  AHRS without a single rest, ~20 m/s² peaks, a rotation known to several degrees), so the
+  filter takes its velocity from the last Kinect frames and its acceleration from the IMU. On
+  the 31 shipped right-wrist trials x 5 seeds (``python benchmarks/real_fusion.py``, each trial
+  calibrated by the windowed displacement fit), robust's median RMSE over the held-out 0.4 s
+  stretches against holding the last Kinect sample was 0.79x at 2, 0.72x at 4, 0.67x at 10,
+  0.63x at 20 and 0.64x at 40 m/s², and the two subjects agreed (s1 11 trials 0.69x, s2 20
+  trials 0.64x at 10); 10 is the low end of the flat optimum;
+- ``bias_walk`` 0.5 m/s^2.5: the earth-frame bias turns with the wrist (a tilt residue of gravity);
+- ``gate_probability`` 1 - 1e-6: the jitter is heavy-tailed (at 0.999 the gate rejected ~15 % of
+  the frames);
+- the rotation prior ``rotation_std0`` is not part of the profile: it is the calibration's own
+  stated uncertainty per recording.
+
+``"broad"`` (BROAD's 286 Hz IMU through the live pipeline's causal AHRS, with a Kinect v2
+simulated from the optical truth): ``accel_std`` 1 m/s² (the default 0.1 made the filter reject
+630 of 790 Kinect frames on the fast trial 21, 428 mm RMSE; 1.0 gave 20.5 mm; 0.5 gave 325 mm;
+chosen on trial 21, seed 0, and checked on the other four trials, 2 seeds).
+"""
+
+from __future__ import annotations
+
+from types import MappingProxyType
+
+ROBUST_PROFILES = MappingProxyType({
+    "default": MappingProxyType({}),
+    "utd-mhad": MappingProxyType({"meas_std": 0.02, "accel_std": 10.0, "bias_walk": 0.5, "gate_probability": 0.999999}),
+    "broad": MappingProxyType({"accel_std": 1.0}),
+})
+"""Profile name -> ``RobustFusion`` keyword arguments (read only; module docstring)."""
+
+
+def robust_profile(name: str) -> dict[str, float]:
+    """A copy of profile ``name``'s ``RobustFusion`` keyword arguments; ``ValueError`` naming the
+    known profiles for another name."""
+    if name not in ROBUST_PROFILES:
+        raise ValueError(f"robust profile: expected one of {', '.join(ROBUST_PROFILES)}, got {name!r}")
+    return dict(ROBUST_PROFILES[name])
+
+
+__all__ = ["ROBUST_PROFILES", "robust_profile"]

@@ -365,7 +365,7 @@ def _buffer_sample(detector: "ZeroVelocityDetector | ZeroLagRestDetector", acc: 
     gyr = np.asarray(gyr, dtype=float)
     if acc.shape != (3,) or gyr.shape != (3,):
         raise ValueError(f"acc, gyr: expected one sample of shape (3,) each, got {acc.shape} and {gyr.shape}")
-    if not (np.isfinite(acc).all() and np.isfinite(gyr).all()):
+    if not all(map(math.isfinite, acc.tolist() + gyr.tolist())):  # cheaper than np.isfinite + all for 6 values
         raise ValueError("acc, gyr: NaN or inf sample; drop or interpolate it first")
     slot = detector._received % detector._w
     rate = gyr - detector.gyro_bias

@@ -26,6 +26,7 @@ online form with its own detector (see their docstrings for what they emit and w
 
 from __future__ import annotations
 
+import math
 from collections import deque
 
 import numpy as np
@@ -148,7 +149,7 @@ class ZuptIntegrator:
     def step(self, t: float, lin_acc: np.ndarray, rest: bool) -> np.ndarray:
         """Position (3,) m of this sample; see the class docstring."""
         lin_acc = np.asarray(lin_acc, dtype=float)
-        if lin_acc.shape != (3,) or not np.isfinite(lin_acc).all():
+        if lin_acc.shape != (3,) or not all(map(math.isfinite, lin_acc.tolist())):
             raise ValueError(f"lin_acc: expected one finite sample of shape (3,), got {lin_acc!r}")
         if self._t_prev is not None and t <= self._t_prev:
             raise ValueError(f"t: samples must arrive in increasing time; got {t} after {self._t_prev}")
@@ -204,7 +205,7 @@ class StreamingZupt:
     def update(self, t: float, acc: np.ndarray, gyr: np.ndarray, lin_acc: np.ndarray) -> tuple[float, np.ndarray] | None:
         """Feed one sample; return ``(t, pos)`` for the sample ``delay`` steps back, or None."""
         lin_acc = np.asarray(lin_acc, dtype=float)
-        if lin_acc.shape != (3,) or not np.isfinite(lin_acc).all():
+        if lin_acc.shape != (3,) or not all(map(math.isfinite, lin_acc.tolist())):
             raise ValueError(f"lin_acc: expected one finite sample of shape (3,), got {lin_acc!r}")
         if self._pending and t <= self._pending[-1][0]:
             raise ValueError(f"t: samples must arrive in increasing time; got {t} after {self._pending[-1][0]}")

@@ -23,6 +23,7 @@ how ``robust`` joins once it exists).
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass
 from typing import Any, Callable
@@ -98,7 +99,7 @@ class KalmanDriver:
 
     def kinect(self, t: float, z: np.ndarray, state: int) -> list[KinectOutput]:
         """Apply one Kinect frame (arrival time t s, position (3,) m, Kinect state) at its capture time."""
-        valid = state != NOT_TRACKED and bool(np.isfinite(z).all())
+        valid = state != NOT_TRACKED and all(map(math.isfinite, np.asarray(z, dtype=float).ravel().tolist()))
         t_capture = t - self.kinect_latency
         replay: list[tuple[float, np.ndarray, bool, bool]] = []
         u_last = np.zeros(3) if self.u_last is None else self.u_last

@@ -37,6 +37,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import imufusion
 import numpy as np
@@ -46,9 +47,9 @@ from limbtrack.preprocessing.zupt import ZuptIntegrator
 from limbtrack.sensors.orientation import UP, ahrs_settings, tilt_quaternion
 
 
-@dataclass(frozen=True, eq=False)
-class ImuStep:
-    """One decided IMU sample, Kinect clock, camera frame.
+class ImuStep(NamedTuple):
+    """One decided IMU sample, Kinect clock, camera frame (an immutable record: a named tuple, the
+    cheapest to make once per sample).
 
     t : s. lin_acc : (3,) m/s² linear acceleration (gravity removed). rest : zero-velocity flag.
     track : (3,) m, the causal ZUPT position relative to the stage's first sample.

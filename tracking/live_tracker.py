@@ -43,6 +43,7 @@ estimator's decision log the last ``MAX_DECISIONS`` to ``2 MAX_DECISIONS`` recor
 
 from __future__ import annotations
 
+import math
 import time
 from collections import deque
 from dataclasses import dataclass, field
@@ -281,7 +282,7 @@ class LiveTracker:
             sample: tuple | None = (None, None)
         else:
             sample = self._imu_sample(acc, gyr)
-        if sample is None or lin.shape != (3,) or not np.isfinite(lin).all():
+        if sample is None or lin.shape != (3,) or not all(map(math.isfinite, lin.tolist())):
             return self._reject_imu(t)
         given = None if track is None else np.array(track, dtype=float)
         return self._imu_released(self._imu_guard.push(t, (sample[0], sample[1], lin, given, rest)))
@@ -377,7 +378,8 @@ class LiveTracker:
             w = np.array(gyr, dtype=float)
         except (TypeError, ValueError):
             return None
-        if a.shape != (3,) or w.shape != (3,) or not (np.isfinite(a).all() and np.isfinite(w).all()):
+        # the six values scanned as Python floats: several times cheaper than np.isfinite + all
+        if a.shape != (3,) or w.shape != (3,) or not all(map(math.isfinite, a.tolist() + w.tolist())):
             return None
         return a, w
 
@@ -466,7 +468,7 @@ class LiveTracker:
 
     def _kinect_frame(self, tk: float, z: np.ndarray, state: int, without_imu: bool) -> list[FusedSample]:
         start = time.perf_counter()
-        valid = state != NOT_TRACKED and bool(np.isfinite(z).all())
+        valid = state != NOT_TRACKED and all(map(math.isfinite, z.tolist()))
         if self.driver is None:
             if not valid:
                 return []

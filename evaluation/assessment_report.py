@@ -180,7 +180,9 @@ def metrics_figure(result: Assessment, path: Path) -> Path:
         ax.set_title(label, fontsize=9)
         ax.ticklabel_format(axis="y", useOffset=False)
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))
-        if name == "n_velocity_peaks":  # a count: whole-number ticks
+        if name == "n_velocity_peaks":  # a count: whole-number limits and ticks, even for a spread under 1
+            lo, hi = ax.get_ylim()
+            ax.set_ylim(np.floor(lo), np.ceil(hi))
             ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     for ax in axes[-1]:
         ax.set_xlabel("movement")

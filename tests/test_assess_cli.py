@@ -125,6 +125,29 @@ def test_untracked_skeleton_gives_empty_angle_cells_and_no_nan_in_the_report(tmp
     assert "nan" not in report.lower() and "not estimated (fewer than 5 tracked frames)" in report
 
 
+@pytest.mark.parametrize("case, message", [("fraction", "fraction: the onset level is a fraction of the peak speed"),
+                                           ("draws", "--draws: need at least 2 draws"),
+                                           ("skeleton-not-joints", "is not a joint file"),
+                                           ("duplicate-times", "duplicated timestamp")])
+def test_bad_options_and_files_are_one_clear_line(tmp_path, capsys, case, message):
+    fused_csv(tmp_path / "fused.csv", n=2)
+    track, extra = tmp_path / "fused.csv", []
+    if case == "fraction":
+        extra = ["--fraction", "2"]
+    elif case == "draws":
+        extra = ["--draws", "1"]
+    elif case == "skeleton-not-joints":
+        extra = ["--skeleton", tmp_path / "fused.csv"]
+    else:
+        frame = pd.read_csv(track)
+        pd.concat([frame.iloc[:10], frame.iloc[9:]]).to_csv(tmp_path / "dup.csv", index=False)
+        track = tmp_path / "dup.csv"
+    before = track.read_bytes()
+    rc, cap = run(capsys, track, "--out", tmp_path / "out", *extra)
+    assert rc == 2 and message in cap.err and len(cap.err.strip().splitlines()) == 1
+    assert track.read_bytes() == before
+
+
 @pytest.mark.parametrize("extra, message", [(["--joint-sigma", "-1"], "--joint-sigma: a 1-sigma in mm >= 0"),
                                             (["--joint-sigma", "3"], "only with --skeleton")])
 def test_bad_joint_sigma_is_one_clear_line(tmp_path, capsys, extra, message):

@@ -316,3 +316,21 @@ def test_with_a_kinect_latency_a_frame_corrects_the_past_and_the_next_imu_step_c
     assert not eager.on_kinect.any()
     np.testing.assert_array_equal(eager.trajectory.pos, plain.trajectory.pos)
     np.testing.assert_array_equal(eager.wait, plain.wait)
+
+
+def test_a_silent_imu_leaves_robust_on_its_imu_less_model():
+    # the IMU stops at 1 s and the Kinect sees the wrist swing (0.1 m, 1 Hz, 5 mm noise): robust
+    # must follow the Kinect on its constant-velocity model with the arm's unknown acceleration,
+    # not predict with a zero input it believes to 0.1 m/s² (which lags the swing by centimetres)
+    rng = np.random.default_rng(5)
+    events = [(k / 100.0, 0, STILL) for k in range(100)]
+    swing = lambda t: P0 + [0.1 * np.sin(2 * np.pi * (t - 1.0)) if t > 1.0 else 0.0, 0.0, 0.0]  # noqa: E731
+    events += [(k / 30.0 + 1e-4, 1, (swing(k / 30.0) + 0.005 * rng.standard_normal(3), 2)) for k in range(120)]
+    out = _run(_tracker(estimator="robust"), sorted(events, key=lambda e: (e[0], e[1])))
+    late = [s for s in out if s.source == "kinect" and s.t > 2.0]
+    err = np.array([s.position - swing(s.t) for s in late])
+    assert len(late) > 50
+    # the swing's 4 m/s² peaks against fault_accel_std 3 m/s² per step: the filter stays near the
+    # Kinect's own noise level (measured 7.6 mm; the zero-input prediction trusted to 0.1 m/s²
+    # that the silent path used before left 125 mm)
+    assert np.sqrt(np.mean(np.sum(err**2, axis=1))) < 0.012

@@ -97,8 +97,10 @@ class KalmanDriver:
         else:
             self.estimator.update(z)
 
-    def kinect(self, t: float, z: np.ndarray, state: int) -> list[KinectOutput]:
-        """Apply one Kinect frame (arrival time t s, position (3,) m, Kinect state) at its capture time."""
+    def kinect(self, t: float, z: np.ndarray, state: int, imu_ok: bool = True) -> list[KinectOutput]:
+        """Apply one Kinect frame (arrival time t s, position (3,) m, Kinect state) at its capture time;
+        ``imu_ok`` False: the prediction up to it has no IMU reading (estimators that take the flag
+        then run their IMU-less model)."""
         valid = state != NOT_TRACKED and all(map(math.isfinite, np.asarray(z, dtype=float).ravel().tolist()))
         t_capture = t - self.kinect_latency
         replay: list[tuple[float, np.ndarray, bool, bool]] = []
@@ -114,7 +116,7 @@ class KalmanDriver:
                 replay = [(e[0], e[1], e[4], e[5]) for e in entries[base + 1:]]
                 self._advance(t_capture, replay[0][1] if replay else u_last, replay[0][3] if replay else True)
         else:
-            self._advance(max(t_capture, self.t), u_last)
+            self._advance(max(t_capture, self.t), u_last, imu_ok)
         if valid:
             self._update(z, state)
         if replay:
@@ -129,10 +131,12 @@ class KalmanDriver:
         return [KinectOutput(t, 0.0, self.estimator.position)]
 
     def kinect_without_imu(self, t: float, z: np.ndarray, state: int) -> list[KinectOutput]:
-        """A Kinect frame while the IMU is silent: predict with zero acceleration, then update."""
+        """A Kinect frame while the IMU is silent: predict with zero acceleration, flagged as no IMU
+        reading (RobustFusion then coasts on its IMU-less constant-velocity model with the arm's
+        unknown acceleration, ``fault_accel_std``, instead of trusting a zero input), then update."""
         self.u_last = np.zeros(3)
         self.history.clear()
-        return self.kinect(t, z, state)
+        return self.kinect(t, z, state, imu_ok=False)
 
 
 class AlignedDriver:

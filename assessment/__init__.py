@@ -4,6 +4,7 @@ if __name__ != "limbtrack.assessment":  # the folder imported as a top-level pac
     raise ImportError("this folder is the package limbtrack.assessment: import it as 'limbtrack.assessment' "
                       f"(after 'pip install -e .'), not as '{__name__}'")
 
+from .angle_spread import angle_spread, joint_noise_sigma  # noqa: E402
 from .joint_angles import ANGLE_COLUMNS, elbow_flexion_deg, shoulder_angles_deg, skeleton_angles, trunk_axes  # noqa: E402
 from .matching import match_by_overlap  # noqa: E402
 from .movement_metrics import METRICS, movement_metrics  # noqa: E402
@@ -16,4 +17,4 @@ __all__ = ["ANGLE_COLUMNS", "METRICS", "DEFAULT_PARAMS", "DRINKING_TASK", "DEFAU
            "Movement", "Segmentation", "SegmentationParams", "assess_track", "assess_windows", "uniform_track", "segment_movements",
            "movement_metrics", "match_by_overlap", "sparc", "ldlj", "velocity_peaks", "n_velocity_peaks",
            "elbow_flexion_deg", "shoulder_angles_deg", "skeleton_angles", "trunk_axes", "gauss_markov_errors",
-           "metric_spread"]
+           "metric_spread", "angle_spread", "joint_noise_sigma"]

@@ -136,12 +136,14 @@ class ZuptIntegrator:
     """
 
     def __init__(self) -> None:
+        # the state as Python floats, one per axis: numpy's elementwise arithmetic on (3,) arrays, written
+        # out per axis in the same order (each value bit-identical), without a dozen tiny-array calls per sample
         self._t_prev: float | None = None
-        self._a_prev = np.zeros(3)
-        self._vel = np.zeros(3)
-        self._pos = np.zeros(3)
-        self._bias = np.zeros(3)
-        self._rest_sum = np.zeros(3)
+        self._a_prev = [0.0, 0.0, 0.0]
+        self._vel = [0.0, 0.0, 0.0]
+        self._pos = [0.0, 0.0, 0.0]
+        self._bias = [0.0, 0.0, 0.0]
+        self._rest_sum = [0.0, 0.0, 0.0]
         self._rest_count = 0
         self._in_rest = False
         self._seg_start: float | None = None
@@ -153,31 +155,34 @@ class ZuptIntegrator:
             raise ValueError(f"lin_acc: expected one finite sample of shape (3,), got {lin_acc!r}")
         if self._t_prev is not None and t <= self._t_prev:
             raise ValueError(f"t: samples must arrive in increasing time; got {t} after {self._t_prev}")
+        a = lin_acc.tolist()
         if rest:
             if not self._in_rest:
                 if self._seg_start is not None and self._t_prev is not None:
-                    self._advance(t, lin_acc)
-                    self._pos = self._pos - self._vel * (t - self._seg_start) / 2.0
-                self._rest_sum = np.zeros(3)
+                    self._advance(t, a)
+                    span = t - self._seg_start
+                    self._pos = [p - v * span / 2.0 for p, v in zip(self._pos, self._vel)]
+                self._rest_sum = [0.0, 0.0, 0.0]
                 self._rest_count = 0
             self._in_rest = True
-            self._vel = np.zeros(3)
-            self._rest_sum = self._rest_sum + lin_acc
+            self._vel = [0.0, 0.0, 0.0]
+            self._rest_sum = [r + x for r, x in zip(self._rest_sum, a)]
             self._rest_count += 1
-            self._bias = self._rest_sum / self._rest_count
+            self._bias = [r / self._rest_count for r in self._rest_sum]
         else:
             if self._in_rest:
                 self._seg_start = self._t_prev
             self._in_rest = False
             if self._t_prev is not None:
-                self._advance(t, lin_acc)
-        self._t_prev, self._a_prev = float(t), lin_acc.copy()
-        return self._pos.copy()
+                self._advance(t, a)
+        self._t_prev, self._a_prev = float(t), a
+        return np.array(self._pos)
 
-    def _advance(self, t: float, lin_acc: np.ndarray) -> None:
-        dt = t - self._t_prev
-        v_new = self._vel + 0.5 * dt * ((self._a_prev - self._bias) + (lin_acc - self._bias))
-        self._pos = self._pos + 0.5 * dt * (self._vel + v_new)
+    def _advance(self, t: float, a: list[float]) -> None:
+        """v += dt/2 ((a_prev - b) + (a - b)); p += dt/2 (v_old + v_new), per axis."""
+        half = 0.5 * (t - self._t_prev)
+        v_new = [v + half * ((ap - b) + (x - b)) for v, ap, x, b in zip(self._vel, self._a_prev, a, self._bias)]
+        self._pos = [p + half * (v + vn) for p, v, vn in zip(self._pos, self._vel, v_new)]
         self._vel = v_new
 
 

@@ -53,12 +53,10 @@ REST_WINDOW = 0.5
 
 REST_ACC_STD = 0.15
 """m/s², the spread (root of the summed per-axis variances over ``REST_WINDOW``) below which the
-accelerometer is still: the stillest window of each shipped recording has a spread of 0.08
-(BROAD, at rest) and of 0.05-4 (UTD-MHAD, whose gestures rarely pause: 20 of the 215 trials have
-a still window). A looser
-bound admits moving windows where the specific force keeps its direction while the sensor turns
-(a swing): at 0.2 m/s² (26 trials) the largest rate found in rad/s is 0.24 rad/s, at 0.3 (45
-trials) 0.30, against 0.081 at 0.15."""
+accelerometer is still: all 5 BROAD trials have such windows (their rests), 20 of the 215
+UTD-MHAD trials (their gestures rarely pause). A looser bound admits moving windows where the
+specific force keeps its direction while the sensor turns (a swing), where a rad/s rate
+perpendicular to gravity is no longer only offset and noise."""
 
 REST_NEAR_GRAVITY = 0.5
 """m/s², a still window's mean specific force is within this of g."""
@@ -69,7 +67,8 @@ gravity is the gyroscope's offset and noise: in rad/s below 0.35 (±20 deg/s, th
 zero-rate offset of common MEMS gyroscopes) plus about 0.01 of noise. Above this limit the rate is
 deg/s. On the shipped recordings in rad/s with a still window (the 5 BROAD trials, 20 of the 215
 UTD-MHAD trials) ``rest_tilt_rate`` is at most 0.081 (UTD-MHAD; BROAD at most 0.009): a factor 6
-below; the simulated presets (10 seeds each) reach 0.26 (mpu6050's offsets)."""
+below; the simulated presets on x-move (10 seeds each) reach 0.26 (mpu6050's offsets). Figures
+from ``pytest -s tests/test_gyro_units.py``."""
 
 MAX_ARM_REACH = 2.0
 """m. Farthest plausible displacement of a wrist from where a recording starts: an arm reaches
@@ -276,8 +275,8 @@ def check_rate_units(gyr: np.ndarray, field: str = "gyr", acc: np.ndarray | None
     the 5 BROAD trials and the skip session is refused. Converted to deg/s, all 221 are refused;
     the peak test alone catches all 221 (every shipped motion peaks above 40 deg/s), the two tests
     that work at any speed catch UTD-MHAD 91 of 215 (rest 20, i.e. every trial with a still
-    window; tilt 89), BROAD 3 of 5 (rest 2: its gyroscope's rest rate is 0.23-0.52 deg/s, under the
-    limit in the other 3; tilt 2) and the skip session 0 of 1 (no still window, no determined tilt
+    window; tilt 89), BROAD 3 of 5 (rest 2: its gyroscope's rest rate, at most 0.52 deg/s, is under
+    the limit in the other 3; tilt 2) and the skip session 0 of 1 (no still window, no determined tilt
     fit). So a slow deg/s recording is caught when it holds a still moment with an offset above
     0.5 deg/s or tilts the sensor enough; one with neither passes.
     """

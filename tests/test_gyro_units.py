@@ -79,27 +79,34 @@ def test_no_still_window_no_verdict():
 
 
 def test_every_shipped_recording_in_rad_per_s_passes_with_a_margin(recordings):
-    still = {}
+    still, largest = {}, {}
     for kind, rec in recordings:  # each was built (the constructor ran check_rate_units); the margin:
         rate, _, n = rest_tilt_rate(rec.acc, rec.gyr, rec.t)
         if n:
             still[kind] = still.get(kind, 0) + 1
+            largest[kind] = max(largest.get(kind, 0.0), rate)
             # the limit is 6x the largest measured (0.081 rad/s, UTD-MHAD): at least 5x here
             assert rate < REST_RATE_LIMIT / 5, (rec.name, rate)
-    assert still.get("broad") == 5  # BROAD's rests are still (its accelerometer spread 0.08 m/s²)
+    assert still.get("broad") == 5  # BROAD's rests are still
+    print("recordings with a still window:", still, "largest rate there, rad/s:",
+          {k: round(v, 3) for k, v in largest.items()})  # quoted by sensors/validation.py (pytest -s)
 
 
 def test_simulated_gyros_in_rad_per_s_pass_at_every_seed():
     # the presets' offsets reach 15 deg/s (mpu6050): 0.26 rad/s, under the 0.5 limit
     motion = make_scenario("x-move").motion
+    largest = {}
     for preset in IMU_PRESETS:
         for seed in range(10):
             imu = simulate_imu(motion, preset, seed=seed)[0]  # built: the check ran
-            assert rest_tilt_rate(imu.acc, imu.gyr, imu.t)[0] < REST_RATE_LIMIT
+            rate = rest_tilt_rate(imu.acc, imu.gyr, imu.t)[0]
+            assert rate < REST_RATE_LIMIT
+            largest[preset] = max(largest.get(preset, 0.0), rate)
+    print("simulated x-move, largest rest rate, rad/s:", {k: round(v, 3) for k, v in largest.items()})
 
 
 def test_the_same_recordings_in_deg_per_s_are_refused(recordings):
-    caught = {"peak": 0, "tilt": 0, "rest": 0, "any": 0}
+    caught = {}
     for kind, rec in recordings:
         deg = np.rad2deg(rec.gyr)
         rate_rad, _, n = rest_tilt_rate(rec.acc, rec.gyr, rec.t)
@@ -108,14 +115,16 @@ def test_the_same_recordings_in_deg_per_s_are_refused(recordings):
             # window means come from running sums and the rate from a difference of two of them
             assert rate_deg == pytest.approx(np.degrees(rate_rad), rel=1e-6)
         k, r, _ = tilt_rate_scale(rec.acc, deg, rec.t)
-        caught["peak"] += bool(np.abs(deg).max() > MAX_PLAUSIBLE_RATE)
-        caught["tilt"] += bool(abs(r) >= TILT_MIN_CORRELATION and abs(k) < DEG_PER_S_SCALE_LIMIT)
-        caught["rest"] += bool(rate_deg > REST_RATE_LIMIT)
+        tilt = abs(r) >= TILT_MIN_CORRELATION and abs(k) < DEG_PER_S_SCALE_LIMIT
+        rest = rate_deg > REST_RATE_LIMIT
         with pytest.raises(ValueError, match="deg/s"):
             check_rate_units(deg, acc=rec.acc, t=rec.t)
-        caught["any"] += 1
-    assert caught["any"] == len(recordings)
-    print(caught)  # the docstring of check_rate_units quotes these counts (pytest -s)
+        count = caught.setdefault(kind, {"n": 0, "refused": 0, "peak": 0, "rest": 0, "tilt": 0, "rest or tilt": 0})
+        for key, hit in (("n", True), ("refused", True), ("peak", np.abs(deg).max() > MAX_PLAUSIBLE_RATE),
+                         ("rest", rest), ("tilt", tilt), ("rest or tilt", rest or tilt)):
+            count[key] += bool(hit)
+    assert sum(c["refused"] for c in caught.values()) == len(recordings)
+    print("in deg/s:", caught)  # sensors/validation.py quotes these counts (pytest -s)
 
 
 def test_a_slow_translation_in_deg_per_s_is_caught_only_by_its_rest():

@@ -253,9 +253,12 @@ def validation(scenarios, seeds: int, broad_window: float) -> None:
             n_truth = len(truth_movements(case))
             for name in HARNESS_ESTIMATORS:
                 try:
-                    out = assessment_error(case, run_estimator(name, case))
+                    result = run_estimator(name, case)
+                    out = assessment_error(case, result)
                 except ValueError:
                     continue
+                if name == FUSED:
+                    peaks_after_occlusions(case, result, f"broad-{number}-{broad_window:g}s seed {seed}")
                 rows += [(f"broad-{number}-{broad_window:g}s", seed, name, k, v) for k, v in out.items()]
                 rows.append((f"broad-{number}-{broad_window:g}s", seed, name, "truth_movements", n_truth))
         if not rows:
@@ -265,6 +268,27 @@ def validation(scenarios, seeds: int, broad_window: float) -> None:
         print(f"\n   {scen}: {agg[agg.metric == 'truth_movements']['mean'].iloc[0]:.1f} truth movements per window (mean)\n"
               + markdown_table(assessment_table(agg, scen)))
         broad_checks(agg, scen)
+
+
+def peaks_after_occlusions(case, result, label: str, within_s: float = 0.5) -> None:
+    """Print when the peak speed of each of the track's movements matched to the truth's falls
+    within ``within_s`` s after the end of one of the case's simulated occlusions (the Kinect's
+    reacquisition), with the track's and the truth's peak speeds."""
+    traj = result.trajectory
+    t, pos, _, _ = uniform_track(traj.t, traj.pos)
+    found = assess_track(t, pos)
+    truth = truth_movements(case)
+    inside = truth[(truth.start_s >= t[0]) & (truth.end_s <= t[-1])].reset_index(drop=True)
+    pairs = match_by_overlap(inside[["start_s", "end_s"]].to_numpy(), found.movements[["start_s", "end_s"]].to_numpy())
+    ends = np.array([b for _, b in case.occlusions])
+    rows = []
+    for i, j in pairs:
+        peak_t = float(found.segmentation.t[found.segmentation.movements[j].peak])
+        after = peak_t - ends[ends <= peak_t].max() if np.any(ends <= peak_t) else np.inf
+        rows.append(f"{found.movements.peak_speed_mps[j]:.2f} m/s at {peak_t:.2f} s "
+                    f"({'%.2f s after an occlusion' % after if after <= within_s else 'not after an occlusion'}; "
+                    f"truth {inside.peak_speed_mps[i]:.2f})")
+    print(f"   {label}, {FUSED}: peak speeds of the matched movements: " + "; ".join(rows))
 
 
 def broad_checks(agg: pd.DataFrame, scen: str) -> None:

@@ -116,40 +116,53 @@ class UdpSink:
 
 class PlotSink:
     """A live plot of the fused track: x, y, z (m) and their 1-sigma bands against stream time,
-    over the last ``window_s`` s of stream, redrawn at most every ``refresh_s`` s of wall time.
+    over the last ``window_s`` s of stream, redrawn at most every ``refresh_s`` s of wall time, and
+    late enough after the last redraw that drawing, which blocks the pipeline's thread, takes at
+    most ``max_draw_share`` of its time (0.2: the next redraw waits four times the last one's duration).
 
-    matplotlib is imported here (the other sinks never need it); with an interactive backend the
-    window is shown and kept responsive with ``plt.pause``, with a non-interactive one (``Agg``,
-    ``MPLBACKEND=Agg``) the canvas is drawn only. Memory: the samples of the window (at most
-    ``max_points``). ``updates`` counts the redraws; ``close()`` draws the last state, and saves it
-    to ``save_to`` (PNG) when given, then closes the figure.
+    matplotlib is imported here (the other sinks never need it); the figure takes the project's
+    style (``evaluation.figure_style``: the estimator's colour, the title, the publication rc
+    settings, ``save_figure``). With an interactive backend the window is shown and kept
+    responsive with ``plt.pause``, with a non-interactive one (``Agg``, ``MPLBACKEND=Agg``) the
+    canvas is drawn only. Memory: the samples of the window (at most ``max_points``).
+    ``updates`` counts the redraws; ``close()`` draws the last state and, with ``save_to``, saves
+    it there as a PNG and a PDF beside it (each written under a temporary name, then renamed),
+    then closes the figure. ``estimator`` names the estimator (its colour and the title).
     """
 
     def __init__(self, window_s: float = 10.0, refresh_s: float = 0.1, max_points: int = 20000,
-                 save_to: str | Path | None = None) -> None:
+                 save_to: str | Path | None = None, estimator: str = "", max_draw_share: float = 0.2) -> None:
         import matplotlib.pyplot as plt
         from collections import deque
 
-        if not window_s > 0 or not refresh_s >= 0:
-            raise ValueError(f"--plot: window must be > 0 s and refresh >= 0 s, got {window_s}, {refresh_s}")
+        from .figure_style import estimator_colour, figure_title, publication_style
+
+        if not window_s > 0 or not refresh_s >= 0 or not 0 < max_draw_share <= 1:
+            raise ValueError(f"--plot: window must be > 0 s, refresh >= 0 s and the drawing share in (0, 1], got "
+                             f"{window_s}, {refresh_s}, {max_draw_share}")
+        self._draw_wait = (1.0 - max_draw_share) / max_draw_share  # x the last redraw's duration
         self.window_s, self.refresh_s = float(window_s), float(refresh_s)
         self.save_to = None if save_to is None else Path(save_to)
         self._plt = plt
         self._points: deque = deque(maxlen=int(max_points))
-        self.fig, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 6))
-        self.axes = list(axes)
+        colour = estimator_colour(estimator) if estimator else None
         self.lines = []
         self.bands: list = [None, None, None]
-        for ax, label in zip(self.axes, "xyz"):
-            (line,) = ax.plot([], [], lw=1.2)
-            ax.set_ylabel(f"{label} (m)")
-            self.lines.append(line)
-        self.axes[-1].set_xlabel("t (s, Kinect clock)")
-        self.fig.suptitle("limbtrack live: fused wrist, camera frame (band: 1-sigma)")
+        with publication_style():  # every artist made here takes the project's style
+            self.fig, axes = plt.subplots(3, 1, sharex=True, figsize=(6.5, 5.0))
+            self.axes = list(axes)
+            for ax, label in zip(self.axes, "xyz"):
+                (line,) = ax.plot([], [], color=colour)
+                ax.set_ylabel(f"{label} (m)")
+                self.lines.append(line)
+            self.axes[-1].set_xlabel("t (s, Kinect clock)")
+            figure_title(self.fig, f"limbtrack live: fused wrist{f' ({estimator})' if estimator else ''}, "
+                                   "camera frame; band: 1-sigma")
         self.interactive = plt.get_backend().lower() not in ("agg", "pdf", "svg", "ps", "cairo", "template")
         if self.interactive:
             plt.show(block=False)
         self._last_draw = -float("inf")
+        self._draw_s = 0.0  # s, wall time of the last redraw
         self.updates = 0
         self.rows = 0
 
@@ -160,9 +173,10 @@ class PlotSink:
             self._points.append((float(s.t), *map(float, s.position), *map(float, s.sigma)))
             self.rows += 1
         now = time.perf_counter()
-        if self._points and now - self._last_draw >= self.refresh_s:
+        if self._points and now - self._last_draw >= max(self.refresh_s, self._draw_wait * self._draw_s):
             self._last_draw = now
             self.draw()
+            self._draw_s = time.perf_counter() - now
 
     def draw(self) -> None:
         """Redraw the window of samples now."""
@@ -194,9 +208,9 @@ class PlotSink:
             self.draw()
         if self.save_to is not None:
             from .cli_io import write_atomic
+            from .figure_style import save_figure
 
-            fig = self.fig
-            write_atomic(self.save_to, lambda tmp: fig.savefig(tmp, dpi=100, format="png"))
+            save_figure(self.fig, self.save_to, write=write_atomic)
         self._plt.close(self.fig)
         self.fig = None
 

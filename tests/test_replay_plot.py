@@ -23,7 +23,7 @@ def _sample(t):
 
 
 def test_the_plot_follows_the_samples_over_its_window():
-    sink = PlotSink(window_s=2.0, refresh_s=0.0)
+    sink = PlotSink(window_s=2.0, refresh_s=0.0, max_draw_share=1.0)  # a redraw at every write
     sink.write([_sample(k / 100) for k in range(500)])  # 5 s of samples in one write: one redraw
     assert sink.updates == 1
     x = sink.lines[0].get_xdata()
@@ -36,6 +36,17 @@ def test_the_plot_follows_the_samples_over_its_window():
     assert sink.updates == 2 and sink.lines[0].get_xdata()[-1] == pytest.approx(6.0)
     sink.close()
     assert sink.fig is None
+
+
+def test_drawing_takes_at_most_its_share_of_the_time():
+    """With the default share (0.2) the next redraw waits four times the last one's duration: writes
+    that follow a redraw at once do not redraw."""
+    sink = PlotSink(window_s=2.0, refresh_s=0.0)
+    sink.write([_sample(0.0)])
+    for k in range(1, 4):
+        sink.write([_sample(k / 100)])  # microseconds after a redraw that took milliseconds (Agg, 3 axes)
+    assert sink.updates == 1 and sink.rows == 4
+    sink.close()
 
 
 def test_live_plot_is_off_by_default_and_ctrl_c_flushes_and_saves_it(tmp_path):
@@ -70,7 +81,7 @@ def test_live_plot_is_off_by_default_and_ctrl_c_flushes_and_saves_it(tmp_path):
     assert proc.returncode == 130, err
     frame = pd.read_csv(out)  # complete: header and whole rows, fewer than the whole 5 s recording
     assert 0 < len(frame) < 500 and frame.notna().all().all()
-    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.with_suffix(".pdf").read_bytes()[:5] == b"%PDF-"
     assert not [p for p in os.listdir(tmp_path) if p.startswith(".")]  # no temporary file left
 
 

@@ -16,7 +16,8 @@ Sources:
 Sinks: ``--out FILE`` (CSV, t,x,y,z,sx,sy,sz,source: ``evaluation.track_sinks``; without it,
 stdout), ``--udp HOST:PORT`` (one datagram per sample, the same row), ``--lsl-out NAME``
 (an LSL outlet) and ``--plot`` (a live matplotlib plot of the last ``--plot-window`` s, off by
-default; matplotlib is imported only then; ``--plot-save PNG`` keeps its last state). Ctrl-C (or SIGTERM)
+default; matplotlib is imported only then; ``--plot-save PNG`` keeps its last state, with a PDF
+beside it). Ctrl-C (or SIGTERM)
 flushes the pipeline into the sinks and closes them: ``--out`` then holds every sample released
 before the interrupt and is never half-written. A status line goes to stderr every
 ``--status-every`` s and at the end: samples/s, Kinect-frame latency p50/p99 (stream wait,
@@ -30,7 +31,7 @@ import sys
 import time
 from pathlib import Path
 
-from .fuse import add_fusion_arguments, resolve_calibration
+from .fuse import add_fusion_arguments, fusion_params, resolve_calibration
 from .recordings import FORMATS, pick_joint, read_recordings
 
 
@@ -65,7 +66,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--plot-window", type=float, default=10.0, metavar="S",
                         help="with --plot: seconds of stream shown (default 10)")
     parser.add_argument("--plot-save", type=Path, default=None, metavar="PNG",
-                        help="with --plot: save the plot's last state to this PNG when the run ends")
+                        help="with --plot: save the plot's last state to this PNG (and a PDF beside it) when the run ends")
     parser.add_argument("--reorder-window", type=float, default=0.0, metavar="S",
                         help="hold samples this long to reorder late packets (default 0: no reordering)")
     add_fusion_arguments(parser)
@@ -132,7 +133,7 @@ def open_sinks(args: argparse.Namespace) -> list:
     if args.plot:
         from limbtrack.evaluation.track_sinks import PlotSink
 
-        sinks.append(PlotSink(window_s=args.plot_window, save_to=args.plot_save))
+        sinks.append(PlotSink(window_s=args.plot_window, save_to=args.plot_save, estimator=args.estimator))
     if args.udp is not None:
         sinks.append(UdpSink(args.udp))
     if args.lsl_out is not None:
@@ -172,6 +173,7 @@ def stream_tracker(args: argparse.Namespace, source: str):
                          "(write it with limbtrack calibrate on a recording of this session)")
     cal = Calibration.load(args.calibration)
     return LiveTracker(cal, estimator=args.estimator, joint=args.joint or cal.joint,
+                       estimator_params=fusion_params(args, cal),
                        kinect_latency=args.kinect_latency, reorder_window=args.reorder_window,
                        rest_lookahead=args.rest_lookahead, kinect_outputs=not args.imu_rate_only)
 
@@ -262,6 +264,7 @@ def run(args: argparse.Namespace) -> int:
         imu, joints, joint = read_recordings(args.imu, args.kinect, args.format, args.joint)
         cal = resolve_calibration(args, imu, joints, pick_joint(joints, joint), "live")
         inputs = recording_inputs(imu, joints, cal, joint=joint, kinect_latency=args.kinect_latency)
+        params = fusion_params(args, cal)
         sinks = open_sinks(args)
 
     def sink(samples):
@@ -278,7 +281,7 @@ def run(args: argparse.Namespace) -> int:
             replay(args.estimator, inputs, before_push=pacer, sink=sink,
                    tracker_params={"reorder_window": args.reorder_window, "rest_lookahead": args.rest_lookahead,
                                    "kinect_outputs": not args.imu_rate_only},
-                   observe=lambda tracker: setattr(status, "tracker", tracker))
+                   observe=lambda tracker: setattr(status, "tracker", tracker), **params)
     except BaseException:
         for s in sinks:
             s.close()  # the pipeline was flushed into them: complete files of what was released

@@ -8,8 +8,9 @@ Run:  python benchmarks/real_fusion.py [--seeds 5] [--broad-seeds 2] [--trials a
    seeds) as a multiple of ``kinect-hold`` (causal) or ``kinect-interp`` (offline): median over
    trials and the share of trials below 1. Rotation decomposition for ``robust``:
 
-   - ``robust``: as the harness runs it (the calibration's rotation, or its Kabsch fall-back on
-     the kept samples, and the live pipeline's causal AHRS);
+   - ``robust``: as the harness runs it (the calibration of the kept samples: without rests the
+     windowed displacement fit's offset and rotation, ``sensors.calibration.calibrate_by_windows``;
+     the live pipeline's causal AHRS; the ``"utd-mhad"`` noise profile);
    - ``robust [offline AHRS]``: the same rotation on the offline AHRS's earth frame
      (``sensors.orientation.earth_frame_imu``);
    - ``robust [whole-trial rotation]``: the Kabsch rotation fitted over the whole trial, held-out

@@ -53,4 +53,19 @@ def robust_profile(name: str) -> dict[str, float]:
     return dict(ROBUST_PROFILES[name])
 
 
-__all__ = ["ROBUST_PROFILES", "robust_profile"]
+def estimator_profile(cls: type, profile: str, rotation_std_deg: float | None = None) -> dict[str, float]:
+    """Keyword arguments for estimator class ``cls`` on recordings of ``profile``: the profile's
+    ``RobustFusion`` noise levels and, given a calibration's stated rotation uncertainty
+    ``rotation_std_deg`` (deg, its largest principal-axis σ), the rotation prior ``rotation_std0``
+    (rad); nothing for the other estimators (their defaults)."""
+    from .robust_fusion import RobustFusion
+
+    if not (isinstance(cls, type) and issubclass(cls, RobustFusion)):
+        return {}
+    params = robust_profile(profile)
+    if rotation_std_deg is not None and rotation_std_deg == rotation_std_deg and rotation_std_deg > 0:
+        params["rotation_std0"] = float(rotation_std_deg) * 3.141592653589793 / 180.0
+    return params
+
+
+__all__ = ["ROBUST_PROFILES", "robust_profile", "estimator_profile"]

@@ -167,14 +167,26 @@ def warn_if_disagreeing(traj, joints, joint: str, command: str) -> None:
 
 
 def fused_inputs(args: argparse.Namespace, command: str):
-    """(FusionInputs, joints, joint) from the options: the files read and calibrated."""
+    """(FusionInputs, joints, joint, Calibration) from the options: the files read and calibrated."""
     from limbtrack.evaluation.fusion_runner import recording_inputs
 
     if not args.kinect_latency >= 0:
         raise ValueError(f"--kinect-latency: must be >= 0 s, got {args.kinect_latency}")
     imu, joints, joint = read_recordings(args.imu, args.kinect, args.format, args.joint)
     cal = resolve_calibration(args, imu, joints, joint, command)
-    return recording_inputs(imu, joints, cal, joint=joint, kinect_latency=args.kinect_latency), joints, joint
+    return recording_inputs(imu, joints, cal, joint=joint, kinect_latency=args.kinect_latency), joints, joint, cal
+
+
+def fusion_params(args: argparse.Namespace, cal) -> dict:
+    """The estimator's keyword arguments for this recording: the noise profile of its ``--format``
+    (``estimators.robust_profiles``) and the calibration's stated rotation uncertainty."""
+    from limbtrack.estimators.robust_profiles import estimator_profile
+    from limbtrack.tracking.estimator_drivers import ESTIMATORS
+
+    from .recordings import RECORDING_FORMATS
+
+    std = None if cal.rotation_std_deg is None else float(max(cal.rotation_std_deg))
+    return estimator_profile(ESTIMATORS.cls(args.estimator), RECORDING_FORMATS[args.format].profile, std)
 
 
 def output_trajectory(traj, name: str):
@@ -200,9 +212,10 @@ def run(args: argparse.Namespace) -> int:
     from ..cli_io import check_output_file
 
     check_output_file(args.out, inputs=given_paths(args.imu, args.kinect), suffix=".csv")
-    inputs, joints, joint = fused_inputs(args, "fuse")
+    inputs, joints, joint, cal = fused_inputs(args, "fuse")
     result = replay(args.estimator, inputs, tracker_params={"rest_lookahead": args.rest_lookahead,
-                                                            "kinect_outputs": not args.imu_rate_only})
+                                                            "kinect_outputs": not args.imu_rate_only},
+                    **fusion_params(args, cal))
     out = output_trajectory(result.trajectory, args.estimator)
     sink = CsvFileSink(args.out)  # the rows limbtrack live writes (evaluation.track_sinks)
     try:

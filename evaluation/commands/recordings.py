@@ -108,6 +108,7 @@ class RecordingFormat:
         up to a calibration offset. find_kinect : ``imu_path -> kinect_path`` when the format can
         find the joint file from the IMU file, else None (then ``--kinect`` is required).
     default_joint : the joint carrying the IMU when ``--joint`` is not given.
+    profile : the sensors' noise profile (``estimators.robust_profiles``) the fusion runs with.
     """
 
     imu: str
@@ -115,17 +116,18 @@ class RecordingFormat:
     read: Callable[[Path, Path], tuple]
     find_kinect: Callable[[Path], Path] | None = None
     default_joint: str = "WristRight"
+    profile: str = "default"
 
 
 RECORDING_FORMATS = {
     "csv": RecordingFormat("an IMU CSV (t, ax, ay, az, gx, gy, gz)", "a joint CSV (t, [joint,] x, y, z, [state])",
                            read_csv_pair),
     "utd-mhad": RecordingFormat("a UTD-MHAD *_inertial.mat", "its *_skeleton.mat (found beside it or in ../Skeleton)",
-                                read_utd_mhad_pair, find_kinect=utd_mhad_skeleton_beside),
+                                read_utd_mhad_pair, find_kinect=utd_mhad_skeleton_beside, profile="utd-mhad"),
     "skip": RecordingFormat("the skip session's accgyro_*.mat", "its metadata_*.mat (found beside it)",
                             read_skip_pair, find_kinect=skip_metadata_beside, default_joint="SpineBase"),
     "broad": RecordingFormat("a BROAD trial .mat", "a joint CSV of the same session (BROAD holds no Kinect)",
-                             read_broad_pair),
+                             read_broad_pair, profile="broad"),
 }
 """The ``--format`` values and their readers."""
 

@@ -434,7 +434,7 @@ class ZeroVelocityDetector:
         acc_window, rate_window = self._window()
         a = acc_window[lo:]
         w = rate_window[lo:]
-        rest = self._state.step(a.sum(axis=0), float(np.einsum("ij,ij->", a, a)), float(np.einsum("ij,ij->", w, w)),
+        rest = self._state.step(np.add.reduce(a, 0), float(np.einsum("ij,ij->", a, a)), float(np.einsum("ij,ij->", w, w)),
                                 float(a.shape[0]), rate_window[centre], 1.0 / self.fs, *self._settings)
         self._stage1(bool(rest))
 
@@ -581,7 +581,8 @@ class ZeroLagRestDetector:
         end = (self._received - 1) % self._w + 1 + self._w
         a = self._acc_ring[end - size:end]
         w = self._rate_ring[end - size:end]
-        quiet = self._state.step(a.sum(axis=0), float(np.einsum("ij,ij->", a, a)),
+        # np.add.reduce: ndarray.sum's reduction without its Python wrapper (the same sums)
+        quiet = self._state.step(np.add.reduce(a, 0), float(np.einsum("ij,ij->", a, a)),
                                  float(np.einsum("ij,ij->", w, w)), float(size), rate, 1.0 / self.fs, *self._settings)
         if quiet:
             self._quiet_run = self._quiet_run + 1 if self._gap < max(self._m1, 1) else 1

@@ -99,6 +99,7 @@ from scipy.stats import chi2
 from ._checks import as_column, as_spd, check_dt
 from .decision_log import DecisionLog, gate_decision_arrays
 from .gated_kalman import GateDecision
+from .small_linalg import inverse_3x3
 from .smoothing import smooth_recorded_run
 
 TRACKED, INFERRED, NOT_TRACKED = 2, 1, 0
@@ -357,7 +358,7 @@ class RobustFusion(KalmanFilter):
         update): the frame moves position and velocity only."""
         self._log_likelihood = self._likelihood = self._mahalanobis = None
         self.y, self.S = y, S
-        self.SI = np.linalg.inv(S) if SI is None else SI
+        self.SI = inverse_3x3(S) if SI is None else SI
         position_only = H is self.H
         self.K = (self.P[:, 0:3] if position_only else self.P @ H.T) @ self.SI
         if kinematics_only:
@@ -410,7 +411,7 @@ class RobustFusion(KalmanFilter):
         else:
             y = zc - Hm @ self.x
             S = Hm @ self.P @ Hm.T + R0
-        SI = np.linalg.inv(S)
+        SI = inverse_3x3(S)
         m2 = float((y.T @ SI @ y).item())
         if m2 <= self.threshold:
             self._run.clear()

@@ -44,8 +44,10 @@ def _files(d, estimator="gated-kalman"):
             "--estimator", estimator]
 
 
-@pytest.mark.parametrize("estimator", ["gated-kalman", "confidence"])
+@pytest.mark.parametrize("estimator", ["gated-kalman", "confidence", "robust"])
 def test_live_at_speed_0_writes_what_fuse_writes(session, estimator):
+    # robust: the CLI default, built with the calibration file's rotation uncertainty as its prior
+    # (fuse.fusion_params) on both paths
     d = session
     assert main(["fuse", *_files(d, estimator), "--out", str(d / f"fuse-{estimator}.csv")]) == 0
     assert main(["live", *_files(d, estimator), "--speed", "0", "--status-every", "0",

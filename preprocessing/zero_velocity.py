@@ -134,8 +134,9 @@ def _window_sums(values: np.ndarray, h: int) -> tuple[np.ndarray, np.ndarray]:
     return csum[hi] - csum[lo], (hi - lo).astype(float)
 
 
-def _sums(acc: np.ndarray, rate: np.ndarray, h: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Window sums S1 = Σa (N, 3), S2 = Σ||a||² (N,), G2 = Σ||ω||² (N,) and counts (N,)."""
+def window_sums(acc: np.ndarray, rate: np.ndarray, h: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Centred window sums (half width ``h`` samples) of acc (N, 3) m/s² and rate (N, 3) rad/s:
+    S1 = Σa (N, 3), S2 = Σ||a||² (N,), G2 = Σ||ω||² (N,) and counts (N,)."""
     s1, count = _window_sums(acc, h)
     s2, _ = _window_sums(np.einsum("ij,ij->i", acc, acc), h)
     g2, _ = _window_sums(np.einsum("ij,ij->i", rate, rate), h)
@@ -157,7 +158,7 @@ def shoe_statistic(
     params = params or ZeroVelocityParams()
     acc, gyr = _check_inputs(acc, gyr, fs)
     bias = np.zeros(3) if gyro_bias is None else np.asarray(gyro_bias, dtype=float)
-    s1, s2, g2, count = _sums(acc, gyr - bias, params.half_window(fs))
+    s1, s2, g2, count = window_sums(acc, gyr - bias, params.half_window(fs))
     acc_term = (s2 - 2.0 * gravity * np.linalg.norm(s1, axis=1) + count * gravity**2) / params.sigma_acc**2
     return (acc_term + g2 / params.sigma_gyr**2) / count
 
@@ -176,7 +177,7 @@ def estimate_rest_reference(
     params = params or ZeroVelocityParams()
     acc, gyr = _check_inputs(acc, gyr, fs)
     h = params.half_window(fs)
-    s_acc, s2, _, count = _sums(acc, gyr, h)
+    s_acc, s2, _, count = window_sums(acc, gyr, h)
     s_gyr, _ = _window_sums(gyr, h)
     mean_acc = s_acc / count[:, None]
     mean_gyr = s_gyr / count[:, None]
@@ -210,7 +211,7 @@ class HysteresisState:
              enter: float, leave: float, recover_len: float, recover_after: float, recover_rotation: float) -> bool:
         """One sample: window sums ``s1`` (3,) m/s², ``s2`` m²/s⁴, ``g2`` rad²/s², ``count``; the
         sample's bias-corrected rate (3,) rad/s; ``dt`` s since the previous sample; the settings
-        of ``_settings``. Returns rest."""
+        of ``hysteresis_settings``. Returns rest."""
         s10, s11, s12 = float(s1[0]), float(s1[1]), float(s1[2])
         if self.ref_count == 0.0:  # no reference yet: the window's own mean (the test is then SHOE's)
             u0, u1, u2 = s10 / count, s11 / count, s12 / count
@@ -309,7 +310,9 @@ def _erode_rest(mask: np.ndarray, margin: int) -> np.ndarray:
     return out
 
 
-def _settings(fs: float, params: ZeroVelocityParams) -> tuple[float, ...]:
+def hysteresis_settings(fs: float, params: ZeroVelocityParams) -> tuple[float, ...]:
+    """The hysteresis step's settings at ``fs`` Hz: (σa² (m/s²)², σω² (rad/s)², enter and leave
+    thresholds, recover and recover_after in samples, recover_rotation in rad)."""
     return (params.sigma_acc**2, params.sigma_gyr**2, params.threshold, params.threshold * params.exit_ratio,
             float(int(round(params.recover * fs))), float(int(round(params.recover_after * fs))),
             float(np.radians(params.recover_rotation)))
@@ -338,10 +341,10 @@ def detect_zero_velocity(
     if t is not None and dt.shape != (acc.shape[0],):
         raise ValueError(f"t: expected shape ({acc.shape[0]},), got {np.shape(t)}")
     dt[0] = 1.0 / fs
-    s1, s2, g2, count = _sums(acc, rate, settings.half_window(fs))
+    s1, s2, g2, count = window_sums(acc, rate, settings.half_window(fs))
     from .zero_velocity_kernels import hysteresis  # numba, imported by the batch form only
 
-    rest = hysteresis(s1, s2, g2, count, np.ascontiguousarray(rate), dt, *_settings(fs, settings))
+    rest = hysteresis(s1, s2, g2, count, np.ascontiguousarray(rate), dt, *hysteresis_settings(fs, settings))
     m1, m2, m3 = settings.run_lengths(fs)
     return _erode_rest(_drop_short_rest(_fill_short_motion(rest, m1), m2), m3)
 
@@ -399,7 +402,7 @@ class ZeroVelocityDetector:
         _init_settings(self, fs, gyro_bias, params)
         self._h = self.params.half_window(fs)
         self._m1, self._m2, self._m3 = self.params.run_lengths(fs)
-        self._settings = _settings(fs, self.params)
+        self._settings = hysteresis_settings(fs, self.params)
         self.delay = self.params.delay(fs)
         # the last W = 2h + 1 samples, each written twice (at i and i + W of a 2W ring) so that they
         # are always one contiguous slice, oldest first (no list or array built per sample)
@@ -565,7 +568,7 @@ class ZeroLagRestDetector:
         _init_settings(self, fs, gyro_bias, params)
         self._w = 2 * self.params.half_window(fs) + 1
         self._m1, self._m2, _ = self.params.run_lengths(fs)
-        self._settings = _settings(fs, self.params)
+        self._settings = hysteresis_settings(fs, self.params)
         # the last W samples, each written twice (at i and i + W of a 2W ring): one contiguous slice
         self._acc_ring = np.zeros((2 * self._w, 3))
         self._rate_ring = np.zeros((2 * self._w, 3))

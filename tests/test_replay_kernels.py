@@ -10,9 +10,9 @@ import pytest
 from limbtrack.preprocessing.zero_velocity import (
     HysteresisState,
     ZeroVelocityParams,
-    _settings,
-    _sums,
     estimate_rest_reference,
+    hysteresis_settings,
+    window_sums,
 )
 from limbtrack.preprocessing.zero_velocity_kernels import hysteresis, hysteresis_step
 from limbtrack.sensors.loaders import broad_trial_path, load_broad_trial, load_utd_mhad_trial
@@ -34,9 +34,9 @@ def test_the_python_step_is_the_numba_kernel_bit_for_bit(stream):
     params = ZeroVelocityParams()
     bias = estimate_rest_reference(acc, gyr, fs)[1]
     rate = np.ascontiguousarray(gyr - bias)
-    s1, s2, g2, count = _sums(acc, rate, params.half_window(fs))
+    s1, s2, g2, count = window_sums(acc, rate, params.half_window(fs))
     dt = np.full(acc.shape[0], 1.0 / fs)
-    settings = _settings(fs, params)
+    settings = hysteresis_settings(fs, params)
     kernel_state, python_state = np.zeros(11), HysteresisState()
     decisions = []
     for i in range(count.size):

@@ -19,7 +19,9 @@ white noise (BMI160-like, 0.02 m/s², 0.002 rad/s), the Kinect the position plus
    sample, whose output carries it). And of an IMU sample: the wall time of a ``push_imu`` call.
 3. Depth path: a rendered 512x424 frame (``sensors.depth_sim``) pushed with ``push_depth``
    (repair ``improved`` + lift + update) at 30 Hz with the IMU at 100 Hz: per-frame cost
-   p50/p99/max and the real-time factor.
+   p50/p99/max and the real-time factor, after one frame pushed into another tracker (the depth
+   modules are imported, and their numba kernels loaded, at the first ``push_depth``: its cost is
+   printed apart).
 4. Start-up: ``limbtrack live --speed 0`` as a subprocess on a 3-minute CSV recording (IMU
    100 Hz, Kinect 30 Hz) with a calibration file, with the CLI's default estimator (robust) and
    with gated-kalman: wall time including interpreter start-up and imports, beside ``python -c
@@ -201,6 +203,10 @@ def depth_path(seconds: float) -> float:
     names = tuple(sc.motion.joints)
     frame = render_depth_frame({j: np.asarray(sc.motion.joints[j])[1500] for j in names}, seed=0)
     uv = np.array([project(frame.joints_cam[j], KINECT_V2_DEPTH) for j in names])
+    warm = LiveTracker(Calibration.given(fs=100.0), joints=names)  # the depth modules' first call, timed apart
+    s = time.perf_counter()
+    warm.push_depth(0.0, frame.observed, uv)
+    first = time.perf_counter() - s
     tracker = LiveTracker(Calibration.given(fs=100.0), joints=names)
     evs = events(0.0, seconds, 100.0, 30.0, np.random.default_rng(3))
     costs = []
@@ -216,7 +222,9 @@ def depth_path(seconds: float) -> float:
     c = np.array(costs)
     print(f"push_depth (repair + lift + queue/update): p50 {1e3 * np.percentile(c, 50):.2f} ms, p99 "
           f"{1e3 * np.percentile(c, 99):.2f} ms, max {1e3 * c.max():.2f} ms over {c.size} frames "
-          f"({tracker.stats.depth_rejected} rejected); real-time factor {seconds / cpu:.1f}x (CPU)")
+          f"({tracker.stats.depth_rejected} rejected); real-time factor {seconds / cpu:.1f}x (CPU); before them, "
+          f"a tracker's first push_depth in this process (the depth modules imported and their numba kernels "
+          f"loaded on first use) {1e3 * first:.0f} ms")
     return float(np.percentile(c, 99))
 
 

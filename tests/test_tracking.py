@@ -334,3 +334,27 @@ def test_a_silent_imu_leaves_robust_on_its_imu_less_model():
     # Kinect's own noise level (measured 7.6 mm; the zero-input prediction trusted to 0.1 m/s²
     # that the silent path used before left 125 mm)
     assert np.sqrt(np.mean(np.sum(err**2, axis=1))) < 0.012
+
+
+def test_a_stream_that_starts_in_motion_removes_standard_gravity():
+    # level sensor, vertical oscillation from the first sample on (3 m/s², 1 Hz: never still), no
+    # rotation: the linear acceleration is [0, 0, a(t)]; the initial window's |acc| is ~12.8 m/s²,
+    # which the stage used to remove as g (a constant -3 m/s² error up to the first rest)
+    from limbtrack.tracking.imu_stage import CausalImuStage
+
+    fs = 100.0
+    t = np.arange(400) / fs
+    a = 3.0 * np.cos(2 * np.pi * t)
+    stage = CausalImuStage(fs)
+    steps = []
+    for k in range(t.size):
+        steps += stage.push(float(t[k]), np.array([0.0, 0.0, G + a[k]]), np.zeros(3))
+    steps += stage.flush()
+    lin = np.array([s.lin_acc for s in steps])
+    assert not any(s.rest for s in steps)
+    # the AHRS's weak pull sees only vertical specific force, so the tilt stays level: what is left
+    # is rounding and the difference between 9.80665 and the simulated G (the same constant here)
+    np.testing.assert_allclose(lin[:, 2], a, atol=1e-6)
+    np.testing.assert_allclose(lin[:, :2], 0.0, atol=1e-6)
+    with pytest.raises(ValueError, match="gravity"):
+        CausalImuStage(fs, gravity=98.0665)

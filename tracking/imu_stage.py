@@ -18,8 +18,11 @@ in order:
    (gain ``gain``), motion up to ``gyro_only_max`` s is integrated from the gyroscope alone and
    longer motion, or motion before the first rest, keeps a weak pull (``motion_gain``) with
    imufusion's acceleration rejection; the gyro bias is the running mean rate over the current
-   rest (the calibration's before the first); g is the running mean of |acc| over rests (the
-   initial window's before). Unlike the offline adapter (``sensors.orientation.earth_frame_imu``)
+   rest (the calibration's before the first); g is the running mean of |acc| over rests, and
+   before the first rest the stage's ``gravity`` (standard gravity by default). Not the initial
+   window's |acc|: a recording that starts in motion (UTD-MHAD's trials) read 11.9-13.8 m/s²
+   there, which left a constant vertical error of 2-4 m/s² in every linear acceleration up to the
+   first rest (the offline adapter takes the quietest windows' g, or standard gravity). Unlike the offline adapter (``sensors.orientation.earth_frame_imu``)
    nothing is interpolated between rests, carried back, or chosen by a segment's length;
 3. gravity removed, rotated into the camera frame with the calibration's ``R_cam←earth``;
 4. the IMU-only position track: ``preprocessing.zupt.ZuptIntegrator``, causal ZUPT (dead
@@ -42,7 +45,7 @@ from typing import NamedTuple
 import imufusion
 import numpy as np
 
-from limbtrack.preprocessing.zero_velocity import ZeroLagRestDetector, ZeroVelocityDetector
+from limbtrack.preprocessing.zero_velocity import STANDARD_GRAVITY, ZeroLagRestDetector, ZeroVelocityDetector
 from limbtrack.preprocessing.zupt import ZuptIntegrator
 from limbtrack.sensors.orientation import UP, ahrs_settings, tilt_quaternion
 
@@ -88,6 +91,7 @@ class CausalImuStage:
     fs : Hz, nominal sample rate (detector windows, AHRS period).
     rotation : (3, 3) ``R_cam←earth``. offset : s added to IMU timestamps (Kinect clock).
     gyro_bias : (3,) rad/s, the detector's and the AHRS's gyro bias before the first rest.
+    gravity : m/s², the g removed before the first rest (then the rests' own; default standard gravity).
     ahrs : ``AhrsParams``. **detector_params : fields of ``ZeroVelocityParams``.
     rest_lookahead : True: ``ZeroVelocityDetector`` (the batch decisions, ``delay`` samples late);
         False: ``ZeroLagRestDetector`` (``delay`` 0: each sample leaves the stage as it arrives,
@@ -96,8 +100,11 @@ class CausalImuStage:
 
     def __init__(self, fs: float, rotation: np.ndarray | None = None, offset: float = 0.0,
                  gyro_bias: np.ndarray | None = None, ahrs: AhrsParams = AhrsParams(),
-                 rest_lookahead: bool = False, **detector_params: float) -> None:
+                 rest_lookahead: bool = False, gravity: float = STANDARD_GRAVITY, **detector_params: float) -> None:
+        if not (np.isfinite(gravity) and 5.0 < gravity < 15.0):
+            raise ValueError(f"gravity: expected a local g in m/s² (about 9.81), got {gravity}")
         self.fs = float(fs)
+        self.prior_gravity = float(gravity)
         self.rotation = np.eye(3) if rotation is None else np.array(rotation, dtype=float)
         self.offset = float(offset)
         bias = np.zeros(3) if gyro_bias is None else np.array(gyro_bias, dtype=float)
@@ -206,7 +213,7 @@ class CausalImuStage:
             self._ahrs.set_quaternion(tilt_quaternion(mean))
             self._ahrs.skip_startup()
             self._mode = "pull"
-            self._gravity = float(np.linalg.norm(mean))
+            self._gravity = self.prior_gravity
         if rest:
             if self._motion_start is not None or not self._seen_rest:
                 self._rest_gyr, self._rest_norm, self._rest_count = np.zeros(3), 0.0, 0

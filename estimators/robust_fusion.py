@@ -73,9 +73,10 @@ clearly too confident), the predicted position and velocity covariance is scaled
 innovation covariance matches what the frames show (a strong tracking filter's fading factor);
 the increment is added to the step's ``Q``. Measured: a simulated circle whose control
 acceleration carries 30x the stated white error is tracked 0.73x as far off with it
-(``tests/test_robust_fusion.py``); on the harness's fault cases the worst 2 s window after dropped
-IMU samples went from 2.24x to 1.90x kinect-hold; on BROAD, UTD-MHAD and the synthetic cases the
-figures moved by at most 0.01.
+(``tests/test_robust_fusion.py``); on the harness's fault cases it takes the IMU clock jump's
+clear-view error from 3.81x to 2.73x the Kinect's (still not recovered) and leaves the others as
+they were; on BROAD, UTD-MHAD (0.585x against 0.587x kinect-hold without it) and the synthetic
+cases the figures move by at most 0.01.
 
 **Zero velocity.** ``update_zero_velocity()`` fuses ``v = 0`` with σ ``zupt_std`` at rests.
 

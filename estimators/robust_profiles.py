@@ -16,11 +16,11 @@ and the ``csv`` format.
 - ``accel_std`` 10 m/s²: the white part of the camera-frame acceleration's error is large (an
   AHRS without a single rest, ~20 m/s² peaks, a rotation known to several degrees), so the
   filter takes its velocity from the last Kinect frames and its acceleration from the IMU. On
-  the 31 shipped right-wrist trials x 5 seeds (``python benchmarks/real_fusion.py``, each trial
-  calibrated by the windowed displacement fit), robust's median RMSE over the held-out 0.4 s
-  stretches against holding the last Kinect sample was 0.79x at 2, 0.72x at 4, 0.67x at 10,
-  0.63x at 20 and 0.64x at 40 m/s², and the two subjects agreed (s1 11 trials 0.69x, s2 20
-  trials 0.64x at 10); 10 is the low end of the flat optimum;
+  the 31 shipped right-wrist trials x 5 seeds (the harness's held-out 0.4 s stretches, each
+  trial calibrated by the windowed displacement fit, the live pipeline's causal AHRS), robust's
+  median RMSE against holding the last Kinect sample was 0.67x at 2, 0.59x at 4, 0.59x at 10,
+  0.59x at 20 and 0.60x at 40 m/s², and the two subjects agreed (at 10: s1, 11 trials, 0.59x;
+  s2, 20 trials, 0.59x); 10 lies inside the flat optimum;
 - ``bias_walk`` 0.5 m/s^2.5: the earth-frame bias turns with the wrist (a tilt residue of gravity);
 - ``gate_probability`` 1 - 1e-6: the jitter is heavy-tailed (at 0.999 the gate rejected ~15 % of
   the frames);

@@ -184,3 +184,20 @@ def test_ctrl_c_flushes_and_closes_the_output(session):
 
 if __name__ == "__main__":
     sys.exit(pytest.main([__file__]))
+
+
+def test_live_finds_the_utd_mhad_skeleton_and_writes_what_fuse_writes(tmp_path):
+    # a flagged calibration file of the trial (3-5 s cannot guarantee 5 deg, so fuse's own
+    # auto calibration refuses; limbtrack calibrate writes it with the flags), then fuse and live
+    # (without --kinect: found beside the inertial file) on it, with the utd-mhad noise profile
+    from limbtrack.sensors.loaders.utd_mhad import utd_mhad_paths
+
+    paths = utd_mhad_paths("a9_s1_t1")
+    cal = tmp_path / "cal.json"
+    assert main(["calibrate", "--imu", str(paths.inertial), "--format", "utd-mhad", "--out", str(cal)]) == 0
+    assert main(["fuse", "--imu", str(paths.inertial), "--format", "utd-mhad", "--calibration", str(cal),
+                 "--out", str(tmp_path / "fuse.csv")]) == 0
+    assert main(["live", "--imu", str(paths.inertial), "--format", "utd-mhad", "--calibration", str(cal),
+                 "--speed", "0", "--status-every", "0", "--out", str(tmp_path / "live.csv")]) == 0
+    assert (tmp_path / "live.csv").read_bytes() == (tmp_path / "fuse.csv").read_bytes()
+    assert len(read_csv(tmp_path / "fuse.csv").t) > 100

@@ -2,8 +2,9 @@
 
 Sources:
 
-- replay of recordings: ``--imu`` and ``--kinect`` (``--format csv`` or ``utd-mhad``, as
-  ``limbtrack fuse``) pushed in time order at ``--speed X`` (1 = real time, 0 = as fast as
+- replay of recordings: ``--imu`` and ``--kinect`` (``--format csv``, ``utd-mhad``, ``skip`` or
+  ``broad``, as ``limbtrack fuse``; ``utd-mhad`` and ``skip`` find the joint file beside the IMU
+  file when ``--kinect`` is not given) pushed in time order at ``--speed X`` (1 = real time, 0 = as fast as
   possible), through the one replay driver (``evaluation.fusion_runner.replay``): with the same
   calibration ``live --speed 0`` writes exactly the file ``fuse`` writes;
 - a line stream on stdin (``--stdin``), one sample per line: ``imu,t,ax,ay,az,gx,gy,gz`` (s, m/s²,
@@ -32,7 +33,7 @@ import time
 from pathlib import Path
 
 from .fuse import add_fusion_arguments, fusion_params, resolve_calibration
-from .recordings import FORMATS, pick_joint, read_recordings
+from .recordings import FORMATS, RECORDING_FORMATS, pick_joint, read_recordings
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -234,10 +235,14 @@ def run(args: argparse.Namespace) -> int:
     pacer = Pacer(args.speed)
     lsl = args.lsl_imu is not None or args.lsl_kinect is not None
     files = args.imu is not None or args.kinect is not None
+    if args.imu is not None and args.kinect is None:  # formats that find their joint file (recordings.py)
+        finder = RECORDING_FORMATS[args.format].find_kinect
+        if finder is not None:
+            args.kinect = finder(args.imu)
     if sum((args.stdin, lsl, files)) != 1:
         raise ValueError("live: give one source: --stdin, --lsl-imu and --lsl-kinect, or --imu and --kinect")
     if files and (args.imu is None or args.kinect is None):
-        raise ValueError("live: a replay needs both --imu and --kinect")
+        raise ValueError(f"live: a replay of --format {args.format} needs both --imu and --kinect")
     if lsl and (args.lsl_imu is None or args.lsl_kinect is None):
         raise ValueError("live: an LSL source needs both --lsl-imu and --lsl-kinect")
     if not args.lsl_timeout > 0:

@@ -490,10 +490,17 @@ def _position_pairs(earth: EarthFrameImu, response: np.ndarray | None, t_kinect:
         a_out.append(a - a.mean(axis=0))
         b_out.append(pos[sel] - pos[sel].mean(axis=0))
         seg_out.append(np.full(query.size, i))
+    return _stacked_pairs(a_out, b_out, seg_out, response is not None)
+
+
+def _stacked_pairs(a_out: list, b_out: list, seg_out: list, with_response: bool
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray]:
+    """The per-segment pieces joined: IMU (K, 3), Kinect (K, 3), the bias regressors (K, 3, 3) from
+    the IMU side's columns 3-11 (None without a response) and the segment index (K,)."""
     if not a_out:
         return np.zeros((0, 3)), np.zeros((0, 3)), None, np.zeros(0, dtype=int)
     a, b, segment = np.concatenate(a_out), np.concatenate(b_out), np.concatenate(seg_out)
-    regressors = None if response is None else np.stack([a[:, 3 * (k + 1):3 * (k + 2)] for k in range(3)], axis=2)
+    regressors = np.stack([a[:, 3 * (k + 1):3 * (k + 2)] for k in range(3)], axis=2) if with_response else None
     return a[:, :3], b, regressors, segment
 
 
@@ -526,7 +533,7 @@ def _window_pairs(earth: EarthFrameImu, response: np.ndarray | None, t_kinect: n
     query = np.asarray(t_kinect, dtype=float) - offset
     tracked &= (query >= t[0]) & (query <= t[-1])
     if tracked.sum() < 3:
-        return np.zeros((0, 3)), np.zeros((0, 3)), None, np.zeros(0, dtype=int)
+        return _stacked_pairs([], [], [], False)
     tq, zq = query[tracked], pos[tracked]
     starts = np.arange(tq[0], tq[-1] - window + 0.5 * stride, stride) if tq[-1] - tq[0] > window else np.array([tq[0]])
     a_out, b_out, seg_out = [], [], []
@@ -541,11 +548,7 @@ def _window_pairs(earth: EarthFrameImu, response: np.ndarray | None, t_kinect: n
         a_out.append(projector @ a)
         b_out.append(projector @ zq[sel])
         seg_out.append(np.full(tw.size, w))
-    if not a_out:
-        return np.zeros((0, 3)), np.zeros((0, 3)), None, np.zeros(0, dtype=int)
-    a, b, segment = np.concatenate(a_out), np.concatenate(b_out), np.concatenate(seg_out)
-    regressors = None if response is None else np.stack([a[:, 3 * (k + 1):3 * (k + 2)] for k in range(3)], axis=2)
-    return a[:, :3], b, regressors, segment
+    return _stacked_pairs(a_out, b_out, seg_out, response is not None)
 
 
 def _window_motion(b: np.ndarray, window_id: np.ndarray, pos: np.ndarray) -> tuple[float, float]:

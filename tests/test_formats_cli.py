@@ -10,9 +10,6 @@ subprocesses, against each recording's own truth; and the messages when a stream
 
 from __future__ import annotations
 
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -24,7 +21,8 @@ from limbtrack.sensors import Trajectory, broad_trial_path, dataset_path, read_c
 from limbtrack.sensors.loaders import BROAD_VARIABLES, load_broad_trial, load_skip_session
 from limbtrack.sensors.loaders.utd_mhad import utd_mhad_paths
 
-LIMBTRACK = str(Path(sys.executable).with_name("limbtrack"))
+from cli_subprocess import one_error_line, run
+
 SKIP_IMU = dataset_path("kinect-imu-skip", "data", "accgyro_skip.mat")
 KINECT_NOISE = 0.005
 """m per axis, the noise added to the optical positions to make the BROAD joint CSV (about a Kinect
@@ -32,17 +30,6 @@ v2's at 2-3 m)."""
 BROAD_WINDOW = (20.0, 80.0)
 """s of BROAD trial 21 cut into the test's trial file: 16 s of its first rest, then 44 s of its
 fast combined motion (a whole trial runs about 30 s through the live pipeline)."""
-
-
-def run(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([LIMBTRACK, *args], capture_output=True, text=True, timeout=300)
-
-
-def one_error_line(result: subprocess.CompletedProcess, command: str) -> str:
-    lines = result.stderr.strip().splitlines()
-    assert result.returncode == 2 and len(lines) == 1, result.stderr
-    assert lines[0].startswith(f"limbtrack {command}: error: ") and "Traceback" not in result.stderr
-    return lines[0]
 
 
 @pytest.fixture(scope="module")

@@ -6,8 +6,6 @@ masked-background depth frames, an IMU without rests, and files told by their co
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -34,18 +32,8 @@ from limbtrack.sensors import (
 from limbtrack.sensors.model import Motion
 from limbtrack.sensors.validation import DEG_PER_S_SCALE_LIMIT, MAX_PLAUSIBLE_RATE, tilt_rate_scale
 
-LIMBTRACK = str(Path(sys.executable).with_name("limbtrack"))
+from cli_subprocess import one_error_line, run
 
-
-def run(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([LIMBTRACK, *args], capture_output=True, text=True, timeout=300)
-
-
-def one_error_line(result: subprocess.CompletedProcess, command: str) -> str:
-    lines = result.stderr.strip().splitlines()
-    assert result.returncode == 2 and len(lines) == 1, result.stderr
-    assert lines[0].startswith(f"limbtrack {command}: error: ") and "Traceback" not in result.stderr
-    return lines[0]
 
 
 @pytest.fixture(scope="module")

@@ -126,7 +126,11 @@ that the arm's acceleration shape within a window outweighs the Kinect's jitter,
 that the double-integrated IMU's slow error (tilt residue, bias) stays small within one. Chosen on
 the shipped UTD-MHAD right-wrist trials (0.4, 0.7 and 1.0 s tried, 1.0 best)."""
 WINDOW_LAG_STEP = 0.02
-"""s, step of the window fit's lag scan (refined by a parabola through the best three)."""
+"""s, step of the window fit's lag scan (refined by a parabola through the best three), under half
+a Kinect frame interval. On the shipped UTD-MHAD trials the residual's minimum is shallow within a
+frame interval and a finer grid follows its noise: with a 0.01 s step robust's median error over
+the harness's held-out stretches was 0.79x kinect-hold against 0.71x with 0.02 s (before the causal
+stage's gravity fix; the same scan range and seeds)."""
 WINDOW_STRIDE_S = 0.1
 """s, spacing of the windows' starts: windows overlap, so a frame serves in about
 ``WINDOW_S / WINDOW_STRIDE_S`` of them (the fit's effective sample count is divided by that)."""

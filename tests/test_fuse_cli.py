@@ -12,15 +12,13 @@ from limbtrack.sensors.kinect_sim import default_camera_pose, simulate_kinect
 from limbtrack.sensors.orientation import earth_frame_imu
 from limbtrack.preprocessing.rotations import to_rotation
 
+from sim_recordings import write_recording
+
 
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory):
     d = tmp_path_factory.mktemp("fuse")
-    scenario = make_scenario("z-line-occlusion", 2)
-    imu, imu_truth = simulate_imu(scenario.motion, seed=2)
-    joints, _ = simulate_kinect(scenario.motion, occlusions=scenario.occlusions, seed=2)
-    write_csv(imu, d / "imu.csv")
-    write_csv(joints, d / "kinect.csv")
+    scenario, imu_truth = write_recording(d, "z-line-occlusion", 2)
     pose = default_camera_pose()
     truth = Trajectory(t=scenario.motion.t, pos=pose.to_camera(np.array(scenario.motion.pos)))
     # the rotation an IMU-camera calibration would give: the AHRS's earth frame (heading of the

@@ -15,26 +15,20 @@ import pytest
 
 from limbtrack.evaluation.cli import main
 from limbtrack.evaluation.fusion_runner import camera_frame_inputs, replay
-from limbtrack.evaluation.scenarios import make_scenario
 from limbtrack.evaluation.track_sinks import HEADER, track_row
-from limbtrack.sensors import read_csv, write_csv
+from limbtrack.sensors import read_csv
 from limbtrack.sensors.calibration_file import Calibration
-from limbtrack.sensors.imu_sim import simulate_imu
-from limbtrack.sensors.kinect_sim import simulate_kinect
 from limbtrack.sensors.orientation import earth_frame_imu
+
+from sim_recordings import calibrate, write_recording
 
 
 @pytest.fixture(scope="module")
 def session(tmp_path_factory):
     """A simulated wrist-raise (IMU and Kinect CSV) and its calibration file."""
     d = tmp_path_factory.mktemp("live")
-    sc = make_scenario("wrist-raise", 0)
-    imu, _ = simulate_imu(sc.motion, seed=0)
-    joints, _ = simulate_kinect(sc.motion, occlusions=sc.occlusions, seed=0)
-    write_csv(imu, d / "imu.csv")
-    write_csv(joints, d / "kinect.csv")
-    assert main(["calibrate", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"),
-                 "--out", str(d / "cal.json")]) == 0
+    write_recording(d, "wrist-raise", 0)
+    calibrate(d)
     return d
 
 

@@ -20,10 +20,7 @@ import pytest
 pytest.importorskip("pylsl")
 
 from limbtrack.evaluation.cli import main  # noqa: E402
-from limbtrack.evaluation.scenarios import make_scenario  # noqa: E402
-from limbtrack.sensors import write_csv  # noqa: E402
-from limbtrack.sensors.imu_sim import simulate_imu  # noqa: E402
-from limbtrack.sensors.kinect_sim import simulate_kinect  # noqa: E402
+from sim_recordings import calibrate, write_recording  # noqa: E402
 
 LSL_CFG = "[ports]\nIPv6 = disable\n[multicast]\nResolveScope = machine\n[log]\nlevel = -2\n"
 SHIFT = 1000.0  # s added to every LSL time stamp (LSL reads a stamp of 0.0 as "now")
@@ -86,12 +83,8 @@ SCRIPT = textwrap.dedent('''
 @pytest.fixture(scope="module")
 def session(tmp_path_factory):
     d = tmp_path_factory.mktemp("lsl")
-    sc = make_scenario("wrist-raise", 0)
-    imu, _ = simulate_imu(sc.motion, seed=0)
-    joints, _ = simulate_kinect(sc.motion, occlusions=sc.occlusions, seed=0)
-    write_csv(imu, d / "imu.csv")
-    write_csv(joints, d / "kinect.csv")
-    assert main(["calibrate", "--imu", str(d / "imu.csv"), "--kinect", str(d / "kinect.csv"), "--out", str(d / "cal.json")]) == 0
+    write_recording(d, "wrist-raise", 0)
+    calibrate(d)
     (d / "lsl_api.cfg").write_text(LSL_CFG)
     (d / "run.py").write_text(SCRIPT)
     return d

@@ -35,6 +35,7 @@ chosen on trial 21, seed 0, and checked on the other four trials, 2 seeds).
 
 from __future__ import annotations
 
+import math
 from types import MappingProxyType
 
 ROBUST_PROFILES = MappingProxyType({
@@ -63,8 +64,8 @@ def estimator_profile(cls: type, profile: str, rotation_std_deg: float | None = 
     if not (isinstance(cls, type) and issubclass(cls, RobustFusion)):
         return {}
     params = robust_profile(profile)
-    if rotation_std_deg is not None and rotation_std_deg == rotation_std_deg and rotation_std_deg > 0:
-        params["rotation_std0"] = float(rotation_std_deg) * 3.141592653589793 / 180.0
+    if rotation_std_deg is not None and math.isfinite(rotation_std_deg) and rotation_std_deg > 0:
+        params["rotation_std0"] = math.radians(float(rotation_std_deg))
     return params
 
 

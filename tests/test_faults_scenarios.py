@@ -78,6 +78,19 @@ def test_robust_recovers_from_taps_gated_kalman_does_not():
     assert gated["recover_s"] > 0.5  # the taps integrated: what the detector is for
 
 
+@pytest.mark.parametrize("fault", ["kinect-swap", "kinect-other-person"])
+def test_robust_does_not_follow_the_wrong_wrist(fault):
+    # the Kinect's own stream jumps to another joint for 1.5 s, tracked: robust bridges on the IMU
+    # (the run began with a jump, so it re-anchors only after reanchor_after_jump frames) and is
+    # on the true wrist when the fault ends; gated-kalman follows the wrong wrist and back
+    case = build_case(f"faults-{fault}", 0)
+    robust = fault_metrics(case, run_estimator("robust", case))
+    gated = fault_metrics(case, run_estimator("gated-kalman", case))
+    assert robust["recover_s"] <= 0.5 and robust["worst_window_ratio"] <= 1.1  # issue 13's targets
+    assert robust["clear_view_ratio"] < 0.9
+    assert gated["worst_window_ratio"] > 1.1  # the fault is a real one for a filter without the rule
+
+
 def test_unknown_fault_is_named():
     with pytest.raises(ValueError, match="imu-tap"):
         fault_case("imu-knock", 0)

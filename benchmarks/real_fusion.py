@@ -29,6 +29,11 @@ Run:  python benchmarks/real_fusion.py [--seeds 5] [--broad-seeds 2] [--trials a
    0.5 s after it, RMSE as a multiple of the Kinect's own error there (its clean frames at their
    capture time). Occlusion: RMSE as a multiple of ``kinect-interp``'s.
 
+3. ``--profile-grid``: the grid behind the ``"utd-mhad"`` profile's ``accel_std``
+   (``estimators.robust_profiles``): ``robust``'s median x kinect-hold over the real trials for
+   each value, overall and per subject; and the start of each trial's IMU stream, the |acc| of
+   its first 0.1 s (what the causal stage once took for g, ``tracking.imu_stage``).
+
 Targets (issue 13): real, robust median ≤ 0.6x kinect-hold and below it on ≥ 85 % of trials, best
 ``-rts`` ≤ 0.9x kinect-interp; semi-real, clear view ≤ 0.9x the Kinect's, occlusion ≤ 0.3x
 kinect-interp. The figures printed are this run's, nothing is stored.
@@ -165,6 +170,10 @@ def real_part(trials: list[str], seeds: int) -> None:
         rh, ri = mean[n] / mean["kinect-hold"], mean[n] / mean["kinect-interp"]
         print(f"| {n}{' (offline)' if n in OFFLINE else ''} | {np.median(mean[n]):.0f} | {np.median(rh):.2f} | "
               f"{np.mean(rh < 1):.0%} | {np.median(ri):.2f} | {np.mean(ri < 1):.0%} |")
+    worse = [(s, mean["robust"][k] / mean["kinect-hold"][k], mean["kalman"][k] / mean["kinect-hold"][k])
+             for k, s in enumerate(trials) if mean["robust"][k] > mean["kinect-hold"][k]]
+    print("\nTrials robust bridges worse than kinect-hold (robust / kalman x kinect-hold): "
+          + (", ".join(f"{s} {r:.2f} / {q:.2f}" for s, r, q in sorted(worse, key=lambda w: -w[1])) or "none"))
     print("\nPer held-out stretch (medians; velocity error in m/s; 'rejected after' = share of Kinect "
           "frames rejected in the 1 s after the stretch, for stretches bridged worse / better than kinect-hold):\n")
     print("| estimator | error at start mm | velocity error at start | growth mm | RMSE mm | hold mm | worse than hold | rejected after (worse / better) |")
@@ -179,6 +188,36 @@ def real_part(trials: list[str], seeds: int) -> None:
         rej_text = "–" if np.all(np.isnan(rej)) else f"{np.nanmean(rej[worse]) if worse.any() else np.nan:.0%} / {np.nanmean(rej[~worse]) if (~worse).any() else np.nan:.0%}"
         print(f"| {n} | {med('start_mm'):.0f} | {med('vel_err'):.2f} | {med('growth_mm'):.0f} | {med('rmse_mm'):.0f} | "
               f"{med('hold_mm'):.0f} | {np.mean(worse):.0%} of {len(rows)} | {rej_text} |")
+
+
+def profile_grid(trials: list[str], seeds: int, values=(2.0, 4.0, 10.0, 20.0, 40.0)) -> None:
+    """robust's median x kinect-hold per ``accel_std`` value, overall and per subject."""
+    cases = [(stem, utd_case(stem, seed)) for stem in trials for seed in range(seeds)]
+    hold: dict[str, list[float]] = {}
+    for stem, case in cases:
+        hold.setdefault(stem, []).append(rms(paired(case, run_estimator("kinect-hold", case)).error))
+    subjects = sorted({parse_stem(s)[1] for s in trials})
+    print(f"\n## UTD-MHAD profile grid: robust's accel_std ({len(trials)} trials x {seeds} seeds)\n")
+    print("| accel_std m/s² | median x kinect-hold | below kinect-hold | " + " | ".join(f"subject {s}" for s in subjects) + " |")
+    print("|---|---|---|" + "---|" * len(subjects))
+    for value in values:
+        err: dict[str, list[float]] = {}
+        for stem, case in cases:
+            params = dict(case.extras["robust_params"], accel_std=value)
+            traj = replay("robust", case.inputs, **params).trajectory
+            err.setdefault(stem, []).append(rms(paired(case, EstimatorResult("robust", traj)).error))
+        ratio = {stem: np.mean(err[stem]) / np.mean(hold[stem]) for stem in trials}
+        per = [np.median([r for st, r in ratio.items() if parse_stem(st)[1] == s]) for s in subjects]
+        values_all = np.array(list(ratio.values()))
+        print(f"| {value:g} | {np.median(values_all):.3f} | {np.mean(values_all < 1):.0%} | "
+              + " | ".join(f"{v:.3f}" for v in per) + " |")
+    starts = []
+    for stem in trials:
+        imu, _ = load_utd_mhad_trial(stem)
+        n = max(2, int(round(0.1 * imu.fs)))
+        starts.append(float(np.linalg.norm(np.asarray(imu.acc[:n]).mean(axis=0))))
+    print(f"\n|mean specific force| over each trial's first 0.1 s: {min(starts):.2f}-{max(starts):.2f} m/s² "
+          f"(median {np.median(starts):.2f}; g = 9.81)")
 
 
 # -- semi-real -------------------------------------------------------------------------------------
@@ -216,9 +255,12 @@ def main() -> None:
     parser.add_argument("--broad-seeds", type=int, default=2, help="seeds per BROAD trial (default 2)")
     parser.add_argument("--trials", nargs="+", default=None, help="UTD-MHAD stems (default every shipped right-wrist trial)")
     parser.add_argument("--skip-broad", action="store_true")
+    parser.add_argument("--profile-grid", action="store_true", help="also the accel_std grid of the utd-mhad profile")
     args = parser.parse_args()
     trials = args.trials or [s for s in shipped_utd_mhad_trials() if parse_stem(s)[0] in WRIST_ACTIONS]
     real_part(trials, args.seeds)
+    if args.profile_grid:
+        profile_grid(trials, args.seeds)
     if not args.skip_broad:
         broad_part(args.broad_seeds)
 

@@ -16,7 +16,8 @@ and the ``csv`` format.
 - ``accel_std`` 10 m/s²: the white part of the camera-frame acceleration's error is large (an
   AHRS without a single rest, ~20 m/s² peaks, a rotation known to several degrees), so the
   filter takes its velocity from the last Kinect frames and its acceleration from the IMU. On
-  the 31 shipped right-wrist trials x 5 seeds (the harness's held-out 0.4 s stretches, each
+  the 31 shipped right-wrist trials x 5 seeds (``python benchmarks/real_fusion.py --profile-grid``;
+  the harness's held-out 0.4 s stretches, each
   trial calibrated by the windowed displacement fit, the live pipeline's causal AHRS), robust's
   median RMSE against holding the last Kinect sample was 0.67x at 2, 0.59x at 4, 0.59x at 10,
   0.59x at 20 and 0.60x at 40 m/s², and the two subjects agreed (at 10: s1, 11 trials, 0.59x;

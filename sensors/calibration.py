@@ -123,14 +123,15 @@ DOMAINS = ("auto", "acceleration", "velocity", "position", "window")
 WINDOW_S = 1.0
 """s, length of the windows of the windowed displacement fit (``domain="window"``): long enough
 that the arm's acceleration shape within a window outweighs the Kinect's jitter, short enough
-that the double-integrated IMU's slow error (tilt residue, bias) stays small within one. Chosen on
-the shipped UTD-MHAD right-wrist trials (0.4, 0.7 and 1.0 s tried, 1.0 best)."""
+that the double-integrated IMU's slow error (tilt residue, bias) stays small within one. Chosen
+among 0.4, 0.7 and 1.0 s in a one-off comparison on the shipped UTD-MHAD right-wrist trials
+(the error of the crude bridge with the fitted rotation; that script is not kept)."""
 WINDOW_LAG_STEP = 0.02
 """s, step of the window fit's lag scan (refined by a parabola through the best three), under half
 a Kinect frame interval. On the shipped UTD-MHAD trials the residual's minimum is shallow within a
 frame interval and a finer grid follows its noise: with a 0.01 s step robust's median error over
 the harness's held-out stretches was 0.79x kinect-hold against 0.71x with 0.02 s (before the causal
-stage's gravity fix; the same scan range and seeds)."""
+stage's gravity fix; the same scan range and seeds; a one-off comparison, not kept as a benchmark)."""
 WINDOW_STRIDE_S = 0.1
 """s, spacing of the windows' starts: windows overlap, so a frame serves in about
 ``WINDOW_S / WINDOW_STRIDE_S`` of them (the fit's effective sample count is divided by that)."""
@@ -632,10 +633,11 @@ def calibrate_by_windows(
     3. the rotation error bound at ``ERROR_CONFIDENCE`` against ``max_rotation_error_deg``.
 
     Parameters as ``calibrate_imu_to_kinect``; ``window`` s (``WINDOW_S``); ``rot_q``:
-    ``min_condition``, ``max_angle_std_deg``. On the shipped UTD-MHAD right-wrist trials (31
-    trials x 5 seeds of the harness's held-out stretches, ``benchmarks/real_fusion.py``) the
-    windowed fit's rotation took ``robust`` from 1.07x to 0.7x the error of holding the last
-    Kinect sample. Raises ``ValueError`` when the joint is tracked in too few frames.
+    ``min_condition``, ``max_angle_std_deg``. With it on the shipped UTD-MHAD right-wrist trials
+    (31 trials x 5 seeds of the harness's held-out stretches, ``python benchmarks/real_fusion.py``)
+    ``robust``'s median error is 0.59x that of holding the last Kinect sample (1.07x with the
+    Kabsch fit on the Kinect's second difference that the harness used before, at commit c723980,
+    with the other changes of that session as well). Raises ``ValueError`` when the joint is tracked in too few frames.
     """
     earth = imu if isinstance(imu, EarthFrameImu) else earth_frame_imu(imu, bias_response=acc_bias_std is not None)
     if not (np.isfinite(window) and window > 0):

@@ -20,8 +20,9 @@ in order:
    imufusion's acceleration rejection; the gyro bias is the running mean rate over the current
    rest (the calibration's before the first); g is the running mean of |acc| over rests, and
    before the first rest the stage's ``gravity`` (standard gravity by default). Not the initial
-   window's |acc|: a recording that starts in motion (UTD-MHAD's trials) read 11.9-13.8 m/s²
-   there, which left a constant vertical error of 2-4 m/s² in every linear acceleration up to the
+   window's |acc|: on a recording that starts in motion it is not g (9.66-13.82 m/s², median
+   10.42, over the shipped UTD-MHAD right-wrist trials: ``python benchmarks/real_fusion.py
+   --profile-grid``), and the difference stayed in every vertical linear acceleration up to the
    first rest (the offline adapter takes the quietest windows' g, or standard gravity). Unlike the offline adapter (``sensors.orientation.earth_frame_imu``)
    nothing is interpolated between rests, carried back, or chosen by a segment's length;
 3. gravity removed, rotated into the camera frame with the calibration's ``R_cam←earth``;

@@ -202,8 +202,9 @@ class RobustFusion(KalmanFilter):
                 raise ValueError(f"{name}: must be finite and > 0, got {val}")
         if not 0.0 < gate_probability < 1.0:
             raise ValueError(f"gate_probability: must be in (0, 1), got {gate_probability}")
-        if int(adapt_frames) < 0 or not (np.isfinite(max_fading) and max_fading >= 1.0):
-            raise ValueError(f"adapt_frames must be >= 0 (0: no adaptation) and max_fading >= 1, got {adapt_frames}, {max_fading}")
+        if int(adapt_frames) < 0 or not (np.isfinite(max_fading) and max_fading >= 1.0) or not fading_margin >= 1.0:
+            raise ValueError(f"adapt_frames must be >= 0 (0: no fading), max_fading >= 1 and fading_margin >= 1 "
+                             f"(1: a right model's average), got {adapt_frames}, {max_fading}, {fading_margin}")
         if int(reanchor_after_jump) < int(reanchor_after):
             raise ValueError(f"reanchor_after_jump: must be >= reanchor_after ({reanchor_after}), got {reanchor_after_jump}")
         if int(reanchor_after) < 2:
@@ -434,7 +435,7 @@ class RobustFusion(KalmanFilter):
             S1 = (self.P[0:3, 0:3] if H is None else Hm @ self.P @ Hm.T) + R1
             self._run.clear()
             self._kalman(y, S1, R1, Hm, zc, kinematics_only=True)
-            self._z_accepted, self._t_accepted = zc.ravel().copy(), self.time_
+            self._took(zc)
             self._record("soft", m2, scale, st)
             self._t_kinect = self.time_
             self._set_source()
@@ -443,7 +444,7 @@ class RobustFusion(KalmanFilter):
         if len(self._run) == 1:  # a new run: did the Kinect itself jump away from its last accepted frame?
             self._run_jumped = self._kinect_jumped(zc.ravel())
         if len(self._run) >= (self.reanchor_after_jump if self._run_jumped else self.reanchor_after):
-            self._z_accepted, self._t_accepted = zc.ravel().copy(), self.time_
+            self._took(zc)
             self._reanchor(R0)
             self._soft_left = self.soft_after_reanchor
             self._record("reanchor", m2, 1.0, st)
@@ -494,8 +495,13 @@ class RobustFusion(KalmanFilter):
             self.P = P_new
             self.P_prior = P_new.copy()
 
-    def _accepted(self, m2: float, st: int, z: np.ndarray) -> None:
+    def _took(self, z: np.ndarray) -> None:
+        """Remember ``z`` (3,) or (3, 1) m as the last Kinect frame the filter took (accepted,
+        soft or re-anchored on), for the jump test of the next run."""
         self._z_accepted, self._t_accepted = z.ravel().copy(), self.time_
+
+    def _accepted(self, m2: float, st: int, z: np.ndarray) -> None:
+        self._took(z)
         self._record("accept", m2, 1.0, st)
         self._t_kinect = self.time_
         self._set_source()

@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 from filterpy.common import Saver
 
+from limbtrack.preprocessing.imu_faults import imu_fault_flags
 from limbtrack.preprocessing.zero_velocity import estimate_rest_reference
 from limbtrack.preprocessing.zupt import zupt_integrate
 from limbtrack.sensors.calibration_file import Calibration
@@ -431,6 +432,18 @@ def imu_only(inputs: FusionInputs, t: np.ndarray | None = None) -> Trajectory:
 
 
 
+def pipeline_imu_flags(inputs: FusionInputs) -> np.ndarray | None:
+    """(N,) bool, the IMU samples the live pipeline's own fault detector trusts (``inputs.imu_ok``
+    when given; else ``preprocessing.imu_faults.imu_fault_flags`` over the raw readings at the IMU's
+    nominal rate, the detector ``tracking.LiveTracker`` runs by default, sample by sample); None
+    without raw readings (nothing to judge them by)."""
+    if inputs.imu_ok is not None:
+        return np.asarray(inputs.imu_ok, dtype=bool)
+    if inputs.imu_acc is None or inputs.imu_gyr is None:
+        return None
+    return imu_fault_flags(inputs.t_imu, inputs.imu_acc, inputs.imu_gyr, fs=imu_rate(inputs))
+
+
 def run_offline(name: str, inputs: FusionInputs, smooth: bool = True, **params: Any) -> tuple[Trajectory, Any]:
     """Offline Kalman run on the IMU time grid with ``batch_filter``, then RTS smoothing.
 
@@ -438,7 +451,9 @@ def run_offline(name: str, inputs: FusionInputs, smooth: bool = True, **params: 
     (``t - kinect_latency``). ``name`` is a Kalman-family estimator with ``batch_filter`` and
     ``rts_smoother`` (``"kalman"``, ``"gated-kalman"``, ``"robust"``): those with
     ``update_zero_velocity`` get the Kinect states and the rest flags, those that accept IMU faults
-    ``inputs.imu_ok``. Returns the smoothed (or, with ``smooth=False``, filtered) trajectory and the estimator.
+    the flags of the pipeline's fault detector (``pipeline_imu_flags``: ``inputs.imu_ok``, else
+    computed from the raw readings), as the causal replay gives them: without them a smoother
+    integrates the shocks of a tapped IMU the causal filter leaves out. Returns the smoothed (or, with ``smooth=False``, filtered) trajectory and the estimator.
     """
     kf = make_estimator(name, inputs, **params)
     if not (hasattr(kf, "batch_filter") and hasattr(kf, "rts_smoother") and hasattr(kf, "pos_index")):
@@ -460,8 +475,10 @@ def run_offline(name: str, inputs: FusionInputs, smooth: bool = True, **params: 
     extra: dict[str, Any] = {}
     if hasattr(kf, "update_zero_velocity"):
         extra.update(states=states, rests=inputs.rest[k0:])
-    if getattr(type(kf), "accepts_imu_faults", False) and inputs.imu_ok is not None:
-        extra["imu_ok"] = np.asarray(inputs.imu_ok, dtype=bool)[k0:]
+    if getattr(type(kf), "accepts_imu_faults", False):
+        ok = inputs.imu_ok if inputs.imu_ok is not None else pipeline_imu_flags(inputs)
+        if ok is not None:
+            extra["imu_ok"] = np.asarray(ok, dtype=bool)[k0:]
     means, covs, _, _ = kf.batch_filter(zs, us=us, dts=dts, **extra)
     if smooth:
         means, covs, _, _ = kf.rts_smoother(means, covs)
@@ -484,6 +501,6 @@ def simulated_case(name: str, seed: int, orientation: str = "oracle",
     return synthetic_case(name, imu_preset, seed, kinect=kinect_preset, orientation=orientation, occlusions=occlusions)
 
 
-__all__ = ["ESTIMATOR_NAMES", "FusionInputs", "FusionRun", "camera_frame_inputs", "fused_trajectory",
+__all__ = ["ESTIMATOR_NAMES", "FusionInputs", "FusionRun", "camera_frame_inputs", "fused_trajectory", "pipeline_imu_flags",
            "imu_rate", "make_estimator", "recording_inputs", "replay", "replay_calibration", "run_fusion", "run_offline", "kinect_only",
            "imu_only", "simulated_case"]

@@ -71,8 +71,17 @@ def test_spread_matches_a_monte_carlo_over_the_filter_noise():
             out.append(np.nanmedian(metric_spread(t, pos, sig, nominal, correlation_time_s=tau_s, n_draws=40).std, axis=0))
         return np.mean(out, axis=0)
 
-    ratio = dict(zip(METRICS, model(tau) / mc))
-    white = dict(zip(METRICS, model(0.0) / mc))
+    spread, spread_white = model(tau), model(0.0)
+    # a metric the Monte-Carlo never saw vary has no ratio: the number of velocity peaks, one in every run
+    # of every reach. The draws around one track, which already holds one error realisation, put a second
+    # peak into a few of them (median spread about 0.3): an overstated spread of a threshold metric,
+    # the cautious side, but still well under one peak
+    peaks = METRICS.index("n_velocity_peaks")
+    assert mc[peaks] == 0 and 0 <= spread[peaks] < 0.5
+    varied = mc > 0
+    assert varied.sum() == len(METRICS) - 1
+    ratio = {m: a / c for m, a, c, v in zip(METRICS, spread, mc, varied) if v}
+    white = {m: a / c for m, a, c, v in zip(METRICS, spread_white, mc, varied) if v}
     # 40 runs x 4 reaches and 2 x 40 draws: each spread is known to about +-10 %; the model's exponential
     # correlation is rougher than the filter's IMU-integrated error, which costs up to 1.35x here: so a
     # factor of 1.5 either way for the continuous metrics

@@ -8,7 +8,8 @@
   definitions and parameters used, and why anything was left out (the reason for an empty table).
 - ``figures/speed_profiles.png``: the speed with each movement shaded and its onset, peak and
   offset marked; ``figures/movement_metrics.png``: the main metrics per movement with their
-  1-sigma bars.
+  1-sigma bars, cut at the values the metric cannot pass (``BOUNDS``: no negative speed, no SPARC
+  above -1, no path ratio below 1).
 """
 
 from __future__ import annotations
@@ -156,6 +157,26 @@ def speed_figure(result: Assessment, path: Path, panel_s: float = 60.0) -> Path:
 
 PLOTTED = (("peak_speed_mps", "peak speed (m/s)"), ("duration_s", "duration (s)"), ("sparc", "SPARC"),
            ("ldlj", "LDLJ"), ("n_velocity_peaks", "velocity peaks"), ("path_ratio", "path ratio"))
+BOUNDS = {"peak_speed_mps": (0.0, np.inf), "duration_s": (0.0, np.inf), "sparc": (-np.inf, -1.0),
+          "n_velocity_peaks": (1.0, np.inf), "path_ratio": (1.0, np.inf), "time_to_peak_pct": (0.0, 100.0)}
+"""(lowest, highest) value a metric can take: speeds and durations are not negative; SPARC's arc
+length of a normalised spectrum over a normalised band is at least 1, so SPARC <= -1 (0 only for a
+degenerate band); a movement has at least one velocity peak (its peak speed, which rises above the
+enter level from 10 % of itself); a path is at least its straight line. LDLJ has no bound (a profile
+cut where it is nearly flat has almost no jerk)."""
+
+
+def bounded_error_bars(name: str, y: np.ndarray, sigma: np.ndarray) -> np.ndarray:
+    """(2, n) lower and upper error-bar lengths of 1-sigma bars ``sigma`` (n,) around values ``y``
+    (n,) of metric ``name``, each cut at the metric's bound (``BOUNDS``): a bar past a value the
+    metric cannot take would show an impossible range. NaN values or sigmas give no bar."""
+    lo, hi = BOUNDS.get(name, (-np.inf, np.inf))
+    y = np.asarray(y, dtype=float)
+    e = np.where(np.isfinite(sigma) & np.isfinite(y), sigma, 0.0)
+    yy = np.where(np.isfinite(y), y, 0.0)
+    below = np.minimum(e, np.maximum(yy - lo, 0.0))
+    above = np.minimum(e, np.maximum(hi - yy, 0.0))
+    return np.vstack([below, above])
 
 
 def metrics_figure(result: Assessment, path: Path) -> Path:
@@ -171,7 +192,7 @@ def metrics_figure(result: Assessment, path: Path) -> Path:
         y = table[name].to_numpy(dtype=float)
         err = table[f"{name}_std"].to_numpy(dtype=float) if f"{name}_std" in table else None
         if err is not None:
-            ax.errorbar(x, y, yerr=np.where(np.isfinite(err), err, 0), fmt="o", ms=3, lw=0.8, capsize=2,
+            ax.errorbar(x, y, yerr=bounded_error_bars(name, y, err), fmt="o", ms=3, lw=0.8, capsize=2,
                         color="tab:blue")
         else:
             ax.plot(x, y, "o", ms=3, color="tab:blue")
@@ -186,7 +207,7 @@ def metrics_figure(result: Assessment, path: Path) -> Path:
             ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     for ax in axes[-1]:
         ax.set_xlabel("movement")
-    note = "bars: 1-sigma from the track's uncertainty; dashed: session median" if any(
+    note = "bars: 1-sigma from the track's uncertainty, cut at the bounds of the metric; dashed: session median" if any(
         f"{n}_std" in table for n, _ in PLOTTED) else "dashed: session median (the track carried no uncertainty)"
     fig.suptitle(f"{len(table)} movement(s); {note}", fontsize=9, x=0.01, ha="left")
     fig.tight_layout(rect=(0, 0, 1, 0.95))
@@ -194,4 +215,5 @@ def metrics_figure(result: Assessment, path: Path) -> Path:
     return save_figure(fig, path)[0]  # the figures' one rule: 300 dpi PNG, vector PDF beside it
 
 
-__all__ = ["write_movements_csv", "summary_table", "report_markdown", "speed_figure", "metrics_figure", "DEFINITIONS"]
+__all__ = ["write_movements_csv", "summary_table", "report_markdown", "speed_figure", "metrics_figure", "DEFINITIONS",
+           "BOUNDS", "bounded_error_bars"]

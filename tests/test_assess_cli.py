@@ -253,3 +253,20 @@ def test_a_real_fuse_output_is_assessed_against_the_truth(tmp_path, capsys):
     # the harness gives 4.8 % and 0.075 over two seeds (benchmarks/assessment.py): bounds 10 % and 0.15
     assert np.median(np.abs(table.peak_speed_mps / truth.peak_speed_mps - 1)) < 0.10
     assert np.median(np.abs(table.sparc - truth.sparc)) < 0.15
+
+
+def test_metric_figure_bars_stop_at_the_bounds_of_each_metric():
+    from limbtrack.evaluation.assessment_report import bounded_error_bars
+
+    # a slow peak speed of 0.1 m/s with a 0.3 m/s sigma: the bar goes down to 0, not to -0.2
+    np.testing.assert_allclose(bounded_error_bars("peak_speed_mps", np.array([0.1, 1.0]), np.array([0.3, 0.3])),
+                               [[0.1, 0.3], [0.3, 0.3]])
+    # SPARC <= -1 (an arc over a normalised band is at least 1 long); a SPARC of 0 (degenerate band) gets
+    # no upper bar
+    np.testing.assert_allclose(bounded_error_bars("sparc", np.array([-1.2, -3.0, 0.0]), np.array([0.5, 0.5, 0.5])),
+                               [[0.5, 0.5, 0.5], [0.2, 0.5, 0.0]])
+    # a path ratio is >= 1, a movement has >= 1 velocity peak; LDLJ is unbounded; NaN gives no bar
+    np.testing.assert_allclose(bounded_error_bars("path_ratio", np.array([1.05, np.nan]), np.array([0.2, 0.2])),
+                               [[0.05, 0.0], [0.2, 0.0]])
+    np.testing.assert_allclose(bounded_error_bars("n_velocity_peaks", np.array([1.0]), np.array([0.7])), [[0.0], [0.7]])
+    np.testing.assert_allclose(bounded_error_bars("ldlj", np.array([-5.0]), np.array([9.0])), [[9.0], [9.0]])

@@ -43,8 +43,10 @@ joint is the Kinect's guess and never re-anchors: during an occlusion it is smoo
 kept in a run. When the run reaches
 ``reanchor_after`` frames and is consistent with itself (no step between consecutive frames
 faster than ``max_speed``: the arm cannot jump), the Kinect, not the filter, is taken to be right:
-the position is reset to the last frame, the velocity to the run's least-squares slope, and
-their covariances to the Kinect's (``R`` and ``2 R / T²`` over the run's span ``T``), with the
+the position is reset to the last frame, the velocity to the prediction's corrected by the
+least-squares slope of the run's innovations ``z - p̂`` (``reanchor_on_innovations``; the slope of
+the positions themselves with False, which is the run's mean velocity, behind an accelerating
+wrist), and their covariances to the Kinect's (``R`` and ``R / Σ(t_i - t̄)²``), with the
 cross-covariances to the bias and rotation cleared. A run broken by a jump restarts at the jump.
 After a re-anchoring the next ``soft_after_reanchor`` frames outside the gate are taken with ``R``
 inflated by ``m²/γ`` (a soft gate) rather than rejected, moving position and velocity only (a
@@ -123,16 +125,20 @@ class FrameRun:
         self.size = int(size)
         self.times: list[float] = []
         self.positions: list[np.ndarray] = []
+        self.innovations: list[np.ndarray] = []
 
     def __len__(self) -> int:
         return len(self.times)
 
     def clear(self) -> None:
-        self.times, self.positions = [], []
+        self.times, self.positions, self.innovations = [], [], []
 
-    def append(self, t: float, z: np.ndarray) -> None:
+    def append(self, t: float, z: np.ndarray, innovation: np.ndarray) -> None:
+        """Add a frame at ``t`` s: its position ``z`` (3,) m and innovation ``z - p̂`` (3,) m
+        against the filter's predicted position."""
         self.times = (self.times + [float(t)])[-self.size:]
         self.positions = (self.positions + [np.array(z, dtype=float)])[-self.size:]
+        self.innovations = (self.innovations + [np.array(innovation, dtype=float)])[-self.size:]
 
 
 def skew(a: np.ndarray) -> np.ndarray:
@@ -178,6 +184,9 @@ class RobustFusion(KalmanFilter):
     max_fading : largest covariance scale of one frame's fading. fading_margin : the averaged
         normalised innovation (1 when the model is right) above which the filter fades.
     reanchor_after_jump : frames a run that began with a Kinect jump needs to re-anchor (>= ``reanchor_after``).
+    reanchor_on_innovations : True: a re-anchoring's velocity is the prediction's corrected by the
+        slope of the run's innovations (the IMU keeps the motion's shape); False: the slope of the
+        run's positions.
     """
 
     accepts_imu_faults = True
@@ -191,7 +200,7 @@ class RobustFusion(KalmanFilter):
                  inferred_scale: float = 9.0, zupt_std: float = 0.01, kinect_timeout: float = 0.15,
                  run_gap: float = 0.12, soft_after_reanchor: int = 30, pos_std0: float = 0.05, vel_std0: float = 0.1,
                  adapt_frames: int = 10, max_fading: float = 100.0, fading_margin: float = 2.0,
-                 reanchor_after_jump: int = 60) -> None:
+                 reanchor_after_jump: int = 60, reanchor_on_innovations: bool = True) -> None:
         super().__init__(dim_x=12, dim_z=3, dim_u=3)
         for name, val in (("accel_std", accel_std), ("meas_std", meas_std), ("bias_walk", bias_walk),
                           ("bias_std0", bias_std0), ("rotation_std0", rotation_std0),
@@ -248,6 +257,7 @@ class RobustFusion(KalmanFilter):
         self._t_kinect = -math.inf
         self._last_z = [math.nan] * 3
         self.reanchor_after_jump = int(reanchor_after_jump)
+        self.reanchor_on_innovations = bool(reanchor_on_innovations)
         self._run = FrameRun(self.reanchor_after_jump)
         self._run_jumped = False
         self._z_accepted: np.ndarray | None = None
@@ -440,7 +450,7 @@ class RobustFusion(KalmanFilter):
             self._t_kinect = self.time_
             self._set_source()
             return
-        self._extend_run(zc.ravel())
+        self._extend_run(zc.ravel(), y.ravel())
         if len(self._run) == 1:  # a new run: did the Kinect itself jump away from its last accepted frame?
             self._run_jumped = self._kinect_jumped(zc.ravel())
         if len(self._run) >= (self.reanchor_after_jump if self._run_jumped else self.reanchor_after):
@@ -515,25 +525,28 @@ class RobustFusion(KalmanFilter):
         gap = max(self.time_ - self._t_accepted, 1e-3)
         return float(np.linalg.norm(z - self._z_accepted)) > self.max_speed * gap
 
-    def _extend_run(self, z: np.ndarray) -> None:
-        """Append a rejected frame to the run; restart the run at a jump faster than ``max_speed``
-        or after a gap longer than ``run_gap`` (the run is of consecutive frames)."""
+    def _extend_run(self, z: np.ndarray, innovation: np.ndarray) -> None:
+        """Append a rejected frame (position ``z`` (3,) m, its innovation (3,) m) to the run;
+        restart the run at a jump faster than ``max_speed`` or after a gap longer than
+        ``run_gap`` (the run is of consecutive frames)."""
         if len(self._run):
             t_prev, z_prev = self._run.times[-1], self._run.positions[-1]
             gap = max(self.time_ - t_prev, 1e-3)
             if gap > self.run_gap or float(np.linalg.norm(z - z_prev)) > self.max_speed * gap:
                 self._run.clear()
-        self._run.append(self.time_, z)
+        self._run.append(self.time_, z, innovation)
 
     def _reanchor(self, R: np.ndarray) -> None:
         """Reset position and velocity to the run of rejected frames (see the module docstring).
 
-        Position: the run's last frame, covariance ``R``. Velocity: the run's least-squares slope,
-        covariance ``R / Σ(t_i - t̄)²`` (a slope's variance). Their cross-covariances with the bias
+        Position: the run's last frame, covariance ``R``. Velocity: the predicted velocity plus the
+        least-squares slope of the run's innovations (``reanchor_on_innovations``; the slope of the
+        positions with False), covariance ``R / Σ(t_i - t̄)²`` (a slope's variance). Their cross-covariances with the bias
         and rotation error are cleared: those states keep their own estimate and variance.
         """
         t = np.array(self._run.times[-self.reanchor_after:])  # the slope of the run's last frames
         zs = np.array(self._run.positions[-self.reanchor_after:])
+        ys = np.array(self._run.innovations[-self.reanchor_after:])
         tc = t - t.mean()
         spread = float(tc @ tc)
         self.x[0:3, 0] = zs[-1]
@@ -541,7 +554,10 @@ class RobustFusion(KalmanFilter):
         self.P[:, 0:6] = 0.0
         self.P[0:3, 0:3] = R
         if spread > 1e-9:
-            self.x[3:6, 0] = (tc @ (zs - zs.mean(axis=0))) / spread
+            if self.reanchor_on_innovations:  # the prediction's velocity, corrected by the innovations' slope
+                self.x[3:6, 0] += (tc @ (ys - ys.mean(axis=0))) / spread
+            else:
+                self.x[3:6, 0] = (tc @ (zs - zs.mean(axis=0))) / spread
             self.P[3:6, 3:6] = R / spread
         else:
             self.P[3:6, 3:6] = np.eye(3) * self.vel_reset_var

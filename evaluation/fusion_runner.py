@@ -444,11 +444,39 @@ def pipeline_imu_flags(inputs: FusionInputs) -> np.ndarray | None:
     return imu_fault_flags(inputs.t_imu, inputs.imu_acc, inputs.imu_gyr, fs=imu_rate(inputs))
 
 
-def run_offline(name: str, inputs: FusionInputs, smooth: bool = True, **params: Any) -> tuple[Trajectory, Any]:
-    """Offline Kalman run on the IMU time grid with ``batch_filter``, then RTS smoothing.
+def capture_grid(t: np.ndarray, t_capture: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The IMU time grid ``t`` (n,) s with the Kinect capture times ``t_capture`` (m,) s inside it
+    inserted as steps of their own, as the live pipeline applies a frame at its capture time.
 
-    Each tracked Kinect sample is applied at the first IMU step at or after its capture time
-    (``t - kinect_latency``). ``name`` is a Kalman-family estimator with ``batch_filter`` and
+    Returns (grid (n',) s, imu (n',) bool: True at the IMU's own steps, frame_step (m,) int: the
+    grid step of each frame, -1 outside ``[t[0], t[-1]]``). A capture time equal to an IMU time
+    is that step (no insertion); one before ``t[0]`` by less than nothing is outside too.
+    """
+    t = np.asarray(t, dtype=float)
+    tc = np.asarray(t_capture, dtype=float)
+    inside = (tc >= t[0]) & (tc <= t[-1])
+    on_grid = np.zeros(tc.size, dtype=bool)
+    k = np.searchsorted(t, tc).clip(0, t.size - 1)
+    on_grid[inside] = t[k[inside]] == tc[inside]
+    extra = np.unique(tc[inside & ~on_grid])
+    grid = np.concatenate([t, extra])
+    imu = np.concatenate([np.ones(t.size, dtype=bool), np.zeros(extra.size, dtype=bool)])
+    order = np.argsort(grid, kind="stable")
+    grid, imu = grid[order], imu[order]
+    frame_step = np.full(tc.size, -1, dtype=int)
+    frame_step[inside] = np.searchsorted(grid, tc[inside])
+    return grid, imu, frame_step
+
+
+def run_offline(name: str, inputs: FusionInputs, smooth: bool = True, **params: Any) -> tuple[Trajectory, Any]:
+    """Offline Kalman run with ``batch_filter``, then RTS smoothing, on the IMU time grid.
+
+    Each tracked Kinect sample is applied at its capture time (``t - kinect_latency``), a step of
+    its own between two IMU steps (``capture_grid``) with the control of the IMU interval it lies
+    in, as the causal replay applies it (``tracking.estimator_drivers.KalmanDriver``); the
+    trajectory keeps the IMU steps. (Applying a frame at the next IMU step instead would stamp it
+    up to one IMU period late: a lag of half a period on average, 5 ms at 95 Hz, 10 mm at 2 m/s.)
+    ``name`` is a Kalman-family estimator with ``batch_filter`` and
     ``rts_smoother`` (``"kalman"``, ``"gated-kalman"``, ``"robust"``): those with
     ``update_zero_velocity`` get the Kinect states and the rest flags, those that accept IMU faults
     the flags of the pipeline's fault detector (``pipeline_imu_flags``: ``inputs.imu_ok``, else
@@ -461,28 +489,33 @@ def run_offline(name: str, inputs: FusionInputs, smooth: bool = True, **params: 
     _, t0 = _first_fix_time(inputs)
     k0 = int(np.searchsorted(inputs.t_imu, t0 - inputs.kinect_latency))
     t = inputs.t_imu[k0:]
-    n = t.size
+    fixes = np.flatnonzero(_valid_fixes(inputs.kinect_state, inputs.kinect_pos))
+    t_capture = np.asarray(inputs.t_kinect, dtype=float)[fixes] - inputs.kinect_latency
+    t_capture = np.maximum(t_capture, t[0])  # the first fix's frame lands on the first step
+    grid, imu_step, frame_step = capture_grid(t, t_capture)
+    n = grid.size
+    step_imu = np.cumsum(imu_step) - 1  # each step's IMU sample: its own, or the one before it
+    interval = np.minimum(np.where(imu_step, step_imu, step_imu + 1), t.size - 1)  # the IMU interval a step closes
     zs: list[np.ndarray | None] = [None] * n
     states = np.full(n, 2, dtype=int)
-    fixes = np.flatnonzero(_valid_fixes(inputs.kinect_state, inputs.kinect_pos))
-    for j in fixes:
-        k = int(np.searchsorted(t, inputs.t_kinect[j] - inputs.kinect_latency))
-        if k < n:
+    for j, k in zip(fixes, frame_step):
+        if k >= 0:
             zs[k], states[k] = inputs.kinect_pos[j], int(inputs.kinect_state[j])
     a = inputs.lin_acc[k0:]
-    us = 0.5 * (a + np.concatenate([a[:1], a[:-1]]))
-    dts = np.diff(np.concatenate([[t[0] - kf.dt], t]))
+    us = (0.5 * (a + np.concatenate([a[:1], a[:-1]])))[interval]
+    dts = np.diff(np.concatenate([[t[0] - kf.dt], grid]))
     extra: dict[str, Any] = {}
     if hasattr(kf, "update_zero_velocity"):
-        extra.update(states=states, rests=inputs.rest[k0:])
+        extra.update(states=states, rests=np.asarray(inputs.rest[k0:], dtype=bool)[step_imu.clip(0)] & imu_step)
     if getattr(type(kf), "accepts_imu_faults", False):
         ok = inputs.imu_ok if inputs.imu_ok is not None else pipeline_imu_flags(inputs)
         if ok is not None:
-            extra["imu_ok"] = np.asarray(ok, dtype=bool)[k0:]
+            extra["imu_ok"] = np.asarray(ok, dtype=bool)[k0:][interval]
     means, covs, _, _ = kf.batch_filter(zs, us=us, dts=dts, **extra)
     if smooth:
         means, covs, _, _ = kf.rts_smoother(means, covs)
     pos_idx = kf.pos_index
+    means, covs = means[imu_step], covs[imu_step]
     traj = Trajectory(t=t, pos=means[:, pos_idx, 0], cov=covs[:, pos_idx][:, :, pos_idx],
                       name=f"{name}{'-rts' if smooth else ''}")
     return traj, kf
@@ -503,4 +536,4 @@ def simulated_case(name: str, seed: int, orientation: str = "oracle",
 
 __all__ = ["ESTIMATOR_NAMES", "FusionInputs", "FusionRun", "camera_frame_inputs", "fused_trajectory", "pipeline_imu_flags",
            "imu_rate", "make_estimator", "recording_inputs", "replay", "replay_calibration", "run_fusion", "run_offline", "kinect_only",
-           "imu_only", "simulated_case"]
+           "imu_only", "simulated_case", "capture_grid"]

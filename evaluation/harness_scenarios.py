@@ -54,7 +54,7 @@ from limbtrack.sensors.imu_tracking import integrate_earth_frame
 from limbtrack.sensors.kinect_sim import CLEAN, LOST, CameraPose, default_camera_pose, simulate_kinect
 from limbtrack.sensors.loaders import BroadTrial, broad_trial_path, load_broad_trial, load_utd_mhad_trial, shipped_utd_mhad_trials
 from limbtrack.estimators.robust_profiles import robust_profile
-from limbtrack.sensors.calibration import calibrate_imu_to_kinect
+from limbtrack.sensors.calibration import ImuKinectCalibration, calibrate_imu_to_kinect
 from limbtrack.sensors.model import NOT_TRACKED
 from limbtrack.sensors.orientation import EarthFrameImu, earth_frame_imu
 from limbtrack.sensors.validation import STANDARD_GRAVITY
@@ -171,19 +171,21 @@ def kinect_acceleration_rotation(earth: EarthFrameImu, joints: JointStream, join
     return u @ np.diag([1.0, 1.0, d]) @ vt
 
 
-def calibration_rotation(earth: EarthFrameImu, joints: JointStream, max_offset: float = 0.2) -> tuple[np.ndarray, str] | None:
-    """(rotation, label) from ``sensors.calibration.calibrate_imu_to_kinect`` (the IMU-to-Kinect
-    calibration: Wahba's problem on the two accelerations), or None when it cannot estimate a
-    rotation here. Only the rotation is used: the harness's
-    streams share one clock. The label says ``"calibration"``, with the calibration's own
-    quality problems appended when it flags any."""
+def harness_calibration(earth: EarthFrameImu, joints: JointStream, max_offset: float = 0.2) -> ImuKinectCalibration | None:
+    """``sensors.calibration.calibrate_imu_to_kinect`` of ``earth`` to ``joints`` (offset within
+    ``±max_offset`` s and rotation), or None when it cannot estimate a rotation here."""
     try:
         cal = calibrate_imu_to_kinect(earth, joints, joint=JOINT, max_offset=max_offset)
     except ValueError:
         return None
-    if not np.all(np.isfinite(cal.rotation)):
-        return None
-    return np.asarray(cal.rotation), "calibration" + (f" (flagged: {'; '.join(cal.problems)})" if cal.problems else "")
+    return cal if np.all(np.isfinite(cal.rotation)) else None
+
+
+def calibration_label(cal: ImuKinectCalibration, imu_offset: float) -> str:
+    """``Case.alignment`` of a calibrated case: the domain, the offset applied to the IMU's times
+    (s) and the calibration's own quality problems when it flags any."""
+    flagged = f"; flagged: {'; '.join(cal.problems)}" if cal.problems else ""
+    return f"calibration ({cal.domain}, IMU offset {imu_offset * 1e3:+.1f} ms{flagged})"
 
 
 # --- shared construction -----------------------------------------------------------------------
@@ -329,8 +331,10 @@ def broad_case(number: int, seed: int, window_s: float = 30.0, occlusion_s: floa
                kinect: str = "v2", alignment: str = "calibration") -> Case:
     """Semi-real case on BROAD trial ``number``: real IMU, optical truth, simulated Kinect.
 
-    alignment : ``"calibration"`` (the IMU-to-Kinect calibration on the simulated stream, falling
-        back to the optical orientation when it is unavailable) or ``"oracle-orientation"``.
+    alignment : ``"calibration"`` (the IMU-to-Kinect calibration on the simulated stream: its
+        rotation, and its offset less the simulated Kinect's latency on the IMU's times; falling
+        back to the optical orientation when it is unavailable) or ``"oracle-orientation"``
+        (the optical orientation's rotation, the streams on the shared clock).
     """
     if alignment not in ("calibration", "oracle-orientation"):
         raise ValueError(f"alignment: expected 'calibration' or 'oracle-orientation', got {alignment!r}")
@@ -360,9 +364,15 @@ def broad_case(number: int, seed: int, window_s: float = 30.0, occlusion_s: floa
     joints = JointStream(t=joints_cam.t, positions=pose.to_earth(joints_cam.positions), joints=joints_cam.joints,
                          state=joints_cam.state, name=f"simulated Kinect {kinect}, optical frame")
     earth = earth_frame_imu(imu)
-    calibrated = calibration_rotation(earth, joints) if alignment == "calibration" else None
-    if calibrated is not None:
-        rotation, how = calibrated
+    cal = harness_calibration(earth, joints) if alignment == "calibration" else None
+    if cal is not None:
+        # the calibration's offset is the Kinect's latency (compensated by the filters, below) plus
+        # what the IMU's own clock needs: BROAD's accelerometer lags the optical positions by about
+        # one 3.5 ms sample (docs/fusion.md), 7 mm at the fast trials' 2 m/s
+        imu_offset = cal.offset - kin_truth.latency
+        rotation, how = np.asarray(cal.rotation), calibration_label(cal, imu_offset)
+        earth = replace(earth, t=np.asarray(earth.t) + imu_offset)
+        imu = replace(imu, t=np.asarray(imu.t) + imu_offset)
     else:
         q_opt = _block_mean(np.where(qvalid[:, None], quat, np.nan), k)
         rotation, how = orientation_rotation(q_opt, np.asarray(earth.quat)), "oracle-orientation"
@@ -432,7 +442,7 @@ def utd_case(stem: str, seed: int, n_holdouts: int = 2) -> Case:
     # the calibration on the kept samples only (the held-out ones are the truth): without rests
     # it is the windowed displacement fit, offset and rotation (sensors.calibration.calibrate_by_windows)
     cal = calibrate_imu_to_kinect(earth, kept, joint=JOINT, max_offset=UTD_MAX_OFFSET)
-    how = f"calibration ({cal.domain}, offset {cal.offset:+.3f} s" + (f"; flagged: {'; '.join(cal.problems)})" if cal.problems else ")")
+    how = calibration_label(cal, cal.offset)
     earth = replace(earth, t=np.asarray(earth.t) + cal.offset)  # IMU times on the Kinect's clock
     imu = replace(imu, t=np.asarray(imu.t) + cal.offset)
     inputs, tracks = _imu_tracks(earth, imu.fs, kept, cal.rotation, 0.0, recording=imu, causal_orientation=True)

@@ -2,8 +2,8 @@
 
 Fixed-interval Rauch-Tung-Striebel smoothing (``estimators.smoothing.rts_smooth``, with the
 control term ``B u`` the IMU drives the filters with) over the filter's run on the IMU time grid
-(``evaluation.fusion_runner.run_offline``: each Kinect frame at the first IMU step at or after its
-capture time). A smoother sees the whole recording, so it is offline: the harness compares it
+(``evaluation.fusion_runner.run_offline``: each Kinect frame at its capture time, a step of its own
+between the IMU steps, as the live pipeline applies it). A smoother sees the whole recording, so it is offline: the harness compares it
 with ``kinect-interp`` (offline), as it compares the causal filters with ``kinect-hold``.
 """
 

@@ -91,8 +91,42 @@ def test_reanchors_at_the_documented_frame_and_not_before():
     assert actions == ["reject"] * (f.reanchor_after - 1) + ["reanchor"]
     assert all(np.linalg.norm(q - old) < 0.01 for q in positions[:-1])
     assert np.linalg.norm(positions[-1] - (moved + [0.0, 0.001 * f.reanchor_after, 0.0])) < 1e-9
-    # velocity: the run's slope, 1 mm per 30 ms frame = 0.033 m/s along y
-    np.testing.assert_allclose(f.x[3:6, 0], [0.0, 0.001 / (KINECT_EVERY * DT), 0.0], atol=1e-9)
+    # velocity: the prediction's (about 0 on a still target) plus the innovations' slope, 1 mm per
+    # 30 ms frame = 0.033 m/s along y; 1 mm/s: the prediction's own velocity moves over the run by
+    # its bias estimate (b dt per step)
+    np.testing.assert_allclose(f.x[3:6, 0], [0.0, 0.001 / (KINECT_EVERY * DT), 0.0], atol=1e-3)
+
+
+@pytest.mark.parametrize("on_innovations", [True, False])
+def test_reanchor_velocity_follows_an_accelerating_wrist(on_innovations):
+    # x(t) = a t²/2 with a = 3 m/s², the IMU exact; the filter is knocked 0.25 m off at 0.5 s and the
+    # Kinect (noise-free) carries on. Re-anchored on the innovations' slope the velocity is the
+    # prediction's corrected for its drift: the true a t. The slope of the Kinect positions alone
+    # (reanchor_on_innovations=False) is the run's mean velocity, a T/2 behind at the run's end:
+    # T = (reanchor_after - 1) frames of 30 ms = 0.21 s, 0.315 m/s.
+    acc = np.array([3.0, 0.0, 0.0])
+    truth = lambda t: np.array([0.1, 0.2, 2.0]) + 0.5 * acc * t**2
+    f = RobustFusion(dt=DT, x0=truth(0.0), reanchor_on_innovations=on_innovations)
+    k = 0
+    while k < 50:
+        k += 1
+        f.predict(u=acc, dt=DT)
+        if k % KINECT_EVERY == 0:
+            f.update(truth(k * DT), state=2)
+    f.x[0, 0] -= 0.25
+    actions = []
+    while len(actions) < f.reanchor_after:
+        k += 1
+        f.predict(u=acc, dt=DT)
+        if k % KINECT_EVERY == 0:
+            f.update(truth(k * DT), state=2)
+            actions.append(f.decisions_.last().action)
+    assert actions[-1] == "reanchor"
+    v_true = acc[0] * k * DT
+    span = (f.reanchor_after - 1) * KINECT_EVERY * DT
+    expected = v_true if on_innovations else v_true - 0.5 * acc[0] * span
+    # 0.02 m/s: the filter's converged velocity before the knock (30 noise-free frames of an exact model)
+    assert abs(f.x[3, 0] - expected) < 0.02
 
 
 def test_a_run_that_starts_with_a_kinect_jump_reanchors_later():

@@ -26,6 +26,32 @@ from .uncertainty import DEFAULT_DRAWS, DEFAULT_ERROR_CORRELATION_S, metric_spre
 
 MAX_BRIDGED_GAP_S = 0.1
 """s, ``uniform_track`` interpolates across shorter gaps between samples; longer ones stay gaps."""
+PEAK_FLAG_COLUMN = "peak_without_kinect"
+"""Column of ``assess_track`` with ``kinect_support``: the movement's peak speed lies within the
+low-pass's reach of a sample the track estimated without a Kinect measurement (``peak_without_kinect``)."""
+
+
+def peak_without_kinect(seg: Segmentation, kinect_support: np.ndarray, params: SegmentationParams = DEFAULT_PARAMS
+                        ) -> np.ndarray:
+    """(n,) bool per movement of ``seg``: whether a sample within ``1 / params.cutoff_hz`` s of its
+    peak speed (one period of the low-pass, about the reach of the zero-phase filter's response on
+    each side) has ``kinect_support`` (K,) False: the track rested on the IMU alone there (a Kinect
+    occlusion bridged) or had just come back to the Kinect.
+
+    Why: a causal fusion filter that bridges a Kinect occlusion on the IMU drifts, and when the
+    Kinect returns its correction moves the track by that drift within a few frames: after the
+    low-pass, a speed spike at the reacquisition, which can be the movement's largest speed (on the
+    simulated Kinect occlusions of semi-real BROAD: ``benchmarks/assessment.py`` section 5,
+    ``docs/assessment.md``).
+    Such a peak speed says more about the bridge than about the arm. A smoothed (offline) track
+    has no such step: it is flagged alike (the flag says where the track had no Kinect, not that it
+    erred), so read the flag with the track's kind.
+    """
+    support = np.asarray(kinect_support, dtype=bool)
+    if support.shape != seg.t.shape:
+        raise ValueError(f"kinect_support: expected ({seg.t.size},) bool, one per track sample, got {support.shape}")
+    reach = int(np.ceil(seg.fs / params.cutoff_hz))
+    return np.array([not support[max(0, m.peak - reach): m.peak + reach + 1].all() for m in seg.movements], dtype=bool)
 
 
 @dataclass(frozen=True)
@@ -67,7 +93,8 @@ def assess_track(t: np.ndarray, pos: np.ndarray, sigma: np.ndarray | None = None
                  params: SegmentationParams = DEFAULT_PARAMS, skeleton: Mapping[str, np.ndarray] | None = None,
                  skeleton_t: np.ndarray | None = None, side: str = "right",
                  correlation_time_s: float = DEFAULT_ERROR_CORRELATION_S, n_draws: int = DEFAULT_DRAWS,
-                 seed: int = 0, joint_sigma: float | Mapping[str, float] | None = None) -> Assessment:
+                 seed: int = 0, joint_sigma: float | Mapping[str, float] | None = None,
+                 kinect_support: np.ndarray | None = None) -> Assessment:
     """Assess a uniformly sampled wrist track ``t`` (K,) s, ``pos`` (K, 3) m (NaN rows = gaps).
 
     sigma : (K, 3) m 1-sigma or (K, 3, 3) m² covariance per sample: adds ``<metric>_std``
@@ -76,6 +103,9 @@ def assess_track(t: np.ndarray, pos: np.ndarray, sigma: np.ndarray | None = None
         angle and trunk columns (``assessment.joint_angles.ANGLE_COLUMNS``) for the arm ``side``,
         each with its ``_std`` from the joints' noise (``assessment.angle_spread``): ``joint_sigma``
         m for every joint, {joint: m}, or None to estimate it from the skeleton's own jitter.
+    kinect_support : (K,) bool, True where the track rests on a Kinect measurement (a fused track's
+        source ``both`` or ``kinect``): adds the bool column ``peak_without_kinect``
+        (``peak_without_kinect``) and a note counting the flagged movements.
     Raises ``ValueError`` for a track that cannot be assessed (see ``segment_movements``).
     """
     seg = segment_movements(t, pos, params)
@@ -86,6 +116,13 @@ def assess_track(t: np.ndarray, pos: np.ndarray, sigma: np.ndarray | None = None
     table.insert(0, "movement", np.arange(1, len(table) + 1))
     table["n_velocity_peaks"] = table["n_velocity_peaks"].astype(int)
     notes = list(seg.notes)
+    if kinect_support is not None:
+        flagged = peak_without_kinect(seg, kinect_support, params)
+        table[PEAK_FLAG_COLUMN] = flagged
+        if flagged.any():
+            notes.append(f"{int(flagged.sum())} of {len(table)} movement(s) have their peak speed within "
+                         f"{1 / params.cutoff_hz:.2g} s of a sample without a Kinect measurement ({PEAK_FLAG_COLUMN}): "
+                         "a causal track's correction when the Kinect returns can make that peak")
     if sigma is not None and len(table):
         spread = metric_spread(seg.t, np.asarray(pos, dtype=float), sigma, intervals, params, correlation_time_s,
                                n_draws, seed)
@@ -162,4 +199,5 @@ def assess_windows(t: np.ndarray, pos: np.ndarray, windows: np.ndarray, params: 
     return table
 
 
-__all__ = ["Assessment", "assess_track", "assess_windows", "window_movement", "uniform_track", "MAX_BRIDGED_GAP_S"]
+__all__ = ["Assessment", "assess_track", "assess_windows", "window_movement", "uniform_track", "MAX_BRIDGED_GAP_S",
+           "PEAK_FLAG_COLUMN", "peak_without_kinect"]

@@ -7,7 +7,7 @@
   the session's movements, the median spread beside it when the track carried a sigma, the
   definitions and parameters used, and why anything was left out (the reason for an empty table).
 - ``figures/speed_profiles.png``: the speed with each movement shaded and its onset, peak and
-  offset marked; ``figures/movement_metrics.png``: the main metrics per movement with their
+  offset marked (a peak flagged ``peak_without_kinect`` circled); ``figures/movement_metrics.png``: the main metrics per movement with their
   1-sigma bars, cut at the values the metric cannot pass (``BOUNDS``: no negative speed, no SPARC
   above -1, no path ratio below 1).
 """
@@ -24,7 +24,7 @@ import pandas as pd
 from limbtrack.assessment.joint_angles import ANGLE_COLUMNS
 from limbtrack.assessment.movement_metrics import METRICS
 from limbtrack.assessment.segmentation import SegmentationParams
-from limbtrack.assessment.session import Assessment
+from limbtrack.assessment.session import PEAK_FLAG_COLUMN, Assessment
 
 from .cli_io import write_atomic
 from .figure_style import save_figure
@@ -117,6 +117,8 @@ def speed_figure(result: Assessment, path: Path, panel_s: float = 60.0) -> Path:
     from matplotlib.figure import Figure  # no pyplot: the caller's backend (a notebook's) is left alone
 
     seg = result.segmentation
+    flag_col = result.movements.get(PEAK_FLAG_COLUMN)
+    flagged = np.zeros(len(seg.movements), dtype=bool) if flag_col is None else flag_col.to_numpy(dtype=bool)
     t0, t1 = float(seg.t[0]), float(seg.t[-1])
     n = int(min(6, max(1, np.ceil((t1 - t0) / panel_s))))
     span = (t1 - t0) / n if n > 1 else t1 - t0
@@ -133,6 +135,8 @@ def speed_figure(result: Assessment, path: Path, panel_s: float = 60.0) -> Path:
             ax.axvspan(a, b, color="tab:blue", alpha=0.15, lw=0)
             ax.plot([a], [seg.speed[m.start]], "^", color="tab:green", ms=5)
             ax.plot([b], [seg.speed[m.end]], "v", color="tab:red", ms=5)
+            if flagged[i]:  # the peak lies near samples the track estimated without a Kinect measurement
+                ax.plot([seg.t[m.peak]], [seg.speed[m.peak]], "o", mfc="none", mec="tab:orange", mew=1.2, ms=7)
             ax.plot([seg.t[m.peak]], [seg.speed[m.peak]], "o", color="tab:blue", ms=4)
             ax.annotate(str(i + 1), (seg.t[m.peak], seg.speed[m.peak]), textcoords="offset points", xytext=(0, 4),
                         ha="center", fontsize=7)
@@ -147,10 +151,16 @@ def speed_figure(result: Assessment, path: Path, panel_s: float = 60.0) -> Path:
                Line2D([], [], marker="^", ls="", color="tab:green", label="onset"),
                Line2D([], [], marker="o", ls="", color="tab:blue", label="peak speed"),
                Line2D([], [], marker="v", ls="", color="tab:red", label="offset")]
-    fig.legend(handles=handles, loc="upper center", ncol=5, fontsize=8, frameon=False)
+    if flagged.any():
+        handles.append(Line2D([], [], marker="o", ls="", mfc="none", mec="tab:orange", mew=1.2, ms=7,
+                              label="peak near samples without Kinect"))
+    rows = 1 if len(handles) <= 5 else 2
+    fig.legend(handles=handles, loc="upper center", ncol=int(np.ceil(len(handles) / rows)), fontsize=8, frameon=False,
+               bbox_to_anchor=(0.5, 1.0))
     fig.suptitle(f"{len(seg.movements)} movement(s)" + ("" if n * span >= t1 - t0 - 1e-9 else " (first panels)"),
                  y=0.995, fontsize=9, x=0.01, ha="left")
-    fig.tight_layout(rect=(0, 0, 1, 0.93))
+    top_in = 0.4 if rows == 1 else 0.6  # inches above the panels for the title and the legend's rows
+    fig.tight_layout(rect=(0, 0, 1, 1 - top_in / fig.get_figheight()))
     path.parent.mkdir(parents=True, exist_ok=True)
     return save_figure(fig, path)[0]  # the figures' one rule: 300 dpi PNG, vector PDF beside it
 

@@ -66,7 +66,8 @@ PAPER_VARIANT_PARAMS = {"confidence-kinect-fallback": ("confidence", {"fallback"
 class EstimatorResult:
     """What one estimator produced on one case.
 
-    trajectory : estimate (camera frame, m) with ``cov`` (K, 3, 3) m² when the estimator has one.
+    trajectory : estimate (camera frame, m) with ``cov`` (K, 3, 3) m² when the estimator has one,
+        and ``source`` (what each sample rests on, as ``limbtrack fuse`` writes it) for the live replays.
     wall_s : s, wall-clock time of the whole run (None for precomputed baselines).
     samples : IMU samples processed (for the per-sample cost).
     latency : (M',) s arrival-to-output latency of each Kinect sample processed (fusion only).
@@ -219,7 +220,7 @@ def run_estimator(name: str, case: Case, **params: Any) -> EstimatorResult:
     wall = time.perf_counter() - start
     decided, rejected, decision_t, sensor_used = _decision_labels(case, est, t0)
     scored = run.imu_rate_trajectory  # every estimator scored on the IMU time grid (no extra rows at Kinect frames)
-    traj = Trajectory(t=scored.t, pos=scored.pos, cov=_position_cov(scored.cov), name=name)
+    traj = Trajectory(t=scored.t, pos=scored.pos, cov=_position_cov(scored.cov), source=scored.source, name=name)
     return EstimatorResult(name, traj, wall_s=wall, samples=int(scored.t.size), latency=np.asarray(run.latency),
                            nis=np.asarray(recorder.values, dtype=float), nis_dof=np.asarray(recorder.dof, dtype=int),
                            decided=decided, rejected=rejected, decision_t=decision_t, sensor_used=sensor_used,

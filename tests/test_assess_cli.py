@@ -270,3 +270,20 @@ def test_metric_figure_bars_stop_at_the_bounds_of_each_metric():
                                [[0.05, 0.0], [0.2, 0.0]])
     np.testing.assert_allclose(bounded_error_bars("n_velocity_peaks", np.array([1.0]), np.array([0.7])), [[0.0], [0.7]])
     np.testing.assert_allclose(bounded_error_bars("ldlj", np.array([-5.0]), np.array([9.0])), [[9.0], [9.0]])
+
+
+def test_peaks_near_samples_without_a_kinect_are_flagged(tmp_path, capsys):
+    # four reaches, the Kinect lost for 0.5 s ending just before the second reach's peak (a bridge and its
+    # reacquisition): that movement alone is flagged, in the table and in a note of the report
+    from limbtrack.assessment import assess_track
+
+    t, pos, _ = reaches(n=4)
+    plain = assess_track(t, pos)
+    peak_t = float(plain.segmentation.t[plain.segmentation.movements[1].peak])
+    source = np.where((t > peak_t - 0.6) & (t < peak_t - 0.1), "imu", "both")
+    write_csv(Trajectory(t=t, pos=pos, sigma=np.full(pos.shape, 0.001), source=source), tmp_path / "fused.csv")
+    rc, _ = run(capsys, tmp_path / "fused.csv", "--out", tmp_path / "out", "--draws", 5, "--no-figures")
+    assert rc == 0
+    table = pd.read_csv(tmp_path / "out" / "movements.csv")
+    assert table.peak_without_kinect.tolist() == [False, True, False, False]
+    assert "1 of 4 movement(s) have their peak speed within" in (tmp_path / "out" / "report.md").read_text()

@@ -352,3 +352,18 @@ def test_missing_skeleton_joints_are_named():
     del joints["ElbowRight"]
     with pytest.raises(ValueError, match="ElbowRight"):
         skeleton_angles(joints)
+
+
+def test_peak_flag_reaches_one_period_of_the_low_pass():
+    from limbtrack.assessment.session import peak_without_kinect
+
+    t, pos, _ = reaches(n=2)
+    seg = assess_track(t, pos).segmentation
+    peak = seg.movements[0].peak
+    reach = int(np.ceil(FS / 6.0))  # 1 / 6 Hz = 17 samples at 100 Hz
+    for gap_end, flagged in ((peak - reach, True), (peak - reach - 1, False)):
+        support = np.ones(t.size, dtype=bool)
+        support[gap_end - 50: gap_end + 1] = False  # 0.5 s without the Kinect, ending at gap_end
+        assert peak_without_kinect(seg, support).tolist() == [flagged, False]
+    with pytest.raises(ValueError, match="kinect_support"):
+        peak_without_kinect(seg, np.ones(5, dtype=bool))

@@ -50,7 +50,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def load_track(path: Path, joint: str | None = None):
-    """(t, pos, sigma or None, description, notes, joint name or None) of the track in ``path``."""
+    """(t, pos, sigma or None, description, notes, joint name or None, Kinect support or None) of the
+    track in ``path``; the support (K,) bool is True where a fused track's ``source`` is ``both`` or
+    ``kinect`` (None without a source column)."""
     import numpy as np
 
     from limbtrack.sensors import ImuRecording, JointStream, read_csv
@@ -69,7 +71,7 @@ def load_track(path: Path, joint: str | None = None):
             raise ValueError(f"{path}: joint {name} is never tracked (state 2); nothing to assess")
         pos = data.positions[tracked, j]
         notes = [f"{name}: {int(tracked.sum())} tracked of {tracked.size} frames used"]
-        return data.t[tracked], pos, None, f"Kinect joint {name} from `{path.name}`", notes, name
+        return data.t[tracked], pos, None, f"Kinect joint {name} from `{path.name}`", notes, name, None
     if joint is not None:
         raise ValueError(f"--joint: {path} is a trajectory (t, x, y, z), not a joint file")
     sigma = data.sigma
@@ -81,7 +83,8 @@ def load_track(path: Path, joint: str | None = None):
         notes.append("samples by source: " + ", ".join(f"{lab} {100 * c / data.source.size:.0f} %"
                                                        for lab, c in zip(labels, counts)))
     kind = "track with 1-sigma" if sigma is not None else "track without uncertainty (no sx, sy, sz columns)"
-    return data.t, data.pos, sigma, f"{kind} from `{path.name}`", notes, None
+    support = None if data.source is None else np.isin(data.source, ("both", "kinect"))
+    return data.t, data.pos, sigma, f"{kind} from `{path.name}`", notes, None, support
 
 
 def load_skeleton(path: Path):
@@ -100,6 +103,8 @@ def load_skeleton(path: Path):
 
 def run(args: argparse.Namespace) -> int:
     """Assess the track and write ``movements.csv``, ``report.md`` and ``figures/``; returns 0."""
+    import numpy as np
+
     from limbtrack.assessment import SegmentationParams, assess_track, uniform_track
     from limbtrack.assessment.uncertainty import DEFAULT_ERROR_CORRELATION_S
 
@@ -118,8 +123,11 @@ def run(args: argparse.Namespace) -> int:
     if args.joint_sigma is not None and args.skeleton is None:
         raise ValueError("--joint-sigma: only with --skeleton JOINTS.csv (it sets the angles' spread)")
     out = check_output_folder(args.out, subfolders=() if args.no_figures else ("figures",))
-    t, pos, sigma, source, notes, joint = load_track(args.track, args.joint)
-    t, pos, sigma, note = uniform_track(t, pos, sigma)
+    t_in, pos, sigma, source, notes, joint, support = load_track(args.track, args.joint)
+    t, pos, sigma, note = uniform_track(t_in, pos, sigma)
+    if support is not None and not (t.shape == t_in.shape and np.array_equal(t, t_in)):
+        # on the grid, a point is supported when both samples it is interpolated between are
+        support = np.interp(t, t_in, support.astype(float)) > 1.0 - 1e-9
     if note:
         notes.append(note)
     skeleton_t = skeleton = None
@@ -128,7 +136,8 @@ def run(args: argparse.Namespace) -> int:
     side = args.side or ("left" if joint and joint.endswith("Left") else "right")
     result = assess_track(t, pos, sigma=sigma, params=params, skeleton=skeleton, skeleton_t=skeleton_t, side=side,
                           correlation_time_s=tau, n_draws=args.draws,
-                          joint_sigma=None if args.joint_sigma is None else args.joint_sigma / 1000.0)
+                          joint_sigma=None if args.joint_sigma is None else args.joint_sigma / 1000.0,
+                          kinect_support=support)
     write_movements_csv(result.movements, out / "movements.csv")
     figures = []
     if not args.no_figures:

@@ -23,10 +23,13 @@ Run:  python benchmarks/assessment.py [--seeds 2] [--scenarios reach-return-bmi1
    ``assessment.uncertainty.DEFAULT_ERROR_CORRELATION_S``).
 5. Validation: every harness estimator (``evaluation.compare``) on the chosen scenarios and seeds,
    each track's movements matched to the truth's, the harness's "assessment" plugin figures;
-   and semi-real BROAD cases with a ``--broad-window`` s window (real IMU, optical truth, simulated
-   Kinect v2), where the issue-15 targets are checked: >= 80 % of the truth's movements found on
-   the fused track, its median SPARC error and peak-speed error below the Kinect alone's, and its
-   peak-speed error <= 10 %.
+   and every shipped BROAD trial (``BROAD_TRIALS``) in a ``--broad-window`` s window, or the longest
+   the trial leaves (real IMU, optical truth, simulated Kinect v2), on ``BROAD_ESTIMATORS``. The
+   issue-15 targets are checked on each BROAD case, for the causal (live) ``robust`` track and for
+   the offline ``robust-rts``, the track the toolkit recommends for assessing a recorded session
+   (``evaluation.assessment_scoring.ASSESSMENT_TRACK``): >= 80 % of the truth's movements found, the
+   median SPARC error and peak-speed error (in the truth's windows) below the best Kinect-alone
+   track's, and the peak-speed error of the matched movements <= 10 %; a table of every case ends it.
 6. The rest filter (``SegmentationParams.rest_cutoff_hz``): for each cut-off of ``REST_CUTOFFS_HZ``, the
    share of the truth's movements found and of spurious ones on the tracks of ``REST_ESTIMATORS``, mean
    over every BROAD trial (harness window, and ``--broad-window`` s for 14 and 16) and four synthetic
@@ -49,8 +52,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from limbtrack.assessment import (assess_track, ldlj, match_by_overlap, n_velocity_peaks,  # noqa: E402
                                   sparc, uniform_track)
 from limbtrack.assessment.segmentation import SegmentationParams, smoothed_track  # noqa: E402
+from limbtrack.assessment.session import PEAK_FLAG_COLUMN  # noqa: E402
 from limbtrack.assessment.uncertainty import DEFAULT_ERROR_CORRELATION_S  # noqa: E402
-from limbtrack.evaluation.assessment_scoring import TRUTH_FS, assessment_error, assessment_table, truth_movements  # noqa: E402
+from limbtrack.evaluation.assessment_scoring import (ASSESSMENT_TRACK, TRUTH_FS, assessment_error,  # noqa: E402
+                                                     assessment_table, track_label, truth_movements)
 from limbtrack.evaluation.compare import compare  # noqa: E402
 from limbtrack.evaluation.estimator_runs import HARNESS_ESTIMATORS, RECOMMENDED, run_estimator  # noqa: E402
 from limbtrack.evaluation.harness_scenarios import BROAD_TRIALS, broad_case, build_case  # noqa: E402
@@ -58,10 +63,13 @@ from limbtrack.evaluation.motion_profiles import piecewise_minimum_jerk  # noqa:
 from limbtrack.evaluation.summary import aggregate, markdown_table  # noqa: E402
 
 FUSED = RECOMMENDED
-FUSED_CHECKED = (RECOMMENDED, f"{RECOMMENDED}-rts")
-"""Fused tracks whose issue-15 targets are checked: the causal filter and, where the harness has
-it, its offline RTS-smoothed form (an assessment is made after the session, so offline is allowed)."""
+FUSED_CHECKED = (RECOMMENDED, ASSESSMENT_TRACK)
+"""Fused tracks whose issue-15 targets are checked: the causal (live) filter and its offline
+RTS-smoothed form, the track the toolkit recommends for assessment (an assessment is made after the
+session, so offline is allowed; ``evaluation.assessment_scoring.ASSESSMENT_TRACK``)."""
 KINECT_ALONE = ("kinect-hold", "kinect-interp")
+SUMMARY_TRACKS = KINECT_ALONE + FUSED_CHECKED
+"""Tracks of the per-case summary table of section 5."""
 
 
 def min_jerk_reaches(n: int, fs: float = 100.0, duration: float = 1.2, distance: float = 0.3, rest: float = 1.0):
@@ -231,90 +239,164 @@ def spread_check(cases, draws: int) -> None:
               if hits else f"   {m}: no matched movement")
 
 
+BROAD_ESTIMATORS = ("kinect-hold", "kinect-interp", "gated-kalman", RECOMMENDED, "gated-kalman-rts", ASSESSMENT_TRACK)
+"""Tracks of the long semi-real BROAD cases: the Kinect alone (causal and offline), the causal filters
+(``gated-kalman`` for reference) and the offline track recommended for assessment."""
+WINDOW_STEP_S = 30.0
+"""s, a trial that leaves no ``--broad-window`` window is run in the longest shorter one, in these steps."""
+
+
+def long_broad_case(number: int, seed: int, window_s: float):
+    """(case, window s): BROAD trial ``number`` in a ``window_s`` s window, or in the longest window
+    ``WINDOW_STEP_S`` s shorter at a time that the trial leaves (trial 27 ends 146 s after its first onset)."""
+    w = window_s
+    while True:
+        try:
+            return broad_case(number, seed, window_s=w), w
+        except ValueError:
+            w -= WINDOW_STEP_S
+            if w <= 0:
+                raise
+
+
 def validation(scenarios, seeds: int, broad_window: float) -> None:
-    print(f"5. validation: every estimator's movement metrics against the truth's ({seeds} seed(s))")
+    print(f"5. validation: every estimator's movement metrics against the truth's ({seeds} seed(s)); "
+          f"{ASSESSMENT_TRACK} is the offline track the toolkit recommends for assessment, {RECOMMENDED} the causal "
+          "(live) one")
     table = compare(scenarios, seeds=seeds, workers=1)
     agg = aggregate(table)
+    summary: list[dict] = []
     for scen in dict.fromkeys(table.scenario):
         part = assessment_table(agg, scen)
+        if scen.startswith("broad-"):  # the truth's movements of the harness's 30 s windows, for the summary
+            counts = [truth_movements(build_case(scen, seed)) for seed in range(seeds)]
+            n_truth = float(np.mean([0 if c is None else len(c) for c in counts]))
+            agg = pd.concat([agg, pd.DataFrame([{"scenario": scen, "estimator": e, "metric": "truth_movements",
+                                                 "mean": n_truth, "std": 0.0, "count": seeds}
+                                                for e in dict.fromkeys(table.estimator)])], ignore_index=True)
         if not part.empty:
             print(f"\n   {scen}\n" + markdown_table(part))
             if scen.startswith("broad-"):
-                broad_checks(agg, scen)
-    print(f"\n   semi-real BROAD, {broad_window:g} s windows (real IMU, optical truth, simulated Kinect v2)")
-    for number in (14, 16):
-        rows = []
+                summary += broad_checks(agg, scen, "30 s (harness)")
+        elif scen.startswith("broad-"):
+            print(f"\n   {scen}: no complete truth movement in its 30 s windows (a movement phase outlasts them)")
+            summary.append({"case": scen, "window": "30 s (harness)", "truth movements": f"{n_truth:.1f}",
+                            "targets": "no complete truth movement"})
+    print(f"\n   semi-real BROAD, every shipped trial in a {broad_window:g} s window (or the longest the trial leaves; "
+          "real IMU, optical truth, simulated Kinect v2)")
+    for number in BROAD_TRIALS:
+        rows, used = [], None
         for seed in range(seeds):
-            try:
-                case = broad_case(number, seed, window_s=broad_window)
-            except ValueError as err:
-                print(f"   broad-{number} seed {seed}: {err}")
-                continue
-            n_truth = len(truth_movements(case))
-            for name in HARNESS_ESTIMATORS:
-                try:
-                    result = run_estimator(name, case)
-                    out = assessment_error(case, result)
-                except ValueError:
-                    continue
-                if name == FUSED:
-                    peaks_after_occlusions(case, result, f"broad-{number}-{broad_window:g}s seed {seed}")
-                rows += [(f"broad-{number}-{broad_window:g}s", seed, name, k, v) for k, v in out.items()]
-                rows.append((f"broad-{number}-{broad_window:g}s", seed, name, "truth_movements", n_truth))
-        if not rows:
-            continue
+            case, used = long_broad_case(number, seed, broad_window)
+            scen = f"broad-{number}-{used:g}s"
+            truth = truth_movements(case)
+            n_truth = 0 if truth is None else len(truth)
+            for name in BROAD_ESTIMATORS:
+                result = run_estimator(name, case)
+                out = assessment_error(case, result)
+                if name == RECOMMENDED and n_truth:
+                    out.update(peak_flags(case, result, f"{scen} seed {seed}"))
+                rows += [(scen, seed, name, k, v) for k, v in out.items()]
+                rows.append((scen, seed, name, "truth_movements", n_truth))
         agg = aggregate(pd.DataFrame(rows, columns=["scenario", "seed", "estimator", "metric", "value"]))
-        scen = f"broad-{number}-{broad_window:g}s"
-        print(f"\n   {scen}: {agg[agg.metric == 'truth_movements']['mean'].iloc[0]:.1f} truth movements per window (mean)\n"
-              + markdown_table(assessment_table(agg, scen)))
-        broad_checks(agg, scen)
+        n_mean = agg[agg.metric == "truth_movements"]["mean"].iloc[0]
+        part = assessment_table(agg, scen)
+        if part.empty:
+            print(f"\n   {scen}: no complete truth movement to compare with ({n_mean:.0f} in the window): "
+                  + ("its movement phase is one movement, cut by a gap of the optical truth"
+                     if number == 21 else "the truth's movements are cut by the window"))
+            summary.append({"case": scen, "window": f"{used:g} s", "truth movements": f"{n_mean:.1f}",
+                            "targets": "no complete truth movement"})
+            continue
+        print(f"\n   {scen}: {n_mean:.1f} truth movements per window (mean)\n" + markdown_table(part))
+        summary += broad_checks(agg, scen, f"{used:g} s")
+    print("\n   issue-15 semi-real targets per case (means over seeds): found >= 80 %; SPARC and peak-speed errors "
+          "in the truth's windows below the best Kinect-alone track's; peak-speed error of the matched movements "
+          "<= 10 %\n" + markdown_table(pd.DataFrame(summary).fillna("")))
 
 
-def peaks_after_occlusions(case, result, label: str, within_s: float = 0.5) -> None:
-    """Print when the peak speed of each of the track's movements matched to the truth's falls
-    within ``within_s`` s after the end of one of the case's simulated occlusions (the Kinect's
-    reacquisition), with the track's and the truth's peak speeds."""
+def kinect_support(traj, t: np.ndarray) -> np.ndarray | None:
+    """(K,) bool on the grid ``t``: where the track ``traj`` rests on a Kinect measurement (its
+    ``source`` both or kinect; a grid point between two samples only when both do); None without a source."""
+    if traj.source is None:
+        return None
+    own = np.isin(traj.source, ("both", "kinect")).astype(float)
+    return np.interp(t, traj.t, own) > 1.0 - 1e-9
+
+
+def peak_flags(case, result, label: str, within_s: float = 0.5) -> dict[str, float]:
+    """The matched movements of a causal track whose peak speed is flagged ``peak_without_kinect`` (a
+    sample without a Kinect measurement within the low-pass's reach of it): printed with the time
+    from the end of the nearest earlier simulated occlusion when within ``within_s`` s, and the
+    truth's peak speed; returns the medians of the peak-speed error % of the flagged and the other
+    matched movements and their counts (NaN where there is none)."""
     traj = result.trajectory
     t, pos, _, _ = uniform_track(traj.t, traj.pos)
-    found = assess_track(t, pos)
+    support = kinect_support(traj, t)
+    found = assess_track(t, pos, kinect_support=support)
     truth = truth_movements(case)
     inside = truth[(truth.start_s >= t[0]) & (truth.end_s <= t[-1])].reset_index(drop=True)
     pairs = match_by_overlap(inside[["start_s", "end_s"]].to_numpy(), found.movements[["start_s", "end_s"]].to_numpy())
     ends = np.array([b for _, b in case.occlusions])
-    rows = []
+    rows, err = [], {True: [], False: []}
     for i, j in pairs:
+        flagged = bool(found.movements[PEAK_FLAG_COLUMN][j]) if support is not None else False
+        err[flagged].append(100 * abs(found.movements.peak_speed_mps[j] / inside.peak_speed_mps[i] - 1))
         peak_t = float(found.segmentation.t[found.segmentation.movements[j].peak])
         after = peak_t - ends[ends <= peak_t].max() if np.any(ends <= peak_t) else np.inf
         rows.append(f"{found.movements.peak_speed_mps[j]:.2f} m/s at {peak_t:.2f} s "
-                    f"({'%.2f s after an occlusion' % after if after <= within_s else 'not after an occlusion'}; "
-                    f"truth {inside.peak_speed_mps[i]:.2f})")
-    print(f"   {label}, {FUSED}: peak speeds of the matched movements: " + "; ".join(rows))
+                    f"({'%.2f s after an occlusion' % after if after <= within_s else 'not after an occlusion'}"
+                    f"{', flagged' if flagged else ''}; truth {inside.peak_speed_mps[i]:.2f})")
+    print(f"   {label}, {result.name}: peak speeds of the matched movements: " + "; ".join(rows))
+    return {"peak_flagged_n": float(len(err[True])), "peak_unflagged_n": float(len(err[False])),
+            "peak_err_flagged_pct": float(np.median(err[True])) if err[True] else np.nan,
+            "peak_err_unflagged_pct": float(np.median(err[False])) if err[False] else np.nan}
 
 
-def broad_checks(agg: pd.DataFrame, scen: str) -> None:
-    """The issue-15 semi-real targets for each fused track of ``FUSED_CHECKED`` on ``scen`` (means over seeds)."""
+def broad_checks(agg: pd.DataFrame, scen: str, window: str) -> list[dict]:
+    """Print the issue-15 semi-real targets for each fused track of ``FUSED_CHECKED`` on ``scen``
+    (means over seeds) and return one summary row per track of ``SUMMARY_TRACKS`` (the Kinect alone's
+    errors, the targets' verdicts for the fused tracks)."""
     means = agg[agg.scenario == scen].pivot(index="estimator", columns="metric", values="mean")
     k = means.loc[[e for e in KINECT_ALONE if e in means.index]]
 
     def best(metric: str) -> float:
         return float(np.nanmin(k[metric])) if metric in k and np.isfinite(k[metric]).any() else float("nan")
 
-    for fused in [e for e in FUSED_CHECKED if e in means.index]:
-        f = means.loc[fused]
-        checks = [("truth movements found", f"{f.get('assess_found_pct', np.nan):.0f} % (target 80 %)",
-                   f.get("assess_found_pct", 0) >= 80),
-                  ("SPARC error < Kinect alone's (in truth windows)",
-                   f"{f.get('assess_window_sparc_abs_err', np.nan):.3f} vs {best('assess_window_sparc_abs_err'):.3f}",
-                   f.get("assess_window_sparc_abs_err", np.inf) < best("assess_window_sparc_abs_err")),
-                  ("peak-speed error < Kinect alone's (in truth windows)",
-                   f"{f.get('assess_window_peak_speed_err_pct', np.nan):.1f} % vs "
-                   f"{best('assess_window_peak_speed_err_pct'):.1f} %",
-                   f.get("assess_window_peak_speed_err_pct", np.inf) < best("assess_window_peak_speed_err_pct")),
-                  ("peak-speed error (matched movements)", f"{f.get('assess_peak_speed_err_pct', np.nan):.1f} % "
-                   "(target 10 %)", f.get("assess_peak_speed_err_pct", np.inf) <= 10)]
-        print(f"   targets on {scen}, {fused} against the best of {', '.join(KINECT_ALONE)}:")
-        for name, value, ok in checks:
-            print(f"     {name:<52} {value:<26} {'PASS' if ok else 'FAIL'}")
+    n_truth = means["truth_movements"].dropna().iloc[0] if "truth_movements" in means else np.nan
+    summary = []
+    for name in [e for e in SUMMARY_TRACKS if e in means.index]:
+        f = means.loc[name]
+        row = {"case": scen, "window": window, "truth movements": f"{n_truth:.1f}" if np.isfinite(n_truth) else "",
+               "track": track_label(name), "found %": f"{f.get('assess_found_pct', np.nan):.0f}",
+               "SPARC err": f"{f.get('assess_sparc_abs_err', np.nan):.3f}",
+               "SPARC err in truth windows": f"{f.get('assess_window_sparc_abs_err', np.nan):.3f}",
+               "peak speed err %": f"{f.get('assess_peak_speed_err_pct', np.nan):.1f}",
+               "peak speed err % in truth windows": f"{f.get('assess_window_peak_speed_err_pct', np.nan):.1f}"}
+        if "peak_err_unflagged_pct" in f and np.isfinite(f.get("peak_flagged_n", np.nan)):
+            row["peak speed err %, peaks flagged / not (movements)"] = (
+                f"{f['peak_err_flagged_pct']:.1f} / {f['peak_err_unflagged_pct']:.1f} "
+                f"({f['peak_flagged_n']:.1f} / {f['peak_unflagged_n']:.1f})")
+        if name in FUSED_CHECKED:
+            checks = [("truth movements found", f"{f.get('assess_found_pct', np.nan):.0f} % (target 80 %)",
+                       f.get("assess_found_pct", 0) >= 80),
+                      ("SPARC error < Kinect alone's (in truth windows)",
+                       f"{f.get('assess_window_sparc_abs_err', np.nan):.3f} vs {best('assess_window_sparc_abs_err'):.3f}",
+                       f.get("assess_window_sparc_abs_err", np.inf) < best("assess_window_sparc_abs_err")),
+                      ("peak-speed error < Kinect alone's (in truth windows)",
+                       f"{f.get('assess_window_peak_speed_err_pct', np.nan):.1f} % vs "
+                       f"{best('assess_window_peak_speed_err_pct'):.1f} %",
+                       f.get("assess_window_peak_speed_err_pct", np.inf) < best("assess_window_peak_speed_err_pct")),
+                      ("peak-speed error (matched movements)", f"{f.get('assess_peak_speed_err_pct', np.nan):.1f} % "
+                       "(target 10 %)", f.get("assess_peak_speed_err_pct", np.inf) <= 10)]
+            print(f"   targets on {scen}, {track_label(name)} against the best of {', '.join(KINECT_ALONE)}:")
+            for label, value, ok in checks:
+                print(f"     {label:<52} {value:<26} {'PASS' if ok else 'FAIL'}")
+            failed = [short for (_, _, ok), short in zip(checks, ("found", "SPARC", "peak vs Kinect", "peak <= 10 %"))
+                      if not ok]
+            row["targets"] = "PASS" if not failed else "FAIL: " + ", ".join(failed)
+        summary.append(row)
+    return summary
 
 
 REST_CUTOFFS_HZ = (1.0, 1.5, 2.0, 4.0, 6.0)

@@ -35,9 +35,10 @@ import pandas as pd
 
 from limbtrack.assessment import assess_track, assess_windows, match_by_overlap, uniform_track
 
-from .estimator_runs import EstimatorResult
+from .estimator_runs import RECOMMENDED, EstimatorResult
 from .harness_scenarios import Case
 from .metrics import register_metric
+from .smoothers import SMOOTHER_NAMES
 
 TRUTH_FS = 100.0
 """Hz, grid of the truth's assessment."""
@@ -50,6 +51,24 @@ RANK_METRICS = (("assess_sparc_abs_err", "SPARC err", "{:.3f}"), ("assess_peak_s
                 ("assess_window_sparc_abs_err", "SPARC err in truth windows", "{:.3f}"),
                 ("assess_window_peak_speed_err_pct", "peak speed err % in truth windows", "{:.1f}"))
 """(metric, header, format) of the assessment tables in ``summary.md``, the ranking metric first."""
+
+ASSESSMENT_TRACK = f"{RECOMMENDED}-rts"
+"""The track the toolkit recommends for assessing a recorded session: the recommended estimator's
+offline RTS-smoothed track (an assessment is made after the session, so the smoother may see all of
+it). The causal ``RECOMMENDED`` track is for live use; its largest speeds include the correction at
+each Kinect reacquisition (``benchmarks/assessment.py`` section 5, ``docs/assessment.md``)."""
+OFFLINE_TRACKS = SMOOTHER_NAMES + ("kinect-interp", "confidence-paper-imu", "imu-paper")
+"""Harness estimators that see the whole recording (offline)."""
+
+
+def track_label(name: str) -> str:
+    """``name`` as the assessment tables show it: the offline ones and the recommended tracks labelled."""
+    if name == ASSESSMENT_TRACK:
+        return f"{name} (offline, recommended for assessment)"
+    if name == RECOMMENDED:
+        return f"{name} (causal, recommended live)"
+    return f"{name} (offline)" if name in OFFLINE_TRACKS else name
+
 
 _TRUTH: "weakref.WeakKeyDictionary[Case, pd.DataFrame | None]" = weakref.WeakKeyDictionary()
 
@@ -129,7 +148,8 @@ def usable(row: pd.Series) -> bool:
 
 def assessment_table(agg: pd.DataFrame, scenario: str) -> pd.DataFrame:
     """Estimators on ``scenario`` ranked by the median SPARC error (mean over seeds), with ``RANK_METRICS``
-    and ``usable`` (✓ / ✗); empty when the scenario has no assessment values."""
+    and ``usable`` (✓ / ✗); empty when the scenario has no assessment values. Estimators are named by
+    ``track_label`` (offline ones and the recommended tracks marked)."""
     part = agg[(agg.scenario == scenario) & agg.metric.str.startswith("assess_")]
     if part.empty:
         return pd.DataFrame()
@@ -138,7 +158,7 @@ def assessment_table(agg: pd.DataFrame, scenario: str) -> pd.DataFrame:
     means = means.sort_values(key, na_position="last") if key in means else means
     rows = []
     for est, row in means.iterrows():
-        out = {"estimator": est}
+        out = {"estimator": track_label(est)}
         for metric, header, fmt in RANK_METRICS:
             value = row.get(metric, np.nan)
             out[header] = fmt.format(value) if np.isfinite(value) else "–"
@@ -161,7 +181,7 @@ def assessment_ranking(agg: pd.DataFrame) -> pd.DataFrame:
              for m in ("assess_sparc_abs_err", "assess_peak_speed_err_pct") if m in wide}
     for est in dict.fromkeys(wide.index.get_level_values("estimator")):
         sub = wide.xs(est, level="estimator")
-        out = {"estimator": est}
+        out = {"estimator": track_label(est)}
         for m, header in (("assess_sparc_abs_err", "mean rank SPARC err"), ("assess_peak_speed_err_pct", "mean rank peak speed err")):
             out[header] = f"{ranks[m][est].mean():.2f}" if m in ranks and est in ranks[m] else "–"
         out["usable on"] = f"{sum(usable(r) for _, r in sub.iterrows())}/{len(sub)}"
@@ -183,7 +203,8 @@ def summary_lines(agg: pd.DataFrame, scenarios: list[str]) -> list[str]:
              "the track's metrics inside the truth's own movements (the metric's error without the segmentation's). "
              f"A metric set is usable (✓) where ≥ {USABLE['found_pct']:g} % of the truth's movements are found, "
              f"the peak-speed error is ≤ {USABLE['peak_speed_err_pct']:g} % and the SPARC error ≤ "
-             f"{USABLE['sparc_abs_err']:g}.", "",
+             f"{USABLE['sparc_abs_err']:g}. Offline tracks are marked: to assess a recorded session the toolkit "
+             f"recommends `{ASSESSMENT_TRACK}` (offline), the causal `{RECOMMENDED}` being the live track.", "",
              markdown_table(ranking)]
     for scen in scenarios:
         table = assessment_table(agg, scen)
@@ -192,5 +213,5 @@ def summary_lines(agg: pd.DataFrame, scenarios: list[str]) -> list[str]:
     return lines
 
 
-__all__ = ["TRUTH_FS", "USABLE", "RANK_METRICS", "truth_movements", "compare_movements", "metric_errors",
+__all__ = ["TRUTH_FS", "USABLE", "RANK_METRICS", "ASSESSMENT_TRACK", "OFFLINE_TRACKS", "track_label", "truth_movements", "compare_movements", "metric_errors",
            "assessment_error", "usable", "assessment_table", "assessment_ranking", "summary_lines"]

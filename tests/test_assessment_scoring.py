@@ -105,3 +105,16 @@ def test_tables_rank_by_sparc_error_and_mark_usable():
     assert "## Movement metrics against the truth's" in text and "### s1: movement metrics" in text
     assert "|ΔSPARC|" not in text  # no bare pipes inside a markdown cell
     assert summary_lines(aggregate(_tidy()[lambda f: f.metric == "rmse_mm"]), ["s1"]) == []
+
+
+def test_tables_mark_the_offline_tracks_and_the_one_recommended_for_assessment():
+    from limbtrack.evaluation.assessment_scoring import ASSESSMENT_TRACK, track_label
+
+    assert ASSESSMENT_TRACK == "robust-rts"
+    assert track_label("robust-rts") == "robust-rts (offline, recommended for assessment)"
+    assert track_label("robust") == "robust (causal, recommended live)"
+    assert track_label("kinect-interp") == "kinect-interp (offline)" and track_label("gated-kalman-rts").endswith("(offline)")
+    assert track_label("kinect-hold") == "kinect-hold" and track_label("gated-kalman") == "gated-kalman"
+    rows = [("s", seed, est, "assess_sparc_abs_err", v) for seed in (0, 1) for est, v in (("robust-rts", 0.01), ("robust", 0.1))]
+    table = assessment_table(aggregate(pd.DataFrame(rows, columns=["scenario", "seed", "estimator", "metric", "value"])), "s")
+    assert list(table.estimator) == ["robust-rts (offline, recommended for assessment)", "robust (causal, recommended live)"]

@@ -336,6 +336,27 @@ def test_a_silent_imu_leaves_robust_on_its_imu_less_model():
     assert np.sqrt(np.mean(np.sum(err**2, axis=1))) < 0.012
 
 
+def test_with_a_silent_imu_a_delayed_frame_is_output_at_its_arrival():
+    # the IMU stops at 1 s; the Kinect (60 ms latency, 1 mm noise) sees the wrist move at 0.5 m/s
+    # along x. The filter stands at each frame's capture time; the output, stamped at the frame's
+    # arrival, is extrapolated the 60 ms at the filter's velocity: the position at its own stamp,
+    # not the one 30 mm behind it
+    rng = np.random.default_rng(7)
+    latency, speed = 0.06, 0.5
+    wrist = lambda t: P0 + [speed * max(t - 1.0, 0.0), 0.0, 0.0]  # noqa: E731
+    events = [(k / 100.0, 0, STILL) for k in range(100)]
+    events += [(k / 30.0 + latency, 1, (wrist(k / 30.0) + 0.001 * rng.standard_normal(3), 2)) for k in range(120)]
+    out = _run(_tracker(estimator="robust", kinect_latency=latency), sorted(events, key=lambda e: (e[0], e[1])))
+    late = [s for s in out if s.source == "kinect" and s.t > 2.5]
+    assert len(late) > 30
+    err = np.array([s.position - wrist(s.t) for s in late])
+    lag = float(np.mean(err[:, 0])) / speed  # s, + ahead, - behind
+    # without the extrapolation the outputs lag by the 60 ms latency (-0.06 s); the filter's
+    # velocity from 1 mm frames is good to a few mm/s, so the lag left is under 10 ms
+    assert abs(lag) < 0.01
+    assert all(np.all(np.linalg.eigvalsh(s.cov) > 0) for s in late)
+
+
 def test_a_stream_that_starts_in_motion_removes_standard_gravity():
     # level sensor, vertical oscillation from the first sample on (3 m/s², 1 Hz: never still), no
     # rotation: the linear acceleration is [0, 0, a(t)]; the initial window's |acc| is ~12.8 m/s²,

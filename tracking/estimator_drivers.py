@@ -130,6 +130,22 @@ class KalmanDriver:
                 self.history.append((self.t, u, self.estimator.x.copy(), self.estimator.P.copy(), rest, ok))
         return [KinectOutput(t, 0.0, self.estimator.position)]
 
+    def position_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """(position (3,) m, covariance (3, 3) m²) at ``t`` s, extrapolated from the filter's state
+        time at constant velocity without changing the state: the output of a frame fused while the
+        IMU is silent, stamped at its arrival while the filter stands at its capture time
+        (``kinect_latency`` earlier). ``t`` at or before the state's time gives the state's own."""
+        est = self.estimator
+        p, P = np.asarray(est.position, dtype=float), np.asarray(est.position_cov, dtype=float)
+        h = t - self.t
+        vel = getattr(est, "vel_index", None)
+        if h <= 0 or vel is None:
+            return p, P
+        pos = est.pos_index
+        x, full = np.asarray(est.x, dtype=float).ravel(), np.asarray(est.P, dtype=float)
+        P_pv, P_vv = full[np.ix_(pos, vel)], full[np.ix_(vel, vel)]
+        return p + h * x[vel], P + h * (P_pv + P_pv.T) + h * h * P_vv
+
     def kinect_without_imu(self, t: float, z: np.ndarray, state: int) -> list[KinectOutput]:
         """A Kinect frame while the IMU is silent: predict with zero acceleration, flagged as no IMU
         reading (RobustFusion then coasts on its IMU-less constant-velocity model with the arm's
@@ -178,6 +194,11 @@ class AlignedDriver:
             self._fuse(s.t, s.fast, z)
             out.append(KinectOutput(t_k, s.wait, self.position))
         return out
+
+    def position_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """(position (3,) m, covariance (3, 3) m²): the fusion's own (eq. 17 fuses at the frames'
+        times; it has no velocity to extrapolate with)."""
+        return np.asarray(self.position, dtype=float), np.asarray(self.position_cov, dtype=float)
 
     def kinect(self, t: float, z: np.ndarray, state: int) -> list[KinectOutput]:
         """Queue one Kinect frame (position NaN where not tracked) for eq. 17."""

@@ -482,8 +482,8 @@ class LiveTracker:
             self._last_kinect_used = tk
         now = max(self._raw_newest, tk)
         self._record(released, time.perf_counter() - start, now)
-        if without_imu:
-            return [self._output(tk, "kinect")]
+        if without_imu:  # the filter stands at the frame's capture time: the output is at its arrival
+            return [self._output(tk, "kinect", extrapolate=True)]
         return []
 
     def _start(self, tk: float, z: np.ndarray) -> None:
@@ -548,16 +548,22 @@ class LiveTracker:
             return "both" if kinect else "imu"
         return "kinect" if kinect else "none"
 
-    def _output(self, t: float, source: str, on_kinect: bool = False) -> FusedSample:
+    def _output(self, t: float, source: str, on_kinect: bool = False, extrapolate: bool = False) -> FusedSample:
+        """The output at ``t`` s: the estimator's position and covariance, or with ``extrapolate``
+        the driver's ``position_at(t)`` (the state is older than ``t``)."""
         self.stats.outputs += 1
-        sample = FusedSample(t=float(t), position=np.asarray(self.driver.position, dtype=float),
-                             cov=np.asarray(self.driver.position_cov, dtype=float), source=source,
-                             on_kinect=on_kinect)
+        if extrapolate:
+            position, cov = self.driver.position_at(t)
+        else:
+            position, cov = self.driver.position, self.driver.position_cov
+        sample = FusedSample(t=float(t), position=np.asarray(position, dtype=float),
+                             cov=np.asarray(cov, dtype=float), source=source, on_kinect=on_kinect)
         if self._on_output is not None:
             self._on_output(sample)
-        log = getattr(self.estimator, "decisions_", None)
-        if log is not None and not self.record_kinect and log.count > 2 * self._max_decisions:
-            log.keep_last(self._max_decisions)  # amortised: trimmed once per max_decisions records
+        if not self.record_kinect:
+            log = getattr(self.estimator, "decisions_", None)
+            if log is not None and log.count > 2 * self._max_decisions:
+                log.keep_last(self._max_decisions)  # amortised: trimmed once per max_decisions records
         return sample
 
 

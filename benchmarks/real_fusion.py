@@ -27,7 +27,10 @@ Run:  python benchmarks/real_fusion.py [--seeds 5] [--broad-seeds 2] [--trials a
    simulated Kinect v2): with the calibration's rotation and with BROAD's optical orientation
    (``alignment="oracle-orientation"``). Clear view: IMU samples outside every occlusion and the
    0.5 s after it, RMSE as a multiple of the Kinect's own error there (its clean frames at their
-   capture time). Occlusion: RMSE as a multiple of ``kinect-interp``'s.
+   capture time). Occlusion: RMSE as a multiple of ``kinect-interp``'s. Beside the live output,
+   ``robust at capture``: the estimate at each instant from the samples captured up to it (the
+   live output one Kinect latency later, the information the Kinect frame it is compared with
+   has). Then the IMU's timing: per trial, the lag of its acceleration behind the optical one.
 
 3. ``--profile-grid``: the grid behind the ``"utd-mhad"`` profile's ``accel_std``
    (``estimators.robust_profiles``): ``robust``'s median x kinect-hold over the real trials for
@@ -57,6 +60,7 @@ from limbtrack.sensors import Trajectory
 from limbtrack.sensors.loaders import load_utd_mhad_trial, shipped_utd_mhad_trials
 from limbtrack.sensors.loaders.utd_mhad import WRIST_ACTIONS, parse_stem
 from limbtrack.sensors.orientation import earth_frame_imu
+from limbtrack.sensors.validation import STANDARD_GRAVITY as STANDARD_G
 
 REAL_ESTIMATORS = ("kinect-hold", "kinect-interp", "kalman", "gated-kalman", "robust",
                    "kalman-rts", "gated-kalman-rts", "robust-rts")
@@ -221,16 +225,27 @@ def profile_grid(trials: list[str], seeds: int, values=(2.0, 4.0, 10.0, 20.0, 40
 
 
 # -- semi-real -------------------------------------------------------------------------------------
+def at_capture_time(case: Case) -> Trajectory:
+    """``robust`` replayed with the Kinect frames on their capture clock and no latency: at each
+    instant the estimate from every sample captured up to it, i.e. the live output ``kinect_latency``
+    s later, with the same information as the Kinect frame it is compared with."""
+    inputs = replace(case.inputs, t_kinect=case.inputs.t_kinect - case.inputs.kinect_latency, kinect_latency=0.0)
+    return replay("robust", inputs, **case.extras.get("robust_params", {})).trajectory
+
+
 def broad_part(seeds: int) -> None:
     t0 = time.time()
     names = ("gated-kalman", "robust", "robust-rts", "kinect-interp")
     print(f"\n## Semi-real: BROAD trials {', '.join(map(str, BROAD_TRIALS))} x {seeds} seeds\n")
+    print("'robust at capture' is robust's estimate at each instant from the samples captured up to it "
+          "(the live output one Kinect latency, 60 ms, later): the information the Kinect frame it is "
+          "compared with has. The live output must bridge the latency on the IMU alone.\n")
     print("| trial | rotation | Kinect clear-view mm | " + " | ".join(f"{n} clear x Kinect" for n in names[:3])
-          + " | " + " | ".join(f"{n} occl. x interp" for n in names[:3]) + " |")
-    print("|---|---|---|" + "---|" * 6)
+          + " | robust at capture clear x Kinect | " + " | ".join(f"{n} occl. x interp" for n in names[:3]) + " |")
+    print("|---|---|---|" + "---|" * 7)
     for number in BROAD_TRIALS:
         for alignment in ("calibration", "oracle-orientation"):
-            clear = {n: [] for n in names}
+            clear = {n: [] for n in names + ("capture",)}
             occl = {n: [] for n in names}
             kin, how = [], set()
             for seed in range(seeds):
@@ -242,11 +257,46 @@ def broad_part(seeds: int) -> None:
                     cv, oc = clear_view(case.occlusions, p.t), case.occluded(p.t)
                     clear[n].append(rms(p.error[cv]))
                     occl[n].append(rms(p.error[oc]) if oc.any() else np.nan)
+                p = paired(case, EstimatorResult("robust", at_capture_time(case)))
+                clear["capture"].append(rms(p.error[clear_view(case.occlusions, p.t)]))
             k = np.mean(kin)
             interp = np.nanmean(occl["kinect-interp"])
-            cells = [f"{np.mean(clear[n]) / k:.2f}" for n in names[:3]] + [f"{np.nanmean(occl[n]) / interp:.2f}" for n in names[:3]]
+            cells = ([f"{np.mean(clear[n]) / k:.2f}" for n in names[:3] + ("capture",)]
+                     + [f"{np.nanmean(occl[n]) / interp:.2f}" for n in names[:3]])
             print(f"| {number} | {alignment} ({'/'.join(sorted(how))}) | {1e3 * k:.1f} | " + " | ".join(cells) + " |")
     print(f"\n({time.time() - t0:.0f} s)")
+    broad_imu_timing()
+
+
+def broad_imu_timing(max_lag: int = 10) -> None:
+    """Per BROAD trial, the lag of the IMU's acceleration behind the optical one, at the trial's
+    own 285.7 Hz: the accelerometer rotated by the optical orientation, gravity removed, against
+    the second derivative of the optical positions (both low-passed at 15 Hz, zero phase), over
+    the movement phases; the lag (whole samples) with the smallest residual."""
+    from scipy.signal import butter, sosfiltfilt
+
+    from limbtrack.preprocessing.rotations import rotate
+    from limbtrack.sensors.loaders import broad_trial_path, load_broad_trial
+
+    print("\n## BROAD: the IMU's acceleration against the optical one (lag scan at 285.7 Hz)\n")
+    print("| trial | best lag ms (IMU behind optical > 0) | residual at best m/s² | at 0 | optical |a| RMS m/s² |")
+    print("|---|---|---|---|---|")
+    for number in BROAD_TRIALS:
+        trial = load_broad_trial(broad_trial_path(number))
+        fs, t = trial.fs, np.asarray(trial.t)
+        ok = np.asarray(trial.position_valid) & np.asarray(trial.quat_valid)
+        pos = np.stack([np.interp(t, t[ok], np.asarray(trial.position)[ok, a]) for a in range(3)], axis=1)
+        quat = np.stack([np.interp(t, t[ok], np.asarray(trial.quat)[ok, a]) for a in range(4)], axis=1)
+        quat /= np.linalg.norm(quat, axis=1, keepdims=True)
+        sos = butter(4, 15.0, fs=fs, output="sos")
+        a_opt = np.gradient(np.gradient(sosfiltfilt(sos, pos, axis=0), t, axis=0), t, axis=0)
+        a_imu = rotate(quat, sosfiltfilt(sos, np.asarray(trial.imu.acc), axis=0)) - [0.0, 0.0, STANDARD_G]
+        use = np.flatnonzero(np.asarray(trial.movement, dtype=bool) & ok)
+        use = use[(use >= max_lag) & (use < t.size - max_lag)]
+        lags = np.arange(-max_lag, max_lag + 1)
+        res = np.array([rms(a_imu[use] - a_opt[use - lag]) for lag in lags])
+        best = int(np.argmin(res))
+        print(f"| {number} | {1e3 * lags[best] / fs:+.1f} | {res[best]:.3f} | {res[max_lag]:.3f} | {rms(a_opt[use]):.2f} |")
 
 
 def main() -> None:

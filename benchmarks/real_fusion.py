@@ -279,8 +279,10 @@ def broad_imu_timing(max_lag: int = 10) -> None:
     from limbtrack.sensors.loaders import broad_trial_path, load_broad_trial
 
     print("\n## BROAD: the IMU's acceleration against the optical one (lag scan at 285.7 Hz)\n")
-    print("| trial | best lag ms (IMU behind optical > 0) | residual at best m/s² | at 0 | optical |a| RMS m/s² |")
-    print("|---|---|---|---|---|")
+    print("The residuals use the optical orientation; the last column uses the AHRS's instead "
+          "(``earth_frame_imu`` on the whole trial, Kabsch-rotated onto the optical frame, at the best lag).\n")
+    print("| trial | best lag ms (IMU behind optical > 0) | residual at best m/s² | at 0 | optical |a| RMS m/s² | AHRS residual m/s² |")
+    print("|---|---|---|---|---|---|")
     for number in BROAD_TRIALS:
         trial = load_broad_trial(broad_trial_path(number))
         fs, t = trial.fs, np.asarray(trial.t)
@@ -296,7 +298,12 @@ def broad_imu_timing(max_lag: int = 10) -> None:
         lags = np.arange(-max_lag, max_lag + 1)
         res = np.array([rms(a_imu[use] - a_opt[use - lag]) for lag in lags])
         best = int(np.argmin(res))
-        print(f"| {number} | {1e3 * lags[best] / fs:+.1f} | {res[best]:.3f} | {res[max_lag]:.3f} | {rms(a_opt[use]):.2f} |")
+        ahrs = sosfiltfilt(sos, np.asarray(earth_frame_imu(trial.imu).lin_acc), axis=0)[use]
+        target = a_opt[use - lags[best]]
+        u, _, vt = np.linalg.svd(target.T @ ahrs)
+        rot = u @ np.diag([1.0, 1.0, np.sign(np.linalg.det(u @ vt))]) @ vt
+        print(f"| {number} | {1e3 * lags[best] / fs:+.1f} | {res[best]:.3f} | {res[max_lag]:.3f} | {rms(a_opt[use]):.2f} "
+              f"| {rms(ahrs @ rot.T - target):.3f} |")
 
 
 def main() -> None:

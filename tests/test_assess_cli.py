@@ -287,3 +287,36 @@ def test_peaks_near_samples_without_a_kinect_are_flagged(tmp_path, capsys):
     table = pd.read_csv(tmp_path / "out" / "movements.csv")
     assert table.peak_without_kinect.tolist() == [False, True, False, False]
     assert "1 of 4 movement(s) have their peak speed within" in (tmp_path / "out" / "report.md").read_text()
+
+
+def test_fuse_smooth_writes_the_offline_track_assess_is_best_fed_with(tmp_path, capsys):
+    # the simulated reach-return recording (8 reaches) -> calibrate -> fuse (causal) and fuse --smooth (offline
+    # RTS, robust) -> assess: measured peak-speed error (median over the reaches) 4.1 % causal, 0.2 % smoothed
+    from limbtrack.assessment import assess_track
+    from limbtrack.sensors import read_csv
+    from limbtrack.sensors.kinect_sim import default_camera_pose
+
+    from sim_recordings import calibrate, write_recording
+
+    sc, _ = write_recording(tmp_path, "reach-return", 0)
+    cal = calibrate(tmp_path)
+    errors = {}
+    for extra, name in (([], "causal"), (["--smooth"], "smoothed")):
+        assert main(["fuse", "--imu", str(tmp_path / "imu.csv"), "--kinect", str(tmp_path / "kinect.csv"),
+                     "--calibration", str(cal), *extra, "--out", str(tmp_path / f"{name}.csv")]) == 0
+        rc, _ = run(capsys, tmp_path / f"{name}.csv", "--out", tmp_path / name, "--draws", 5, "--no-figures")
+        assert rc == 0
+        errors[name] = pd.read_csv(tmp_path / name / "movements.csv")
+    smoothed = read_csv(tmp_path / "smoothed.csv")
+    assert np.all(np.diff(smoothed.t) > 0) and set(smoothed.source) <= {"both", "imu"} and smoothed.sigma is not None
+    pose = default_camera_pose()
+    grid = np.arange(0.0, sc.motion.t[-1], 0.01)
+    truth = assess_track(grid, pose.to_camera(np.stack([np.interp(grid, sc.motion.t, sc.motion.pos[:, a])
+                                                        for a in range(3)], 1))).movements
+    err = {k: np.median(np.abs(v.peak_speed_mps.to_numpy() / truth.peak_speed_mps.to_numpy() - 1)) for k, v in errors.items()}
+    assert len(errors["smoothed"]) == len(errors["causal"]) == len(truth) == 8
+    assert err["smoothed"] < 0.01 and err["smoothed"] < err["causal"] / 3
+    # a filter without a smoother is refused on one line
+    assert main(["fuse", "--imu", str(tmp_path / "imu.csv"), "--kinect", str(tmp_path / "kinect.csv"), "--calibration",
+                 str(cal), "--smooth", "--estimator", "confidence", "--out", str(tmp_path / "x.csv")]) == 2
+    assert "--smooth: RTS smoothing needs a Kalman-family estimator" in capsys.readouterr().err

@@ -10,6 +10,10 @@ Output: ``--out`` a CSV with columns t, x, y, z (m, camera frame), sx, sy, sz (1
 source (both, imu, kinect, none) at the IMU times (Kinect clock) from the first Kinect fix on and,
 between them, at each Kinect frame's time (the live pipeline's output for the frame as it arrives;
 ``--imu-rate-only`` leaves those rows out; the IMU-time rows are the same either way).
+``--smooth`` (offline) writes instead the estimator's run RTS-smoothed over the whole recording,
+at the IMU times (the harness's ``<estimator>-rts``): the track ``limbtrack assess`` is best fed
+with for a recorded session (its peak speeds and smoothness are not those of a causal filter's
+corrections when the Kinect comes back; ``docs/assessment.md``).
 
 The recordings are replayed through the live pipeline (``tracking.LiveTracker``, via
 ``evaluation.fusion_runner.replay``): causal orientation, rest detection, IMU integration and
@@ -57,6 +61,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_recording_arguments(parser)
     parser.add_argument("--out", required=True, type=Path, metavar="OUT.csv", help="output trajectory CSV")
     add_fusion_arguments(parser)
+    parser.add_argument("--smooth", action="store_true",
+                        help="offline: RTS-smooth the estimator's run over the whole recording (kalman, gated-kalman, "
+                             "robust) and write that track at the IMU times: the track to assess a recorded session "
+                             "with (limbtrack assess); live cannot write it")
     parser.set_defaults(func=run)
 
 
@@ -204,14 +212,71 @@ def fused_samples(traj):
             for t, p, s, src in zip(traj.t, traj.pos, traj.sigma, traj.source))
 
 
+def smoothed_track(args: argparse.Namespace):
+    """(the offline RTS-smoothed track of ``args.estimator`` on the recordings, joints, joint): the
+    harness's ``<estimator>-rts`` (``evaluation.smoothers``) on these files. The IMU is turned into
+    the earth frame by the offline adapter (``sensors.orientation.earth_frame_imu``, the frame the
+    calibration's rotation is fitted in), put on the Kinect clock with the calibration's offset and
+    rotated into the camera frame; ``source`` is ``both`` where a tracked Kinect frame came within
+    the live pipeline's ``kinect_fresh`` before the sample, else ``imu``."""
+    import inspect
+    from dataclasses import replace
+
+    import numpy as np
+
+    from limbtrack.evaluation.fusion_runner import camera_frame_inputs, run_offline
+    from limbtrack.evaluation.smoothers import SMOOTHED_ESTIMATORS
+    from limbtrack.sensors import Trajectory
+    from limbtrack.sensors.orientation import earth_frame_imu
+    from limbtrack.tracking import LiveTracker
+
+    if args.estimator not in SMOOTHED_ESTIMATORS:
+        raise ValueError(f"--smooth: RTS smoothing needs a Kalman-family estimator ({', '.join(SMOOTHED_ESTIMATORS)}), "
+                         f"got --estimator {args.estimator}")
+    if args.rest_lookahead:
+        raise ValueError("--rest-lookahead: a live-pipeline option; --smooth sees the whole recording")
+    if not args.kinect_latency >= 0:
+        raise ValueError(f"--kinect-latency: must be >= 0 s, got {args.kinect_latency}")
+    imu, joints, joint = read_recordings(args.imu, args.kinect, args.format, args.joint)
+    cal = resolve_calibration(args, imu, joints, joint, "fuse")
+    earth = earth_frame_imu(imu)
+    shifted = replace(imu, t=np.asarray(imu.t, dtype=float) + cal.offset)
+    inputs = camera_frame_inputs(replace(earth, t=shifted.t), joints, joint=joint, rotation=np.asarray(cal.rotation),
+                                 kinect_latency=args.kinect_latency, recording=shifted, causal_orientation=True,
+                                 gyro_bias=np.asarray(cal.gyro_bias))
+    traj, _ = run_offline(args.estimator, inputs, smooth=True, **fusion_params(args, cal))
+    fresh = float(inspect.signature(LiveTracker).parameters["kinect_fresh"].default)
+    fixes = inputs.t_kinect[(inputs.kinect_state != 0) & np.all(np.isfinite(inputs.kinect_pos), axis=1)]
+    last = np.searchsorted(fixes, traj.t, side="right") - 1
+    near = (last >= 0) & (traj.t - fixes[np.clip(last, 0, None)] <= fresh)
+    sigma = np.sqrt(np.clip(np.einsum("kii->ki", traj.cov), 0, None))
+    out = Trajectory(t=traj.t, pos=traj.pos, sigma=sigma, source=np.where(near, "both", "imu"),
+                     name=f"{args.estimator}-rts")
+    return out, joints, joint
+
+
 def run(args: argparse.Namespace) -> int:
-    """Read both files, calibrate, replay through the live pipeline, write the trajectory; returns 0."""
+    """Read both files, calibrate, replay through the live pipeline (or, with ``--smooth``, smooth the
+    estimator's run offline), write the trajectory; returns 0."""
     from limbtrack.evaluation.fusion_runner import replay
     from limbtrack.evaluation.track_sinks import CsvFileSink
 
     from ..cli_io import check_output_file
 
     check_output_file(args.out, inputs=given_paths(args.imu, args.kinect), suffix=".csv")
+    if args.smooth:
+        out, joints, joint = smoothed_track(args)
+        sink = CsvFileSink(args.out)
+        try:
+            sink.write(fused_samples(out))
+        except BaseException:
+            sink.abort()
+            raise
+        sink.close()
+        print(f"limbtrack fuse: {len(out)} samples ({out.name}, offline: RTS-smoothed over the whole recording) "
+              f"written to {args.out}")
+        warn_if_disagreeing(out, joints, joint, "fuse")
+        return 0
     inputs, joints, joint, cal = fused_inputs(args, "fuse")
     result = replay(args.estimator, inputs, tracker_params={"rest_lookahead": args.rest_lookahead,
                                                             "kinect_outputs": not args.imu_rate_only},

@@ -50,7 +50,7 @@ def as_spd(cov: np.ndarray, dim: int, name: str) -> np.ndarray:
 def check_dt(dt: float, name: str = "dt") -> float:
     """A finite, strictly positive time step in seconds."""
     dt = float(dt)
-    if not (np.isfinite(dt) and dt > 0):
+    if not (math.isfinite(dt) and dt > 0):
         raise ValueError(
             f"{name}: time step must be finite and > 0 s, got {dt}; time went backwards or repeated: "
             "sort the samples and drop duplicates"

@@ -107,6 +107,10 @@ from .smoothing import smooth_recorded_run
 
 TRACKED, INFERRED, NOT_TRACKED = 2, 1, 0
 _ZERO_U = np.zeros((3, 1))  # read only
+_ROTATION_COUPLING = np.array([r * 12 + 9 + c for r0 in (0, 3) for r, c in
+                               ((r0, 1), (r0, 2), (r0 + 1, 0), (r0 + 1, 2), (r0 + 2, 0), (r0 + 2, 1))])
+"""Flat indices in F (12, 12) of the nonzero entries of ``[u]x`` in its position and velocity rows'
+rotation-error columns, in the order ``transition`` writes them."""
 
 ACTIONS = ("accept", "reject", "reanchor", "soft", "skip-state", "zero-velocity", "stale")
 """Codes of ``GateDecision.action`` for this filter."""
@@ -249,7 +253,6 @@ class RobustFusion(KalmanFilter):
         self.dt = check_dt(dt)
         self._poly = np.stack([self._model_polynomial(False), self._model_polynomial(True)])
         self._model_dt, self._model_ok = math.nan, True
-        self._bbt, self._bbt_dt = np.zeros((12, 12)), math.nan
         self.F, self.B, self.Q = self.transition(np.zeros(3), self.dt, True)
         self.time_ = 0.0
         self.imu_ok_ = True
@@ -271,42 +274,36 @@ class RobustFusion(KalmanFilter):
         """(F (12, 12), B (12, 3), Q (12, 12)) for one step of ``dt`` s with input ``u`` (3,) m/s².
 
         With ``imu_ok`` False the constant-velocity model (no input coupling, ``fault_accel_std``).
-        The parts that depend on ``dt`` alone come from ``_model_polynomial`` and are reused while
-        the interval stays the same (``F`` is a fresh array on every call; ``B`` and ``Q`` are shared
-        between calls and never modified).
+        The parts that depend on ``dt`` alone (F, B and Q without the input, and ``B Bᵀ``) come
+        from one product with ``_model_polynomial`` and are reused while the interval stays the
+        same (``F`` is a fresh array on every call; ``B`` and ``Q`` are shared between calls and
+        never modified). The input enters F's rotation coupling, twelve entries written at once.
         """
         ok = bool(imu_ok)
         if dt != self._model_dt or ok != self._model_ok:
             m = np.array((1.0, dt, dt * dt, dt**3, dt**4)) @ self._poly[1 if ok else 0]
-            self._F0, self._B0, self._Q0 = m[:144].reshape(12, 12), m[144:180].reshape(12, 3), m[180:].reshape(12, 12)
+            self._F0, self._B0 = m[:144].reshape(12, 12), m[144:180].reshape(12, 3)
+            self._Q0, self._bbt = m[180:324].reshape(12, 12), m[324:].reshape(12, 12)
             self._model_dt, self._model_ok = dt, ok
-        F0, B, Q = self._F0, self._B0, self._Q0
-        F = F0.copy()
+        F, Q = self._F0.copy(), self._Q0
         if ok:
-            uu = float(u[0]) ** 2 + float(u[1]) ** 2 + float(u[2]) ** 2
+            x, y, z = u.tolist()
+            uu = x * x + y * y + z * z
             if uu > 0.0:  # the attitude error's white part turns |u| into a control error
-                Q = Q + (self.orientation_std**2 * uu) * self._BBt(dt)
-
-            x, y, z = float(u[0]), float(u[1]), float(u[2])
-            su = np.array(((0.0, -z, y), (z, 0.0, -x), (-y, x, 0.0)))  # [u]x
-            h2 = 0.5 * dt * dt
-            F[0:3, 9:12] = su * -h2
-            F[3:6, 9:12] = su * -dt
-        return F, B, Q
-
-    def _BBt(self, dt: float) -> np.ndarray:
-        """(12, 12) ``B Bᵀ`` of an interval ``dt`` (cached with the interval)."""
-        if dt != self._bbt_dt:
-            self._bbt, self._bbt_dt = self._B0 @ self._B0.T, dt
-        return self._bbt
+                Q = Q + (self.orientation_std**2 * uu) * self._bbt
+                p, v = 0.5 * dt * dt, dt  # F[0:3, 9:12] = -p [u]x, F[3:6, 9:12] = -v [u]x
+                F.flat[_ROTATION_COUPLING] = (p * z, -p * y, -p * z, p * x, p * y, -p * x,
+                                              v * z, -v * y, -v * z, v * x, v * y, -v * x)
+        return F, self._B0, Q
 
     def _model_polynomial(self, imu_ok: bool) -> np.ndarray:
-        """(5, 324): row k holds the coefficient of dt^k of [F without the rotation coupling, B, Q]
-        flattened, so the input-free model of any interval is one (5,) @ (5, 324) product.
+        """(5, 468): row k holds the coefficient of dt^k of [F without the rotation coupling, B, Q,
+        B Bᵀ] flattened, so the input-free model of any interval is one (5,) @ (5, 468) product.
 
         F = I + dt·F1 + dt²·F2 (F1: p←v I, v←b -I; F2: p←b -I/2), B = dt·B1 + dt²·B2
-        (B1: v←u I; B2: p←u I/2), Q = σa²(dt⁴ B2B2ᵀ + dt³ (B2B1ᵀ + B1B2ᵀ) + dt² B1B1ᵀ) + dt·W
-        (W: σb² I on b, σθ² I on θ); without the IMU, no b coupling and σa = ``fault_accel_std``.
+        (B1: v←u I; B2: p←u I/2), B Bᵀ = dt⁴ B2B2ᵀ + dt³ (B2B1ᵀ + B1B2ᵀ) + dt² B1B1ᵀ,
+        Q = σa² B Bᵀ + dt·W (W: σb² I on b, σθ² I on θ); without the IMU, no b coupling and
+        σa = ``fault_accel_std``.
         """
         eye = np.eye(3)
         F1, F2 = np.zeros((12, 12)), np.zeros((12, 12))
@@ -319,8 +316,9 @@ class RobustFusion(KalmanFilter):
         W = np.zeros((12, 12))
         W[6:9, 6:9], W[9:12, 9:12] = eye * self.bias_walk**2, eye * self.rotation_walk**2
         zF, zB = np.zeros((12, 12)), np.zeros((12, 3))
-        coeffs = [(np.eye(12), zB, zF), (F1, B1, W), (F2, B2, sa2 * B1 @ B1.T),
-                  (zF, zB, sa2 * (B2 @ B1.T + B1 @ B2.T)), (zF, zB, sa2 * B2 @ B2.T)]
+        bb2, bb3, bb4 = B1 @ B1.T, B2 @ B1.T + B1 @ B2.T, B2 @ B2.T
+        coeffs = [(np.eye(12), zB, zF, zF), (F1, B1, W, zF), (F2, B2, sa2 * bb2, bb2),
+                  (zF, zB, sa2 * bb3, bb3), (zF, zB, sa2 * bb4, bb4)]
         return np.array([np.concatenate([m.ravel() for m in c]) for c in coeffs])
 
     # -- filterpy contract -------------------------------------------------------------------
@@ -348,8 +346,7 @@ class RobustFusion(KalmanFilter):
         else:
             self.Q = np.asarray(Q, dtype=float)
         self.x = self.F @ self.x + self.B @ uc
-        P = self.F @ self.P @ self.F.T + self.Q
-        self.P = (P + P.T) * 0.5
+        self.P = self.F @ self.P @ self.F.T + self.Q  # symmetric to rounding; the update symmetrises
         self.x_prior, self.P_prior = self.x.copy(), self.P.copy()
         self.time_ += dt
         self.imu_ok_ = ok

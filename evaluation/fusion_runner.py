@@ -278,7 +278,7 @@ def replay_calibration(inputs: FusionInputs) -> Calibration:
 
 def replay(estimator: str | Any, inputs: FusionInputs, saver: Saver | None = None, imu_track: str = "causal",
            before_push: Any = None, sink: Any = None, tracker_params: dict | None = None, observe: Any = None,
-           **params: Any) -> FusionRun:
+           record: bool = True, **params: Any) -> FusionRun:
     """Replay ``inputs`` through the live pipeline (``tracking.LiveTracker``): the one replay driver.
 
     Samples are pushed merged in time order (IMU first at equal times), then ``flush()``. What
@@ -301,6 +301,10 @@ def replay(estimator: str | Any, inputs: FusionInputs, saver: Saver | None = Non
         the replay with it). sink : called with the ``FusedSample``s each push released.
     tracker_params : more ``LiveTracker`` settings (reorder window, timeouts...). observe : called
         with the ``LiveTracker`` once it exists (e.g. to print its status while it runs).
+    record : True: every Kinect frame's record and every decision's time are kept (the run's
+        ``kinect_t``, ``wait``, ``compute``, ``kinect_output`` and ``decision_t``); False (a replay
+        that only streams its outputs, ``limbtrack live``): those are empty and the estimator's
+        decision log is bounded as in a live tracker; the outputs are the same.
     """
     if imu_track not in ("causal", "given"):
         raise ValueError(f"imu_track: expected 'causal' or 'given', got {imu_track!r}")
@@ -309,7 +313,7 @@ def replay(estimator: str | Any, inputs: FusionInputs, saver: Saver | None = Non
     if inputs.imu_ok is not None:  # flags computed beforehand replace the pipeline's own fault detector
         settings.setdefault("fault_detector", GivenImuFlags(inputs.imu_ok))
     tracker = LiveTracker(replay_calibration(inputs), estimator=est, kinect_latency=inputs.kinect_latency,
-                          record_kinect=True, anchor_track=imu_track == "causal", on_output=None if saver is None else (lambda _s: saver.save()),
+                          record_kinect=record, anchor_track=imu_track == "causal", on_output=None if saver is None else (lambda _s: saver.save()),
                           **settings)
     if observe is not None:
         observe(tracker)

@@ -19,6 +19,8 @@ import uuid
 from pathlib import Path
 from typing import Iterable, TextIO
 
+import numpy as np
+
 TRACK_COLUMNS = ("t", "x", "y", "z", "sx", "sy", "sz", "source")
 HEADER = ",".join(TRACK_COLUMNS)
 
@@ -29,8 +31,11 @@ ROW_FORMAT = ",".join(["%.9g"] * 7) + ",%s"
 
 def track_row(sample) -> str:
     """One CSV row (no newline) of a ``tracking.FusedSample``: one format of seven ``%.9g`` numbers
-    and the source (the bytes of formatting each number alone and joining them)."""
-    return ROW_FORMAT % (float(sample.t), *map(float, sample.position), *map(float, sample.sigma), sample.source)
+    and the source (the bytes of formatting each number alone and joining them). The (3,) arrays
+    are read as Python floats with one ``tolist`` each, the same values as ``float`` of each element."""
+    position = np.asarray(sample.position, dtype=float).tolist()
+    sigma = np.asarray(sample.sigma, dtype=float).tolist()
+    return ROW_FORMAT % (float(sample.t), *position, *sigma, sample.source)
 
 
 class CsvFileSink:

@@ -48,7 +48,7 @@ import numpy as np
 
 from limbtrack.preprocessing.zero_velocity import STANDARD_GRAVITY, ZeroLagRestDetector, ZeroVelocityDetector
 from limbtrack.preprocessing.zupt import ZuptIntegrator
-from limbtrack.sensors.orientation import UP, ahrs_settings, tilt_quaternion
+from limbtrack.sensors.orientation import ahrs_settings, tilt_quaternion
 
 
 class ImuStep(NamedTuple):
@@ -123,8 +123,9 @@ class CausalImuStage:
         self._decided: deque[tuple] = deque()  # the same + rest, decided, waiting for the initial tilt
         self._ahrs: imufusion.Ahrs | None = None
         self._mode = ""
-        self._bias = bias
-        self._rest_gyr, self._rest_norm, self._rest_count = np.zeros(3), 0.0, 0
+        # the AHRS's gyro bias and the rest sums as Python floats, one per axis (``_orientation_step``)
+        self._bias = bias.tolist()
+        self._rest_gyr, self._rest_norm, self._rest_count = [0.0, 0.0, 0.0], 0.0, 0
         self._gravity = 0.0
         self._seen_rest = False
         self._motion_start: float | None = None
@@ -204,26 +205,25 @@ class CausalImuStage:
         return ImuStep(t=t + self.offset, lin_acc=R @ lin_acc, rest=bool(rest), track=track, ok=ok)
 
     def _orientation_step(self, t: float, acc: np.ndarray, gyr: np.ndarray, rest: bool) -> np.ndarray:
-        """AHRS update for one decided sample; returns the earth-frame linear acceleration (3,) m/s²."""
+        """AHRS update for one decided sample ((3,) m/s², (3,) rad/s); returns the earth-frame linear
+        acceleration (3,) m/s².
+
+        The per-axis arithmetic runs on Python floats: numpy's elementwise operations on (3,)
+        arrays written out per axis in the same order (each value bit-identical, ``np.degrees``
+        being x · (180/π)), without a dozen tiny-array calls per sample."""
         if self._ahrs is None:
-            waiting = [d[1] for d in self._decided] + [p[1] for p in self._pending]
-            window = [acc] + waiting[: self._init_n - 1]
-            mean = np.mean(window, axis=0)
-            self._ahrs = imufusion.Ahrs()
-            self._ahrs.set_settings(self._settings["pull"])
-            self._ahrs.set_quaternion(tilt_quaternion(mean))
-            self._ahrs.skip_startup()
-            self._mode = "pull"
-            self._gravity = self.prior_gravity
+            self._start_ahrs(acc)
+        a = acc.tolist()
+        w = gyr.tolist()
         if rest:
             if self._motion_start is not None or not self._seen_rest:
-                self._rest_gyr, self._rest_norm, self._rest_count = np.zeros(3), 0.0, 0
+                self._rest_gyr, self._rest_norm, self._rest_count = [0.0, 0.0, 0.0], 0.0, 0
             self._seen_rest = True
             self._motion_start = None
-            self._rest_gyr = self._rest_gyr + gyr
+            self._rest_gyr = [r + x for r, x in zip(self._rest_gyr, w)]
             self._rest_norm += math.sqrt(acc.dot(acc))  # np.linalg.norm's arithmetic for a (3,) vector
             self._rest_count += 1
-            self._bias = self._rest_gyr / self._rest_count
+            self._bias = [r / self._rest_count for r in self._rest_gyr]
             self._gravity = self._rest_norm / self._rest_count
             mode = "rest"
         elif not self._seen_rest:
@@ -239,9 +239,40 @@ class CausalImuStage:
         # set at every sample, even when unchanged: imufusion's set_sample_period is not idempotent
         # (skipping repeated calls changed the BROAD-16 replay's output)
         self._ahrs.set_sample_period(float(dt) if abs(dt * self.fs - 1.0) > 0.01 else 1.0 / self.fs)
-        feedback = acc / self._gravity if mode != "gyro" else np.zeros(3)
-        self._ahrs.update_no_magnetometer(np.degrees(gyr - self._bias), feedback)
-        return rotate_one(self._ahrs.get_quaternion(), acc) - self._gravity * UP
+        g = self._gravity
+        feedback = (a[0] / g, a[1] / g, a[2] / g) if mode != "gyro" else (0.0, 0.0, 0.0)
+        self._ahrs.update_no_magnetometer([(x - b) * DEGREES_PER_RADIAN for x, b in zip(w, self._bias)], feedback)
+        x, y, z = rotate_xyz(self._ahrs.get_quaternion().tolist(), a)
+        return np.array([x, y, z - g])  # minus g·UP: UP is the z axis
+
+    def _start_ahrs(self, acc: np.ndarray) -> None:
+        """The AHRS at the initial tilt: that of the mean specific force over the first ``init_window``
+        s (``acc``, the first decided sample, and the samples waiting behind it)."""
+        waiting = [d[1] for d in self._decided] + [p[1] for p in self._pending]
+        window = [acc] + waiting[: self._init_n - 1]
+        mean = np.mean(window, axis=0)
+        self._ahrs = imufusion.Ahrs()
+        self._ahrs.set_settings(self._settings["pull"])
+        self._ahrs.set_quaternion(tilt_quaternion(mean))
+        self._ahrs.skip_startup()
+        self._mode = "pull"
+        self._gravity = self.prior_gravity
+
+
+DEGREES_PER_RADIAN = 180.0 / math.pi
+"""``np.degrees``'s factor (numpy computes x · (180/π) in double precision)."""
+
+
+def rotate_xyz(quat: list[float], v: list[float]) -> tuple[float, float, float]:
+    """One vector [x, y, z] rotated by one quaternion [w, x, y, z] (normalised here), Python floats
+    in and out: v' = v + 2w (u x v) + 2 u x (u x v), u the vector part."""
+    w, x, y, z = quat
+    n = (w * w + x * x + y * y + z * z) ** 0.5
+    w, x, y, z = w / n, x / n, y / n, z / n
+    vx, vy, vz = v
+    cx, cy, cz = y * vz - z * vy, z * vx - x * vz, x * vy - y * vx
+    dx, dy, dz = y * cz - z * cy, z * cx - x * cz, x * cy - y * cx
+    return vx + 2.0 * (w * cx + dx), vy + 2.0 * (w * cy + dy), vz + 2.0 * (w * cz + dz)
 
 
 def rotate_one(quat: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -251,13 +282,7 @@ def rotate_one(quat: np.ndarray, v: np.ndarray) -> np.ndarray:
     (v' = v + 2w (u x v) + 2 u x (u x v), u the vector part) because building a scipy
     ``Rotation`` costs about 100 µs per sample, a third of the stage's budget.
     """
-    w, x, y, z = np.asarray(quat, dtype=float).tolist()
-    n = (w * w + x * x + y * y + z * z) ** 0.5
-    w, x, y, z = w / n, x / n, y / n, z / n
-    vx, vy, vz = np.asarray(v, dtype=float).tolist()
-    cx, cy, cz = y * vz - z * vy, z * vx - x * vz, x * vy - y * vx
-    dx, dy, dz = y * cz - z * cy, z * cx - x * cz, x * cy - y * cx
-    return np.array([vx + 2.0 * (w * cx + dx), vy + 2.0 * (w * cy + dy), vz + 2.0 * (w * cz + dz)])
+    return np.array(rotate_xyz(np.asarray(quat, dtype=float).tolist(), np.asarray(v, dtype=float).tolist()))
 
 
-__all__ = ["AhrsParams", "CausalImuStage", "ImuStep", "rotate_one"]
+__all__ = ["AhrsParams", "CausalImuStage", "DEGREES_PER_RADIAN", "ImuStep", "rotate_one", "rotate_xyz"]

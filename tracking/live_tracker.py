@@ -101,7 +101,7 @@ class FusedSample:
         kept in the instance's ``__dict__`` without ``functools.cached_property``'s lock)."""
         sigma = self.__dict__.get("_sigma")
         if sigma is None:
-            sigma = np.sqrt(np.maximum(np.diag(self.cov), 0.0))
+            sigma = np.sqrt(np.maximum(np.asarray(self.cov).diagonal(), 0.0))
             object.__setattr__(self, "_sigma", sigma)
         return sigma
 
@@ -405,7 +405,7 @@ class LiveTracker:
             return None, NOT_TRACKED
         if state not in (0, 1, 2):
             return None, NOT_TRACKED
-        if not np.isfinite(z).all():
+        if not all(map(math.isfinite, z.tolist())):  # three Python floats: cheaper than np.isfinite + all
             z, state = np.full(3, np.nan), NOT_TRACKED
         return z, state
 
@@ -503,7 +503,7 @@ class LiveTracker:
 
     def _check_imu_silence(self) -> list[FusedSample]:
         """Kinect frames beyond the IMU's silence limit: flush the stage, fuse them without the IMU."""
-        if not self._pending or not np.isfinite(self._raw_newest):
+        if not self._pending or not math.isfinite(self._raw_newest):
             return []  # no IMU sample yet: the frames wait (bounded queue)
         out: list[FusedSample] = []
         if not self._imu_silent:
@@ -524,8 +524,10 @@ class LiveTracker:
     def _note_decisions(self, t: float, released: list[KinectOutput] = ()) -> None:
         """Stamp the estimator's new decision records: with the Kinect frames just fused (one record
         each, eq. 17's releases), else with the time of the sample that led to them."""
+        if not self.record_kinect:
+            return
         log = getattr(self.estimator, "decisions_", None)
-        if log is None or not self.record_kinect:
+        if log is None:
             return
         new = log.count - len(self.decision_times)
         stamps = [k.t for k in released][:new]

@@ -286,7 +286,7 @@ def run(args: argparse.Namespace) -> int:
             replay(args.estimator, inputs, before_push=pacer, sink=sink,
                    tracker_params={"reorder_window": args.reorder_window, "rest_lookahead": args.rest_lookahead,
                                    "kinect_outputs": not args.imu_rate_only},
-                   observe=lambda tracker: setattr(status, "tracker", tracker), **params)
+                   observe=lambda tracker: setattr(status, "tracker", tracker), record=False, **params)
     except BaseException:
         for s in sinks:
             s.close()  # the pipeline was flushed into them: complete files of what was released

@@ -9,6 +9,13 @@ angles and trunk displacement per movement, each with its spread from the joints
 (``--joint-sigma`` mm, or estimated from the skeleton's own jitter).
 Output in ``--out DIR``: ``movements.csv`` (one row per movement), ``report.md`` (session summary,
 definitions) and ``figures/`` (speed profiles with onsets and offsets, metrics per movement).
+
+Which track: to assess a recorded session, feed the offline smoothed track (``limbtrack fuse
+--smooth``, robust's run RTS-smoothed over the whole recording): on semi-real BROAD it met every
+issue-15 target where the causal track's peak speeds were 14-72 % off, made by its corrections when
+the Kinect comes back after an occlusion (``docs/assessment.md``). With a ``source`` column (any
+``fuse`` output) a movement whose peak speed lies within 1/6 s of a sample without a Kinect
+measurement is flagged (``peak_without_kinect``).
 """
 
 from __future__ import annotations
@@ -29,7 +36,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``limbtrack assess``."""
-    parser.add_argument("track", type=Path, metavar="TRAJ.csv", help="fused track, Kinect joints, or t,x,y,z CSV (m)")
+    parser.add_argument("track", type=Path, metavar="TRAJ.csv",
+                        help="fused track (for a recorded session: limbtrack fuse --smooth), Kinect joints, "
+                             "or t,x,y,z CSV (m)")
     parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
     parser.add_argument("--skeleton", type=Path, default=None, metavar="JOINTS.csv",
                         help="Kinect joints (camera frame) for the angles and trunk displacement")

@@ -57,7 +57,7 @@ from limbtrack.assessment.uncertainty import DEFAULT_ERROR_CORRELATION_S  # noqa
 from limbtrack.evaluation.assessment_scoring import (ASSESSMENT_TRACK, TRUTH_FS, assessment_error,  # noqa: E402
                                                      assessment_table, track_label, truth_movements)
 from limbtrack.evaluation.compare import compare  # noqa: E402
-from limbtrack.evaluation.estimator_runs import HARNESS_ESTIMATORS, RECOMMENDED, run_estimator  # noqa: E402
+from limbtrack.evaluation.estimator_runs import RECOMMENDED, run_estimator  # noqa: E402
 from limbtrack.evaluation.harness_scenarios import BROAD_TRIALS, broad_case, build_case  # noqa: E402
 from limbtrack.evaluation.motion_profiles import piecewise_minimum_jerk  # noqa: E402
 from limbtrack.evaluation.summary import aggregate, markdown_table  # noqa: E402

@@ -8,7 +8,7 @@
   definitions and parameters used, and why anything was left out (the reason for an empty table).
 - ``figures/speed_profiles.png``: the speed with each movement shaded and its onset, peak and
   offset marked (a peak flagged ``peak_without_kinect`` circled); ``figures/movement_metrics.png``: the main metrics per movement with their
-  1-sigma bars, cut at the values the metric cannot pass (``BOUNDS``: no negative speed, no SPARC
+  1-sigma bars (peak speeds flagged ``peak_without_kinect`` circled), cut at the values the metric cannot pass (``BOUNDS``: no negative speed, no SPARC
   above -1, no path ratio below 1).
 """
 
@@ -206,6 +206,9 @@ def metrics_figure(result: Assessment, path: Path) -> Path:
                         color="tab:blue")
         else:
             ax.plot(x, y, "o", ms=3, color="tab:blue")
+        if name == "peak_speed_mps" and PEAK_FLAG_COLUMN in table:  # the peaks near samples without Kinect
+            flagged = table[PEAK_FLAG_COLUMN].to_numpy(dtype=bool)
+            ax.plot(x[flagged], y[flagged], "o", mfc="none", mec="tab:orange", mew=1.2, ms=7)
         if np.isfinite(y).any():
             ax.axhline(np.nanmedian(y), color="0.5", lw=0.8, ls="--")
         ax.set_title(label, fontsize=9)
@@ -219,8 +222,11 @@ def metrics_figure(result: Assessment, path: Path) -> Path:
         ax.set_xlabel("movement")
     note = "bars: 1-sigma from the track's uncertainty, cut at the bounds of the metric; dashed: session median" if any(
         f"{n}_std" in table for n, _ in PLOTTED) else "dashed: session median (the track carried no uncertainty)"
+    two_lines = PEAK_FLAG_COLUMN in table and bool(table[PEAK_FLAG_COLUMN].any())
+    if two_lines:
+        note += "\ncircled: peak speed near samples without a Kinect measurement (peak_without_kinect)"
     fig.suptitle(f"{len(table)} movement(s); {note}", fontsize=9, x=0.01, ha="left")
-    fig.tight_layout(rect=(0, 0, 1, 0.95))
+    fig.tight_layout(rect=(0, 0, 1, 0.92 if two_lines else 0.95))
     path.parent.mkdir(parents=True, exist_ok=True)
     return save_figure(fig, path)[0]  # the figures' one rule: 300 dpi PNG, vector PDF beside it
 

@@ -282,10 +282,11 @@ def test_peaks_near_samples_without_a_kinect_are_flagged(tmp_path, capsys):
     peak_t = float(plain.segmentation.t[plain.segmentation.movements[1].peak])
     source = np.where((t > peak_t - 0.6) & (t < peak_t - 0.1), "imu", "both")
     write_csv(Trajectory(t=t, pos=pos, sigma=np.full(pos.shape, 0.001), source=source), tmp_path / "fused.csv")
-    rc, _ = run(capsys, tmp_path / "fused.csv", "--out", tmp_path / "out", "--draws", 5, "--no-figures")
+    rc, _ = run(capsys, tmp_path / "fused.csv", "--out", tmp_path / "out", "--draws", 5)
     assert rc == 0
     table = pd.read_csv(tmp_path / "out" / "movements.csv")
     assert table.peak_without_kinect.tolist() == [False, True, False, False]
+    assert all((tmp_path / "out" / "figures" / f).stat().st_size > 0 for f in ("speed_profiles.png", "movement_metrics.png"))
     assert "1 of 4 movement(s) have their peak speed within" in (tmp_path / "out" / "report.md").read_text()
 
 

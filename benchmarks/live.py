@@ -25,9 +25,11 @@ white noise (BMI160-like, 0.02 m/s², 0.002 rad/s), the Kinect the position plus
 4. Start-up: ``limbtrack live --speed 0`` as a subprocess on a 3-minute CSV recording (IMU
    100 Hz, Kinect 30 Hz) with a calibration file, with the CLI's default estimator (robust) and
    with gated-kalman: wall time including interpreter start-up and imports, beside ``python -c
-   pass`` and ``python -c "import limbtrack.tracking"`` in the same run, and which of numba,
+   pass``, ``python -c "import limbtrack.tracking"`` and ``python -c "import filterpy"`` (the
+   import every filterpy ``KalmanFilter`` subclass pays) in the same run, and which of numba,
    OpenCV, matplotlib and pandas the live command's modules import (no numba cache is involved
-   when numba is not imported).
+   when numba is not imported). The same command on the recording's first 10 s splits the CPU
+   time into start-up and cost per IMU sample.
 5. Memory over ``--hours`` of stream (RSS from /proc/self/statm, after 5 stream minutes and at the
    end): growth per hour of stream.
 
@@ -228,52 +230,74 @@ def depth_path(seconds: float) -> float:
     return float(np.percentile(c, 99))
 
 
-def startup(minutes: float = 3.0) -> dict[str, float]:
+def write_recording(d: Path, seconds: float, rng: np.random.Generator) -> tuple[Path, Path]:
+    """The synthetic reach as CSV recordings in ``d``: IMU 100 Hz (imu_<seconds>.csv), Kinect 30 Hz
+    (kinect_<seconds>.csv, WristRight tracked); returns their paths."""
     from limbtrack.sensors import ImuRecording, JointStream, write_csv
 
-    print(f"\n### 4. Start-up included: limbtrack live --speed 0 on a {minutes:g}-minute CSV recording (wall time)")
-    seconds = 60.0 * minutes
-    rng = np.random.default_rng(4)
     ti = np.arange(int(seconds * 100)) / 100.0
     tk = np.arange(int(seconds * 30)) / 30.0 + 1e-4
     _, lin = wrist(ti)
+    imu, kinect = d / f"imu_{seconds:g}.csv", d / f"kinect_{seconds:g}.csv"
+    write_csv(ImuRecording(t=ti, acc=lin + [0.0, 0.0, G] + rng.normal(0, 0.02, (ti.size, 3)),
+                           gyr=rng.normal(0, 0.002, (ti.size, 3)), name="imu"), imu)
+    pos = wrist(tk)[0] + rng.normal(0, 0.005, (tk.size, 3))
+    write_csv(JointStream(t=tk, positions=pos[:, None, :], joints=("WristRight",),
+                          state=np.full((tk.size, 1), 2)), kinect)
+    return imu, kinect
+
+
+def timed_run(cmd: list[str]) -> tuple[float, float]:
+    """(wall s, CPU s) of one run of ``cmd`` to its exit; the CPU is user + sys from the children's rusage."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    subprocess.run(cmd, check=True, capture_output=True)
+    elapsed = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return elapsed, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def startup(minutes: float = 3.0, short_s: float = 10.0) -> dict[str, float]:
+    """Section 4: real-time factors of ``limbtrack live --speed 0`` including start-up, by estimator.
+
+    The same command on the recording's first ``short_s`` s splits the time into start-up (the
+    interpreter, imports, reading and calibrating: the short run less its samples) and the cost per
+    IMU sample (the two runs' difference over their samples' difference, Kinect frames included)."""
+    print(f"\n### 4. Start-up included: limbtrack live --speed 0 on a {minutes:g}-minute CSV recording (wall time)")
+    seconds = 60.0 * minutes
     with tempfile.TemporaryDirectory() as d:
         d = Path(d)
-        write_csv(ImuRecording(t=ti, acc=lin + [0.0, 0.0, G] + rng.normal(0, 0.02, (ti.size, 3)),
-                               gyr=rng.normal(0, 0.002, (ti.size, 3)), name="imu"), d / "imu.csv")
-        pos = wrist(tk)[0] + rng.normal(0, 0.005, (tk.size, 3))
-        write_csv(JointStream(t=tk, positions=pos[:, None, :], joints=("WristRight",),
-                              state=np.full((tk.size, 1), 2)), d / "kinect.csv")
+        long_files = write_recording(d, seconds, np.random.default_rng(4))
+        short_files = write_recording(d, short_s, np.random.default_rng(4))  # the same reach, its first short_s s
         Calibration.given(fs=100.0).save(d / "cal.json")
-
-        cpu: dict[str, float] = {}
-
-        def wall(cmd) -> float:
-            """Wall s of ``cmd``; its CPU s (user + sys, from the children's rusage) in ``cpu["last"]``."""
-            before = resource.getrusage(resource.RUSAGE_CHILDREN)
-            start = time.perf_counter()
-            subprocess.run(cmd, check=True, capture_output=True)
-            elapsed = time.perf_counter() - start
-            after = resource.getrusage(resource.RUSAGE_CHILDREN)
-            cpu["last"] = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-            return elapsed
-
-        t_pass = wall([sys.executable, "-c", "pass"])
-        t_import = wall([sys.executable, "-c", "import limbtrack.tracking"])
+        t_pass = timed_run([sys.executable, "-c", "pass"])[0]
+        t_import = timed_run([sys.executable, "-c", "import limbtrack.tracking"])[0]
+        t_filterpy = timed_run([sys.executable, "-c", "import filterpy"])[0]
         probe = ("import sys, limbtrack.tracking, limbtrack.evaluation.commands.live, limbtrack.evaluation.fusion_runner; "
                  "print(' '.join(m for m in ('numba', 'cv2', 'matplotlib', 'pandas') if m in sys.modules) or 'none')")
         imported = subprocess.run([sys.executable, "-c", probe], check=True, capture_output=True, text=True).stdout.strip()
+
+        def live(files: tuple[Path, Path], estimator: str) -> tuple[float, float]:
+            return timed_run([sys.executable, "-m", "limbtrack.evaluation.cli", "live", "--imu", str(files[0]), "--kinect",
+                              str(files[1]), "--calibration", str(d / "cal.json"), "--speed", "0", "--status-every", "0",
+                              "--estimator", estimator, "--out", str(d / "out.csv")])
+
         rtf = {}
         for estimator in ("robust", "gated-kalman"):
-            t_live = wall([sys.executable, "-m", "limbtrack.evaluation.cli", "live", "--imu", str(d / "imu.csv"), "--kinect",
-                           str(d / "kinect.csv"), "--calibration", str(d / "cal.json"), "--speed", "0",
-                           "--status-every", "0", "--estimator", estimator, "--out", str(d / "out.csv")])
+            t_live, cpu_live = live(long_files, estimator)
+            t_short, cpu_short = live(short_files, estimator)
+            per_sample = (cpu_live - cpu_short) / (100.0 * (seconds - short_s))  # CPU s per IMU sample
             rtf[estimator] = seconds / t_live
             print(f"live --estimator {estimator}: {t_live:.2f} s wall -> real-time factor {rtf[estimator]:.0f}x "
-                  f"({seconds:g} s of recording); its CPU time {cpu['last']:.2f} s -> {seconds / cpu['last']:.0f}x "
+                  f"({seconds:g} s of recording); its CPU time {cpu_live:.2f} s -> {seconds / cpu_live:.0f}x "
                   f"(wall exceeds CPU when other jobs hold the cores)")
-    print(f"python -c pass {t_pass:.2f} s; import limbtrack.tracking {t_import:.2f} s; of numba, cv2, matplotlib, "
-          f"pandas the live command imports: {imported}")
+            print(f"  split: start-up {cpu_short - 100.0 * short_s * per_sample:.2f} s CPU (the {short_s:g}-s "
+                  f"recording's run, {cpu_short:.2f} s, less its samples), {1e6 * per_sample:.0f} µs CPU per IMU "
+                  f"sample with its Kinect share ({per_sample * 100.0 * seconds:.2f} s for the recording)")
+    print(f"python -c pass {t_pass:.2f} s; import limbtrack.tracking {t_import:.2f} s, of which filterpy's own "
+          f"import (python -c 'import filterpy': every module of the package, scipy.stats, scipy.linalg and "
+          f"scipy.ndimage included) {t_filterpy:.2f} s; of numba, cv2, matplotlib, pandas the live command imports: "
+          f"{imported}; 100x needs <= {seconds / 100:.1f} s in all")
     return rtf
 
 

@@ -32,7 +32,7 @@ from limbtrack.preprocessing.zero_velocity import ZeroVelocityDetector
 from limbtrack.preprocessing.zupt import ZuptIntegrator, zupt_integrate
 
 from .model import Trajectory
-from .orientation import UP, EarthFrameImu, ahrs_settings, earth_frame_imu, tilt_quaternion
+from .orientation import MOTION_REJECTION_TIMEOUT, UP, EarthFrameImu, ahrs_settings, earth_frame_imu, tilt_quaternion
 
 METHODS = ("naive", "paper", "zupt")
 PAPER_KEYS = ("f_min", "f_max", "a_limit", "da_limit", "v_limit")
@@ -127,7 +127,7 @@ class StreamingImuTracker:
         self.delay = self.detector.delay
         self._settings = {
             "rest": ahrs_settings(fs, gain, acceleration_rejection, rejection_timeout, gyroscope_range),
-            "pull": ahrs_settings(fs, motion_gain, acceleration_rejection, rejection_timeout, gyroscope_range),
+            "pull": ahrs_settings(fs, motion_gain, acceleration_rejection, MOTION_REJECTION_TIMEOUT, gyroscope_range),
         }
         self._gyro_only_max = float(gyro_only_max)
         self._ahrs: imufusion.Ahrs | None = None

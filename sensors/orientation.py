@@ -149,7 +149,8 @@ def earth_frame_imu(
     gain : imufusion AHRS gain (dimensionless; higher trusts the accelerometer more).
     acceleration_rejection : degrees; imufusion ignores the accelerometer when its tilt
         disagrees with the estimate by more than this.
-    rejection_timeout : s before imufusion recovers from a long rejection.
+    rejection_timeout : s before imufusion recovers from a long rejection, at rests (in motion it
+        does not: ``MOTION_REJECTION_TIMEOUT``).
     gyroscope_range : deg/s, the gyroscope's full scale (imufusion's over-range recovery).
     acc_feedback : "rest" (accelerometer used only at rests) or "always".
     motion_gain : with ``acc_feedback="rest"``, the AHRS gain in motion segments longer than
@@ -229,7 +230,14 @@ def earth_frame_imu(
 
 def ahrs_settings(fs: float, gain: float, acceleration_rejection: float, rejection_timeout: float,
                   gyroscope_range: float) -> imufusion.AhrsSettings:
-    """imufusion settings in the project's convention (ENU, z up); angles in degrees, timeout in s."""
+    """imufusion settings in the project's convention (ENU, z up); angles in degrees, timeout in s.
+
+    imufusion (1.3) takes ``rejection_timeout`` in seconds, with ``sample_rate`` beside it: after
+    that long with the accelerometer rejected it recovers (uses the accelerometer on every update
+    until the error is back under the threshold). Given in samples (5 s x 285.7 Hz = 1429) the
+    recovery never came: BROAD trial 21's AHRS stayed 27 deg off the accelerometer through its
+    final 35 s rest (``tests/test_orientation_recovery.py``).
+    """
     return imufusion.AhrsSettings(
         sample_rate=fs,
         convention=imufusion.CONVENTION_ENU,
@@ -237,11 +245,19 @@ def ahrs_settings(fs: float, gain: float, acceleration_rejection: float, rejecti
         gyroscope_range=gyroscope_range,
         acceleration_rejection=acceleration_rejection,
         magnetic_rejection=0.0,
-        rejection_timeout=int(round(rejection_timeout * fs)),
+        rejection_timeout=float(rejection_timeout),
     )
 
 
 GYRO_ONLY, FULL_GAIN, MOTION_GAIN = 0, 1, 2
+
+MOTION_REJECTION_TIMEOUT = 1.0e6
+"""s, imufusion's rejection timeout of the motion settings (``motion_gain``): no acceleration
+recovery in motion. A moving wrist's accelerometer is no gravity reference, and a recovery pulls
+the tilt toward it: BROAD trial 16's fast translations (97 m/s² peaks) went from 0.70 to 4.3 m/s²
+RMS of acceleration error with imufusion's 5 s recovery in motion (``python
+benchmarks/real_fusion.py``, its last table, before this constant). At rests the recovery stays
+(``rejection_timeout``)."""
 
 
 def _feedback_mode(t: np.ndarray, rest: np.ndarray, acc_feedback: str, gyro_only_max: float) -> np.ndarray:
@@ -284,7 +300,7 @@ def _run_ahrs(t, acc, gyr, mode, fs, q0, gravity, gain, acceleration_rejection, 
     """imufusion AHRS over the samples; returns (N, 4) [w, x, y, z] body-to-earth (ENU, z up)."""
     settings = {
         FULL_GAIN: ahrs_settings(fs, gain, acceleration_rejection, rejection_timeout, gyroscope_range),
-        MOTION_GAIN: ahrs_settings(fs, motion_gain, acceleration_rejection, rejection_timeout, gyroscope_range),
+        MOTION_GAIN: ahrs_settings(fs, motion_gain, acceleration_rejection, MOTION_REJECTION_TIMEOUT, gyroscope_range),
     }
     ahrs = imufusion.Ahrs()
     ahrs.set_settings(settings[FULL_GAIN] if mode[0] != MOTION_GAIN else settings[MOTION_GAIN])

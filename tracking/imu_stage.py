@@ -48,7 +48,7 @@ import numpy as np
 
 from limbtrack.preprocessing.zero_velocity import STANDARD_GRAVITY, ZeroLagRestDetector, ZeroVelocityDetector
 from limbtrack.preprocessing.zupt import ZuptIntegrator
-from limbtrack.sensors.orientation import ahrs_settings, tilt_quaternion
+from limbtrack.sensors.orientation import MOTION_REJECTION_TIMEOUT, ahrs_settings, tilt_quaternion
 
 
 class ImuStep(NamedTuple):
@@ -72,7 +72,7 @@ class AhrsParams:
     """Settings of the stage's AHRS (units in brackets; ``sensors.orientation.earth_frame_imu``'s meaning).
 
     gain [-] at rests; motion_gain [-] in long motion and before the first rest; gyro_only_max [s];
-    acceleration_rejection [deg]; rejection_timeout [s]; gyroscope_range [deg/s]; init_window [s].
+    acceleration_rejection [deg]; rejection_timeout [s] (at rests; none in motion); gyroscope_range [deg/s]; init_window [s].
     """
 
     gain: float = 0.5
@@ -115,7 +115,7 @@ class CausalImuStage:
         self.ahrs_params = ahrs
         self._settings = {
             "rest": ahrs_settings(fs, ahrs.gain, ahrs.acceleration_rejection, ahrs.rejection_timeout, ahrs.gyroscope_range),
-            "pull": ahrs_settings(fs, ahrs.motion_gain, ahrs.acceleration_rejection, ahrs.rejection_timeout,
+            "pull": ahrs_settings(fs, ahrs.motion_gain, ahrs.acceleration_rejection, MOTION_REJECTION_TIMEOUT,
                                   ahrs.gyroscope_range),
         }
         self._init_n = max(2, int(round(ahrs.init_window * fs)))

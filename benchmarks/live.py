@@ -35,7 +35,9 @@ white noise (BMI160-like, 0.02 m/s², 0.002 rad/s), the Kinect the position plus
 
 ``--stages``: where the cost per IMU sample goes, skeleton path, 100 Hz: the replay of ``--seconds``
 of stream under ``cProfile``, each stage's inclusive time as a share of the whole (the profiler's
-own overhead inflates every call alike, so the shares, not the times, are the figure).
+own overhead inflates every call alike, so the shares, not the times, are the figure); then, without
+the profiler, the parts alone on the same samples (rest detector, IMU fault detector, IMU stage,
+each estimator) and the tracker with robust, the CLI's default, with and without its fault detector.
 
 Targets (issue 14): Kinect-to-output p99 <= 2 ms (skeleton) and <= 8 ms (depth), 100 Hz IMU,
 30 Hz Kinect, one core; replay real-time factor >= 100x including start-up on a 3-minute
@@ -105,9 +107,9 @@ def push_all(tracker: LiveTracker, evs, imu_walls: list | None = None) -> int:
     return n
 
 
-def estimator_alone(evs, imu_fs: float) -> float:
-    """CPU s of the anchor: GatedKalman predict per IMU sample, update per Kinect frame."""
-    kf = GatedKalman(dt=1.0 / imu_fs, x0=P0)
+def estimator_alone(evs, imu_fs: float, cls: type = GatedKalman) -> float:
+    """CPU s of the anchor: ``cls`` (default GatedKalman) predict per IMU sample, update per Kinect frame."""
+    kf = cls(dt=1.0 / imu_fs, x0=P0)
     start = time.process_time()
     t_prev = None
     for t, kind, a, b in evs:
@@ -166,6 +168,55 @@ def stages(seconds: float) -> None:
         cum = sum(v[3] for (f, _, name), v in stats.items() if f.endswith(file) and name == func)
         print(f"{stage:<45}{100 * cum / total:>6.1f} %")
     print("(the rest: the tracker's and the IMU stage's own bookkeeping, queues and the push calls)")
+
+
+class TrustEverySample:
+    """An IMU fault detector that trusts every sample (the tracker's ``fault_detector``), for timing."""
+
+    def push(self, t: float, acc, gyr) -> bool:
+        return True
+
+
+def per_imu_sample(make, run, n_imu: int) -> float:
+    """CPU µs per IMU sample of ``run(make())``, the object made untimed (the best of three, each on a new one)."""
+    best = np.inf
+    for _ in range(3):
+        obj = make()
+        start = time.process_time()
+        run(obj)
+        best = min(best, time.process_time() - start)
+    return 1e6 * best / n_imu
+
+
+def components(seconds: float) -> None:
+    """Under ``--stages``: the pipeline's parts timed alone on the same 100 Hz stream, and the tracker
+    with robust (the CLI default) with and without its IMU fault detector."""
+    from limbtrack.preprocessing.imu_faults import ImuFaultDetector
+    from limbtrack.preprocessing.zero_velocity import ZeroLagRestDetector
+    from limbtrack.tracking import ESTIMATORS, CausalImuStage
+
+    print(f"\n### The parts alone: IMU 100 Hz, Kinect 30 Hz, {seconds:g} s (CPU µs per IMU sample, best of 3)")
+    evs = events(0.0, seconds, 100.0, 30.0, np.random.default_rng(1))
+    imu = [(t, a, w) for t, kind, a, w in evs if kind == 0]
+    n = len(imu)
+    parts = {
+        "rest detector (ZeroLagRestDetector.update)":
+            (lambda: ZeroLagRestDetector(100.0), lambda d: [d.update(a, w) for _, a, w in imu]),
+        "IMU fault detector (ImuFaultDetector.push)":
+            (lambda: ImuFaultDetector(100.0), lambda f: [f.push(t, a, w) for t, a, w in imu]),
+        "IMU stage (CausalImuStage.push: rest detector, AHRS, gravity, ZUPT)":
+            (lambda: CausalImuStage(100.0), lambda st: [st.push(t, a, w) for t, a, w in imu]),
+        "tracker, robust":
+            (lambda: LiveTracker(Calibration.given(fs=100.0), estimator="robust"), lambda tr: push_all(tr, evs)),
+        "tracker, robust, every sample trusted (no fault detector)":
+            (lambda: LiveTracker(Calibration.given(fs=100.0), estimator="robust", fault_detector=TrustEverySample()),
+             lambda tr: push_all(tr, evs)),
+    }
+    for label, (make, run) in parts.items():
+        print(f"{label:<72}{per_imu_sample(make, run, n):>7.1f}")
+    for name in ("gated-kalman", "robust"):
+        print(f"{'estimator alone, ' + name + ' (predict per IMU sample, update per frame)':<72}"
+              f"{1e6 * min(estimator_alone(evs, 100.0, ESTIMATORS.cls(name)) for _ in range(3)) / n:>7.1f}")
 
 
 def latency(seconds: float) -> tuple[float, float, float]:
@@ -341,6 +392,7 @@ def main() -> None:
     cost_and_rtf(args.seconds)
     if args.stages:
         stages(args.seconds)
+        components(args.seconds)
     p99_compute, p99_total, p99_eager = latency(args.seconds)
     p99_depth = depth_path(args.depth_seconds)
     rtf = None if args.skip_startup else startup()

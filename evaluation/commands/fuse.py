@@ -212,6 +212,20 @@ def fused_samples(traj):
             for t, p, s, src in zip(traj.t, traj.pos, traj.sigma, traj.source))
 
 
+def write_track(path: str, traj) -> None:
+    """Write ``traj`` to the CSV ``path`` in the rows ``limbtrack live`` writes
+    (``evaluation.track_sinks``): complete or not at all (the sink aborts on any error)."""
+    from limbtrack.evaluation.track_sinks import CsvFileSink
+
+    sink = CsvFileSink(path)
+    try:
+        sink.write(fused_samples(traj))
+    except BaseException:
+        sink.abort()
+        raise
+    sink.close()
+
+
 def smoothed_track(args: argparse.Namespace):
     """(the offline RTS-smoothed track of ``args.estimator`` on the recordings, joints, joint): the
     harness's ``<estimator>-rts`` (``evaluation.smoothers``) on these files. The IMU is turned into
@@ -259,20 +273,13 @@ def run(args: argparse.Namespace) -> int:
     """Read both files, calibrate, replay through the live pipeline (or, with ``--smooth``, smooth the
     estimator's run offline), write the trajectory; returns 0."""
     from limbtrack.evaluation.fusion_runner import replay
-    from limbtrack.evaluation.track_sinks import CsvFileSink
 
     from ..cli_io import check_output_file
 
     check_output_file(args.out, inputs=given_paths(args.imu, args.kinect), suffix=".csv")
     if args.smooth:
         out, joints, joint = smoothed_track(args)
-        sink = CsvFileSink(args.out)
-        try:
-            sink.write(fused_samples(out))
-        except BaseException:
-            sink.abort()
-            raise
-        sink.close()
+        write_track(args.out, out)
         print(f"limbtrack fuse: {len(out)} samples ({out.name}, offline: RTS-smoothed over the whole recording) "
               f"written to {args.out}")
         warn_if_disagreeing(out, joints, joint, "fuse")
@@ -282,13 +289,7 @@ def run(args: argparse.Namespace) -> int:
                                                             "kinect_outputs": not args.imu_rate_only},
                     **fusion_params(args, cal))
     out = output_trajectory(result.trajectory, args.estimator)
-    sink = CsvFileSink(args.out)  # the rows limbtrack live writes (evaluation.track_sinks)
-    try:
-        sink.write(fused_samples(out))
-    except BaseException:
-        sink.abort()
-        raise
-    sink.close()
+    write_track(args.out, out)
     print(f"limbtrack fuse: {len(out)} samples ({args.estimator}) written to {args.out}")
     # judged on the IMU-rate rows: a row a Kinect frame released at its arrival sits on that frame's
     # fix, and the check interpolates the track at the frames' times

@@ -276,12 +276,13 @@ def replay_calibration(inputs: FusionInputs) -> Calibration:
     return Calibration.given(rotation=rotation, gyro_bias=inputs.gyro_bias, fs=imu_rate(inputs))
 
 
-def replay(estimator: str | Any, inputs: FusionInputs, saver: Saver | None = None, imu_track: str = "causal",
-           before_push: Any = None, sink: Any = None, tracker_params: dict | None = None, observe: Any = None,
-           record: bool = True, **params: Any) -> FusionRun:
+def stream_replay(estimator: str | Any, inputs: FusionInputs, sink: Any, saver: Saver | None = None,
+                  imu_track: str = "causal", before_push: Any = None, tracker_params: dict | None = None,
+                  observe: Any = None, record: bool = False, **params: Any) -> LiveTracker:
     """Replay ``inputs`` through the live pipeline (``tracking.LiveTracker``): the one replay driver.
 
-    Samples are pushed merged in time order (IMU first at equal times), then ``flush()``. What
+    Samples are pushed merged in time order (IMU first at equal times), then ``flush()``; the
+    samples each push releases go to ``sink`` and are not kept here (``replay`` keeps them). What
     enters the pipeline's IMU stage depends on what ``inputs`` carries:
 
     - ``imu_acc``/``imu_gyr`` (raw body-frame readings) with ``earth_to_camera``: ``push_imu``,
@@ -294,17 +295,19 @@ def replay(estimator: str | Any, inputs: FusionInputs, saver: Saver | None = Non
     ``inputs.imu_ok`` (when given) replaces the pipeline's own IMU fault detector, sample by sample.
 
     estimator : a ``tracking.ESTIMATORS`` name (built at the first fix by ``make_estimator``) or
-        an estimator object already built. saver : a ``filterpy.common.Saver`` saved after every
-        output. imu_track : ``"causal"`` (the pipeline's ZUPT track) or ``"given"``
-        (``inputs.imu_pos``, e.g. the paper's offline drift-corrected track: offline).
+        an estimator object already built. sink : called with the ``FusedSample``s each push
+        released. saver : a ``filterpy.common.Saver`` saved after every output. imu_track :
+        ``"causal"`` (the pipeline's ZUPT track) or ``"given"`` (``inputs.imu_pos``, e.g. the paper's
+        offline drift-corrected track: offline).
     before_push : called with each sample's time (s) before it is pushed (``limbtrack live`` paces
-        the replay with it). sink : called with the ``FusedSample``s each push released.
+        the replay with it).
     tracker_params : more ``LiveTracker`` settings (reorder window, timeouts...). observe : called
         with the ``LiveTracker`` once it exists (e.g. to print its status while it runs).
-    record : True: every Kinect frame's record and every decision's time are kept (the run's
-        ``kinect_t``, ``wait``, ``compute``, ``kinect_output`` and ``decision_t``); False (a replay
-        that only streams its outputs, ``limbtrack live``): those are empty and the estimator's
-        decision log is bounded as in a live tracker; the outputs are the same.
+    record : the tracker's ``record_kinect``: True keeps every Kinect frame's record and every
+        decision's time (``kinect_records``, ``decision_times``); False (``limbtrack live``) keeps
+        none and bounds the estimator's decision log as a live tracker does. The outputs are the same.
+
+    Returns the tracker, flushed; ``ValueError`` when the pipeline released nothing.
     """
     if imu_track not in ("causal", "given"):
         raise ValueError(f"imu_track: expected 'causal' or 'given', got {imu_track!r}")
@@ -320,21 +323,38 @@ def replay(estimator: str | Any, inputs: FusionInputs, saver: Saver | None = Non
     raw = inputs.imu_acc is not None
     causal_orientation = raw and inputs.earth_to_camera is not None
     given = imu_track == "given"
-    out: list[FusedSample] = []
     times, kinds, idx = _events(inputs, -np.inf)
     try:
-        _push_events(tracker, inputs, times, kinds, idx, raw, causal_orientation, given, before_push, sink, out)
+        _push_events(tracker, inputs, times, kinds, idx, raw, causal_orientation, given, before_push, sink)
     except KeyboardInterrupt:  # Ctrl-C (limbtrack live): what was pushed is flushed to the sink, then stop
         released = tracker.flush()
-        if sink is not None and released:
+        if released:
             sink(released)
         raise
     released = tracker.flush()
-    if sink is not None and released:
+    if released:
         sink(released)
-    out += released
-    if not out:
+    if tracker.stats.outputs == 0:
         raise ValueError("replay: the pipeline released no fused sample (no IMU sample after the first Kinect fix)")
+    return tracker
+
+
+def replay(estimator: str | Any, inputs: FusionInputs, saver: Saver | None = None, imu_track: str = "causal",
+           before_push: Any = None, sink: Any = None, tracker_params: dict | None = None, observe: Any = None,
+           **params: Any) -> FusionRun:
+    """``stream_replay`` with every output kept and every Kinect frame recorded: the fused trajectory,
+    the estimator, the frames' latencies (``FusionRun``). ``sink`` (optional) also gets each push's
+    samples; the other arguments are ``stream_replay``'s."""
+    out: list[FusedSample] = []
+
+    def keep(released: list[FusedSample]) -> None:
+        out.extend(released)
+        if sink is not None:
+            sink(released)
+
+    tracker = stream_replay(estimator, inputs, keep, saver=saver, imu_track=imu_track, before_push=before_push,
+                            tracker_params=tracker_params, observe=observe, record=True, **params)
+    est = tracker.estimator
     traj = fused_trajectory(out, name=type(est).__name__)
     rec = tracker.kinect_records
     return FusionRun(traj, est, np.array([r.t for r in rec]), np.array([r.wait for r in rec]),
@@ -343,9 +363,10 @@ def replay(estimator: str | Any, inputs: FusionInputs, saver: Saver | None = Non
                      on_kinect=np.array([s.on_kinect for s in out], dtype=bool))
 
 
-def _push_events(tracker, inputs, times, kinds, idx, raw, causal_orientation, given, before_push, sink, out) -> None:
-    """Push every sample of ``inputs`` in event order (``replay``'s loop; the event arrays read as
-    Python numbers once, not as numpy scalars per event)."""
+def _push_events(tracker, inputs, times, kinds, idx, raw, causal_orientation, given, before_push, sink) -> None:
+    """Push every sample of ``inputs`` in event order, each push's released samples to ``sink``
+    (``stream_replay``'s loop; the event arrays read as Python numbers once, not as numpy scalars
+    per event)."""
     for t, kind, i in zip(times.tolist(), kinds.tolist(), idx.tolist()):
         if before_push is not None:
             before_push(float(t))
@@ -358,9 +379,8 @@ def _push_events(tracker, inputs, times, kinds, idx, raw, causal_orientation, gi
             released = tracker.push_imu_linear(t, inputs.lin_acc[i], inputs.imu_acc[i], inputs.imu_gyr[i], track=track)
         else:
             released = tracker.push_imu_linear(t, inputs.lin_acc[i], rest=bool(inputs.rest[i]), track=track)
-        if sink is not None and released:
+        if released:
             sink(released)
-        out += released
 
 
 def fused_trajectory(samples: list[FusedSample], name: str = "") -> Trajectory:
@@ -540,4 +560,5 @@ def simulated_case(name: str, seed: int, orientation: str = "oracle",
 
 __all__ = ["ESTIMATOR_NAMES", "FusionInputs", "FusionRun", "camera_frame_inputs", "fused_trajectory", "pipeline_imu_flags",
            "imu_rate", "make_estimator", "recording_inputs", "replay", "replay_calibration", "run_fusion", "run_offline", "kinect_only",
+           "stream_replay",
            "imu_only", "simulated_case", "capture_grid"]

@@ -14,7 +14,7 @@ import pandas as pd
 import pytest
 
 from limbtrack.evaluation.cli import main
-from limbtrack.evaluation.fusion_runner import camera_frame_inputs, replay
+from limbtrack.evaluation.fusion_runner import camera_frame_inputs, recording_inputs, replay, stream_replay
 from limbtrack.evaluation.track_sinks import HEADER, track_row
 from limbtrack.sensors import read_csv
 from limbtrack.sensors.calibration_file import Calibration
@@ -89,6 +89,23 @@ def test_the_harness_path_gives_the_cli_bytes(session):
             zip(run.trajectory.t, run.trajectory.pos, run.trajectory.cov, run.trajectory.source)]
     assert main(["fuse", *_files(d), "--out", str(d / "cli.csv")]) == 0
     assert (d / "cli.csv").read_text().splitlines() == [HEADER] + rows
+
+
+def test_the_live_replay_streams_replays_samples_and_keeps_none(session):
+    # limbtrack live's driver (stream_replay) hands every sample to its sink and keeps neither the
+    # outputs nor a record per Kinect frame (memory bounded over a long recording); replay (fuse,
+    # the harness) keeps both: the same samples, value for value
+    d = session
+    cal = Calibration.load(d / "cal.json")
+    inputs = recording_inputs(read_csv(d / "imu.csv"), read_csv(d / "kinect.csv"), cal)
+    streamed: list = []
+    tracker = stream_replay("gated-kalman", inputs, streamed.extend)
+    run = replay("gated-kalman", inputs)
+    assert tracker.kinect_records == [] and tracker.decision_times == []
+    assert len(run.tracker.kinect_records) > 100 and tracker.stats.outputs == len(streamed) == len(run.trajectory)
+    assert [s.t for s in streamed] == run.trajectory.t.tolist()
+    assert np.array_equal(np.array([s.position for s in streamed]), run.trajectory.pos)
+    assert np.array_equal(np.array([s.cov for s in streamed]), run.trajectory.cov)
 
 
 def test_udp_datagrams_on_loopback(session):

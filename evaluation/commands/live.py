@@ -5,8 +5,10 @@ Sources:
 - replay of recordings: ``--imu`` and ``--kinect`` (``--format csv``, ``utd-mhad``, ``skip`` or
   ``broad``, as ``limbtrack fuse``; ``utd-mhad`` and ``skip`` find the joint file beside the IMU
   file when ``--kinect`` is not given) pushed in time order at ``--speed X`` (1 = real time, 0 = as fast as
-  possible), through the one replay driver (``evaluation.fusion_runner.replay``): with the same
-  calibration ``live --speed 0`` writes exactly the file ``fuse`` writes;
+  possible), through the one replay driver (``evaluation.fusion_runner.stream_replay``, which
+  ``fuse`` runs through ``replay``; the live replay keeps no output and no per-frame record, so its
+  memory is the tracker's): with the same calibration ``live --speed 0`` writes exactly the file
+  ``fuse`` writes;
 - a line stream on stdin (``--stdin``), one sample per line: ``imu,t,ax,ay,az,gx,gy,gz`` (s, m/s²,
   rad/s, body frame, IMU clock) or ``kinect,t,x,y,z,state`` (s, m, camera frame, Kinect clock);
   it needs ``--calibration`` (with its IMU rate). Malformed lines are counted, never fatal.
@@ -228,7 +230,7 @@ def run_stdin(args: argparse.Namespace, sinks: list, status: Status) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Replay or stream, write the sinks, print the status; returns 0 (130/143 on an interrupt)."""
-    from limbtrack.evaluation.fusion_runner import recording_inputs, replay
+    from limbtrack.evaluation.fusion_runner import recording_inputs, stream_replay
 
     if not args.reorder_window >= 0:
         raise ValueError(f"--reorder-window: must be >= 0 s, got {args.reorder_window}")
@@ -283,10 +285,10 @@ def run(args: argparse.Namespace) -> int:
         elif inputs is None:
             run_stdin(args, sinks, status)
         else:
-            replay(args.estimator, inputs, before_push=pacer, sink=sink,
-                   tracker_params={"reorder_window": args.reorder_window, "rest_lookahead": args.rest_lookahead,
-                                   "kinect_outputs": not args.imu_rate_only},
-                   observe=lambda tracker: setattr(status, "tracker", tracker), record=False, **params)
+            stream_replay(args.estimator, inputs, sink, before_push=pacer,
+                          tracker_params={"reorder_window": args.reorder_window, "rest_lookahead": args.rest_lookahead,
+                                          "kinect_outputs": not args.imu_rate_only},
+                          observe=lambda tracker: setattr(status, "tracker", tracker), **params)
     except BaseException:
         for s in sinks:
             s.close()  # the pipeline was flushed into them: complete files of what was released

@@ -91,8 +91,15 @@ def local_pool(n: int) -> Iterator[ProcessPoolExecutor]:
     try:
         yield pool
     except BaseException:
+        # the pool's manager thread (no public handle before Python 3.14) is joined once the workers
+        # are dead: it closes the pool's wake-up pipe as it ends, and CPython's exit hook
+        # (concurrent.futures.process._python_exit) writes to that pipe without the pool's lock,
+        # which under load raced the close ("OSError: Bad file descriptor" printed at exit)
+        manager = getattr(pool, "_executor_manager_thread", None)
         pool.shutdown(wait=False, cancel_futures=True)
         context.kill_all()
+        if manager is not None:
+            manager.join(WORKER_JOIN_TIMEOUT)
         raise
     pool.shutdown(wait=True)
 

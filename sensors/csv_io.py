@@ -26,7 +26,8 @@ def read_csv(path: str | Path) -> Recording:
     fix for: a file that is not text (a MATLAB .mat file or an image, told by its content), an
     empty file, a file separated by semicolons or tabs, a truncated file (with its last line),
     a row with missing fields (with its line), a joint frame without a row for every joint
-    (with its line), missing columns or invalid values. The file is only read.
+    (with its line), a value that is not a number (with its line and column), missing columns or
+    invalid values. The file is only read.
     """
     path = Path(path)
     if not path.is_file():
@@ -49,6 +50,7 @@ def read_csv(path: str | Path) -> Recording:
     except UnicodeDecodeError as err:
         raise ValueError(f"{path}: is not UTF-8 text (byte {err.start} cannot be decoded); save it as UTF-8 CSV") from None
     check_complete_rows(frame, path)
+    check_numeric_values(frame, path)
     name = path.stem
     columns = set(frame.columns)
     if "ax" not in columns:
@@ -93,6 +95,26 @@ def check_complete_rows(frame: pd.DataFrame, path: Path) -> None:
     empty = [c for c in required if pd.isna(frame[c].iloc[row])]
     raise ValueError(f"{path}: line {line} has no value for {', '.join(map(str, empty))}; every row needs a value "
                      "in every column")
+
+
+TEXT_COLUMNS = ("joint", "source")
+"""Columns that hold names; every other column holds numbers."""
+
+
+def check_numeric_values(frame: pd.DataFrame, path: Path) -> None:
+    """Refuse a value that is not a number in a numeric column (every column but ``TEXT_COLUMNS``),
+    naming its line (1 is the header), its column and the value: a unit typed into the cell, a
+    decimal comma, a second header row pasted into the middle."""
+    for column in frame.columns:
+        if column in TEXT_COLUMNS or pd.api.types.is_numeric_dtype(frame[column]):
+            continue
+        values = frame[column]
+        bad = (pd.to_numeric(values, errors="coerce").isna() & values.notna()).to_numpy()
+        if bad.any():
+            row = int(np.flatnonzero(bad)[0])
+            raise ValueError(f"{path}: line {row + 2}, column {column!r} holds {values.iloc[row]!r}, not a number; "
+                             f"every value but the {' and '.join(TEXT_COLUMNS)} names must be a plain number (no units, a "
+                             f"decimal point): fix or drop that line")
 
 
 def check_complete_frames(frame: pd.DataFrame, path: Path) -> None:

@@ -41,18 +41,27 @@ def test_bad_files(tmp_path):
     unsorted.write_text("t,x,y,z\n0.1,1,2,3\n0.0,1,2,3\n")
     with pytest.raises(ValueError, match="unsorted.csv: t: timestamps are not sorted"):
         read_csv(unsorted)
-    text = tmp_path / "text.csv"
-    text.write_text("t,ax,ay,az,gx,gy,gz\n0,0,0,9.8,0,0,0\n0.01,0,2 m/s2,9.8,0,0,0\n")
-    with pytest.raises(ValueError, match=r"text.csv: line 3, column 'ay' holds '2 m/s2', not a number"):
-        read_csv(text)
-    joints = tmp_path / "joints_text.csv"
-    joints.write_text("t,joint,x,y,z,state\n0,WristRight,0.1,0.2,1.5,2\n0.03,WristRight,0.1,0.2,\"1,5\",2\n")
-    with pytest.raises(ValueError, match=r"line 3, column 'z' holds '1,5', not a number"):
-        read_csv(joints)
     in_g = tmp_path / "in_g.csv"
     in_g.write_text("t,ax,ay,az,gx,gy,gz\n0,0,0,1,0,0,0\n0.01,0,0,1,0,0,0\n")
     with pytest.raises(ValueError, match="in g, not m/s²"):
         read_csv(in_g)
+
+
+NOT_NUMBERS = {
+    "a unit in an IMU cell": ("t,ax,ay,az,gx,gy,gz\n0,0,0,9.8,0,0,0\n0.01,0,2 m/s2,9.8,0,0,0\n",
+                              r"text.csv: line 3, column 'ay' holds '2 m/s2', not a number"),
+    "a decimal comma in a joint cell": ("t,joint,x,y,z,state\n0,WristRight,0.1,0.2,1.5,2\n0.03,WristRight,0.1,0.2,\"1,5\",2\n",
+                                        r"text.csv: line 3, column 'z' holds '1,5', not a number"),
+}
+
+
+@pytest.mark.parametrize("case", list(NOT_NUMBERS))
+def test_a_value_that_is_not_a_number_is_named(tmp_path, case):
+    content, message = NOT_NUMBERS[case]
+    path = tmp_path / "text.csv"
+    path.write_text(content)
+    with pytest.raises(ValueError, match=message):
+        read_csv(path)
 
 
 def test_reading_never_writes_the_input(tmp_path):

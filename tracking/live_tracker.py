@@ -64,6 +64,9 @@ LATENCY_WINDOW = 4096
 """Kinect frames whose latency the status keeps (p50/p99 over them)."""
 MAX_DECISIONS = 4096
 """Estimator decision records a live tracker keeps (``LiveTracker(max_decisions=...)``)."""
+KINECT_FRESH = 0.2
+"""s, how long a tracked Kinect position counts as current for an output's ``source``
+(``LiveTracker(kinect_fresh=...)``)."""
 
 
 class GivenImuFlags:
@@ -187,7 +190,7 @@ class LiveTracker:
     def __init__(self, calibration: Calibration, estimator: str | Any = "gated-kalman", joint: str = "WristRight",
                  joints: Sequence[str] | None = None, fs: float | None = None, estimator_params: dict | None = None,
                  kinect_latency: float = 0.0, reorder_window: float = 0.0, clock_jump: float = 1.0,
-                 imu_timeout: float = 0.25, kinect_fresh: float = 0.2, max_pending_kinect: int = 256,
+                 imu_timeout: float = 0.25, kinect_fresh: float = KINECT_FRESH, max_pending_kinect: int = 256,
                  record_kinect: bool = False, ahrs: AhrsParams = AhrsParams(), detector_params: dict | None = None,
                  intrinsics: Any = None, depth_method: str = "improved", bone_lengths: dict | None = None,
                  fault_detector: Any = None, on_output: Any = None, anchor_track: bool = True,
@@ -569,4 +572,4 @@ class LiveTracker:
         return sample
 
 
-__all__ = ["FusedSample", "GivenImuFlags", "KinectRecord", "LATENCY_WINDOW", "LiveTracker", "SOURCES", "TrackerStats"]
+__all__ = ["FusedSample", "GivenImuFlags", "KINECT_FRESH", "KinectRecord", "LATENCY_WINDOW", "LiveTracker", "SOURCES", "TrackerStats"]

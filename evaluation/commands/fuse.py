@@ -174,14 +174,19 @@ def warn_if_disagreeing(traj, joints, joint: str, command: str) -> None:
               "of this session), or IMU and Kinect files from different sessions", file=sys.stderr)
 
 
+def calibrated_recordings(args: argparse.Namespace, command: str):
+    """(imu, joints, joint, Calibration) from the options: the files read and calibrated."""
+    if not args.kinect_latency >= 0:
+        raise ValueError(f"--kinect-latency: must be >= 0 s, got {args.kinect_latency}")
+    imu, joints, joint = read_recordings(args.imu, args.kinect, args.format, args.joint)
+    return imu, joints, joint, resolve_calibration(args, imu, joints, joint, command)
+
+
 def fused_inputs(args: argparse.Namespace, command: str):
     """(FusionInputs, joints, joint, Calibration) from the options: the files read and calibrated."""
     from limbtrack.evaluation.fusion_runner import recording_inputs
 
-    if not args.kinect_latency >= 0:
-        raise ValueError(f"--kinect-latency: must be >= 0 s, got {args.kinect_latency}")
-    imu, joints, joint = read_recordings(args.imu, args.kinect, args.format, args.joint)
-    cal = resolve_calibration(args, imu, joints, joint, command)
+    imu, joints, joint, cal = calibrated_recordings(args, command)
     return recording_inputs(imu, joints, cal, joint=joint, kinect_latency=args.kinect_latency), joints, joint, cal
 
 
@@ -233,7 +238,6 @@ def smoothed_track(args: argparse.Namespace):
     calibration's rotation is fitted in), put on the Kinect clock with the calibration's offset and
     rotated into the camera frame; ``source`` is ``both`` where a tracked Kinect frame came within
     the live pipeline's ``kinect_fresh`` before the sample, else ``imu``."""
-    import inspect
     from dataclasses import replace
 
     import numpy as np
@@ -242,27 +246,23 @@ def smoothed_track(args: argparse.Namespace):
     from limbtrack.evaluation.smoothers import SMOOTHED_ESTIMATORS
     from limbtrack.sensors import Trajectory
     from limbtrack.sensors.orientation import earth_frame_imu
-    from limbtrack.tracking import LiveTracker
+    from limbtrack.tracking.live_tracker import KINECT_FRESH
 
     if args.estimator not in SMOOTHED_ESTIMATORS:
         raise ValueError(f"--smooth: RTS smoothing needs a Kalman-family estimator ({', '.join(SMOOTHED_ESTIMATORS)}), "
                          f"got --estimator {args.estimator}")
     if args.rest_lookahead:
         raise ValueError("--rest-lookahead: a live-pipeline option; --smooth sees the whole recording")
-    if not args.kinect_latency >= 0:
-        raise ValueError(f"--kinect-latency: must be >= 0 s, got {args.kinect_latency}")
-    imu, joints, joint = read_recordings(args.imu, args.kinect, args.format, args.joint)
-    cal = resolve_calibration(args, imu, joints, joint, "fuse")
+    imu, joints, joint, cal = calibrated_recordings(args, "fuse")
     earth = earth_frame_imu(imu)
     shifted = replace(imu, t=np.asarray(imu.t, dtype=float) + cal.offset)
     inputs = camera_frame_inputs(replace(earth, t=shifted.t), joints, joint=joint, rotation=np.asarray(cal.rotation),
                                  kinect_latency=args.kinect_latency, recording=shifted, causal_orientation=True,
                                  gyro_bias=np.asarray(cal.gyro_bias))
     traj, _ = run_offline(args.estimator, inputs, smooth=True, **fusion_params(args, cal))
-    fresh = float(inspect.signature(LiveTracker).parameters["kinect_fresh"].default)
     fixes = inputs.t_kinect[(inputs.kinect_state != 0) & np.all(np.isfinite(inputs.kinect_pos), axis=1)]
     last = np.searchsorted(fixes, traj.t, side="right") - 1
-    near = (last >= 0) & (traj.t - fixes[np.clip(last, 0, None)] <= fresh)
+    near = (last >= 0) & (traj.t - fixes[np.clip(last, 0, None)] <= KINECT_FRESH)
     sigma = np.sqrt(np.clip(np.einsum("kii->ki", traj.cov), 0, None))
     out = Trajectory(t=traj.t, pos=traj.pos, sigma=sigma, source=np.where(near, "both", "imu"),
                      name=f"{args.estimator}-rts")

@@ -122,7 +122,7 @@ def speed_figure(result: Assessment, path: Path, panel_s: float = 60.0) -> Path:
     t0, t1 = float(seg.t[0]), float(seg.t[-1])
     n = int(min(6, max(1, np.ceil((t1 - t0) / panel_s))))
     span = (t1 - t0) / n if n > 1 else t1 - t0
-    fig = Figure(figsize=(10, 2.2 * n + 0.6))
+    fig = Figure(figsize=(10, 2.2 * n + 0.6), layout="constrained")  # room for the title and legend, no more
     axes = fig.subplots(n, 1, squeeze=False)
     for k, ax in enumerate(axes[:, 0]):
         lo, hi = t0 + k * span, t0 + (k + 1) * span
@@ -155,12 +155,10 @@ def speed_figure(result: Assessment, path: Path, panel_s: float = 60.0) -> Path:
         handles.append(Line2D([], [], marker="o", ls="", mfc="none", mec="tab:orange", mew=1.2, ms=7,
                               label="peak near samples without Kinect"))
     rows = 1 if len(handles) <= 5 else 2
-    fig.legend(handles=handles, loc="upper center", ncol=int(np.ceil(len(handles) / rows)), fontsize=8, frameon=False,
-               bbox_to_anchor=(0.5, 1.0))
+    fig.legend(handles=handles, loc="outside upper center", ncol=int(np.ceil(len(handles) / rows)), fontsize=8,
+               frameon=False)
     fig.suptitle(f"{len(seg.movements)} movement(s)" + ("" if n * span >= t1 - t0 - 1e-9 else " (first panels)"),
-                 y=0.995, fontsize=9, x=0.01, ha="left")
-    top_in = 0.4 if rows == 1 else 0.6  # inches above the panels for the title and the legend's rows
-    fig.tight_layout(rect=(0, 0, 1, 1 - top_in / fig.get_figheight()))
+                 fontsize=9, x=0.01, ha="left")
     path.parent.mkdir(parents=True, exist_ok=True)
     return save_figure(fig, path)[0]  # the figures' one rule: 300 dpi PNG, vector PDF beside it
 
@@ -195,7 +193,7 @@ def metrics_figure(result: Assessment, path: Path) -> Path:
     from matplotlib.ticker import MaxNLocator
 
     table = result.movements
-    fig = Figure(figsize=(10, 5.2))
+    fig = Figure(figsize=(10, 5.2), layout="constrained")
     axes = fig.subplots(2, 3, sharex=True)
     for ax, (name, label) in zip(axes.ravel(), PLOTTED):
         x = table.movement.to_numpy()
@@ -226,7 +224,6 @@ def metrics_figure(result: Assessment, path: Path) -> Path:
     if two_lines:
         note += "\ncircled: peak speed near samples without a Kinect measurement (peak_without_kinect)"
     fig.suptitle(f"{len(table)} movement(s); {note}", fontsize=9, x=0.01, ha="left")
-    fig.tight_layout(rect=(0, 0, 1, 0.92 if two_lines else 0.95))
     path.parent.mkdir(parents=True, exist_ok=True)
     return save_figure(fig, path)[0]  # the figures' one rule: 300 dpi PNG, vector PDF beside it
 

@@ -355,6 +355,16 @@ def test_with_a_silent_imu_a_delayed_frame_is_output_at_its_arrival():
     # velocity from 1 mm frames is good to a few mm/s, so the lag left is under 10 ms
     assert abs(lag) < 0.01
     assert all(np.all(np.linalg.eigvalsh(s.cov) > 0) for s in late)
+    # causal: the stream cut at 3 s leaves every output stamped before it as it was
+    cut = [e for e in sorted(events, key=lambda e: (e[0], e[1])) if e[0] < 3.0]
+    short = _run(_tracker(estimator="robust", kinect_latency=latency), cut)
+    before = [s for s in out if s.t < 3.0]
+    kept = [s for s in short if s.t < 3.0]
+    assert len(kept) == len(before) > 50
+    for a, b in zip(before, kept):
+        assert a.t == b.t and a.source == b.source
+        np.testing.assert_array_equal(a.position, b.position)
+        np.testing.assert_array_equal(a.cov, b.cov)
 
 
 def test_a_stream_that_starts_in_motion_removes_standard_gravity():

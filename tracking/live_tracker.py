@@ -28,6 +28,15 @@ output and the IMU sample was trusted, "imu" when only the IMU did, "kinect" for
 Kinect frames while the IMU is silent (no IMU sample for ``imu_timeout`` s beyond the stage's
 delay), "none" when neither (an untrusted IMU sample and no recent Kinect position).
 
+A gap in the IMU's stamps (over ``clock_check.MIN_GAP_S`` beyond one period, ``check_clock``): a
+loss of samples or a forward jump of the IMU's clock? ``tracking.clock_check.ClockJumpTest`` decides
+on the Kinect frames after it, the IMU distrusted meanwhile (``imu_ok`` False for estimators that
+take it); a jump found moves every later IMU sample back by it (``TrackerStats.clock_shifts``,
+``clock_shift_s``). In a replay of stamped files the moved IMU then runs that much behind the
+Kinect: the Kinect frames wait for it (the silence limit grows by the shift) and the outputs
+resume once the IMU passes the last output; the samples that would go back in time are dropped
+(``stats.imu.late``).
+
 A sensor stopping: without Kinect frames the IMU keeps predicting and the covariance grows;
 without IMU samples for ``imu_timeout`` s (beyond the IMU stage's delay) the pending IMU samples
 are flushed, the Kinect frames are fused with zero acceleration (Kalman family) or with the IMU
@@ -55,6 +64,7 @@ from limbtrack.preprocessing.imu_faults import ImuFaultDetector
 from limbtrack.sensors.calibration_file import Calibration
 from limbtrack.sensors.model import NOT_TRACKED
 
+from .clock_check import MAX_TESTED_GAP_S, MIN_GAP_S, ClockJumpTest
 from .estimator_drivers import ESTIMATORS, AlignedDriver, KinectOutput
 from .imu_stage import AhrsParams, CausalImuStage, ImuStep
 from .stream_guard import StreamCounts, StreamGuard
@@ -130,6 +140,9 @@ class TrackerStats:
     kinect_overflow: int = 0
     outputs: int = 0
     imu_silences: int = 0
+    clock_tests: int = 0
+    clock_shifts: int = 0
+    clock_shift_s: float = 0.0
     wait: deque = field(default_factory=lambda: deque(maxlen=LATENCY_WINDOW))
     compute: deque = field(default_factory=lambda: deque(maxlen=LATENCY_WINDOW))
 
@@ -158,7 +171,8 @@ class LiveTracker:
         (J, 3) positions and ``push_depth``'s pixels (a (3,) position needs none).
     fs : Hz, the IMU's nominal rate (default the calibration's).
     kinect_latency : s, capture-to-arrival delay of the Kinect (Kalman family compensates it).
-    reorder_window, clock_jump : s, of the stream guards. imu_timeout : s of IMU silence (beyond
+    reorder_window, clock_jump : s, of the stream guards. check_clock : test each IMU stamp gap
+        for a clock jump (module docstring). imu_timeout : s of IMU silence (beyond
         the stage's delay) after which Kinect frames are fused without it. kinect_fresh : s (source rule).
     max_pending_kinect : Kinect frames queued at most. record_kinect : keep every ``KinectRecord``
         (``kinect_records``; unbounded, for replays). ahrs, detector_params : the IMU stage's settings.
@@ -195,7 +209,7 @@ class LiveTracker:
                  intrinsics: Any = None, depth_method: str = "improved", bone_lengths: dict | None = None,
                  fault_detector: Any = None, on_output: Any = None, anchor_track: bool = True,
                  max_decisions: int = MAX_DECISIONS, rest_lookahead: bool = False,
-                 kinect_outputs: bool = True) -> None:
+                 kinect_outputs: bool = True, check_clock: bool = True) -> None:
         if not isinstance(calibration, Calibration):
             raise ValueError(f"calibration: expected a sensors.calibration_file.Calibration, got {type(calibration).__name__}")
         fs = calibration.fs if fs is None else fs
@@ -227,6 +241,12 @@ class LiveTracker:
         self._detector_params = dict(detector_params or {})
         self.rest_lookahead = bool(rest_lookahead)
         self.kinect_outputs = bool(kinect_outputs)
+        self.check_clock = bool(check_clock)
+        self._clock_test: ClockJumpTest | None = None
+        self._imu_shift = 0.0  # s taken off the stage's step times: the clock jumps found
+        self._imu_previous: float | None = None  # the previous accepted raw IMU time (IMU clock)
+        # tracked Kinect frames (capture time, position) of the last MAX_TESTED_GAP_S, for a clock test
+        self._recent_frames: deque[tuple[float, np.ndarray]] = deque()
         self._imu_guard = StreamGuard(reorder_window, clock_jump)
         self._kinect_guard = StreamGuard(reorder_window, clock_jump)
         self.stats = TrackerStats(imu=self._imu_guard.counts, kinect=self._kinect_guard.counts)
@@ -308,8 +328,11 @@ class LiveTracker:
         if self.kinect_outputs and self._can_fuse_at_arrival():
             # in time order after the last IMU step: fused now, each with an output at its capture time;
             # a frame captured at or before the last IMU step (its own time, or a Kinect latency) stays
-            # queued: its correction belongs to that step's past, and the next step's output carries it
-            while self._pending and self._pending[0][0] - self.kinect_latency > self._last_step.t:
+            # queued: its correction belongs to that step's past, and the next step's output carries it;
+            # after a clock jump was taken off the IMU (a replay of stamped files: the IMU then runs
+            # behind the Kinect), so does a frame captured beyond the next IMU sample's time
+            while (self._pending and self._pending[0][0] - self.kinect_latency > self._last_step.t
+                   and (not self._imu_shift or self._pending[0][0] - self.kinect_latency <= self._raw_newest + 1.5 / self.fs)):
                 tk, zk, sk, _ = self._pending.popleft()
                 out += self._kinect_frame(tk, zk, sk, without_imu=False)
                 out.append(self._output(self.driver.t, self._source(tk, self._last_step.ok), on_kinect=True))
@@ -422,14 +445,21 @@ class LiveTracker:
     def _imu_released(self, released: list) -> list[FusedSample]:
         out: list[FusedSample] = []
         for t, (acc, gyr, lin, track, rest) in released:
+            t_kinect = t + self.calibration.offset - self._imu_shift
             if self._imu_silent:
-                if t + self.calibration.offset <= self._driver_time():
+                if t_kinect <= self._driver_time():
                     self.stats.imu.late += 1
                     continue
                 self._imu_silent = False
                 self.stage = self._new_stage()
                 self._reanchor = True
-            self._raw_newest = t + self.calibration.offset
+            if self.check_clock and self._imu_previous is not None:
+                gap = t - self._imu_previous - 1.0 / self.fs
+                if MIN_GAP_S < gap <= MAX_TESTED_GAP_S:
+                    self._clock_test = ClockJumpTest(t_kinect, gap, self._recent_frames)
+                    self.stats.clock_tests += 1
+            self._imu_previous = t
+            self._raw_newest = t_kinect
             ok = self._trusted(t, acc, gyr)
             if lin is None:
                 steps = self.stage.push(t, acc, gyr, ok, track)
@@ -446,6 +476,10 @@ class LiveTracker:
     def _on_steps(self, steps: list[ImuStep]) -> list[FusedSample]:
         out: list[FusedSample] = []
         for step in steps:
+            if self._imu_shift or self._clock_test is not None:
+                step = self._retimed(step)
+                if step is None:
+                    continue
             out += self._drain_kinect(step.t, strict=True)
             self._last_step = step
             if self.driver is None:
@@ -460,6 +494,40 @@ class LiveTracker:
                 self._record(released, time.perf_counter() - start, self._raw_newest)
             out.append(self._output(step.t, self._source(step.t, step.ok)))
         return out
+
+    def _retimed(self, step: ImuStep) -> ImuStep | None:
+        """The step on the Kinect clock with the clock jumps found taken off, distrusted while a
+        clock test runs (and fed to it) while it is ``suspect``; None for a step at or before the last
+        step or Kinect frame fused (the samples a jump found moves back over those: dropped, counted late)."""
+        step = step._replace(t=step.t - self._imu_shift)
+        if self._clock_test is not None:
+            self._clock_test.add_imu(step.t, step.lin_acc)
+            if self._clock_test.suspect:
+                step = step._replace(ok=False)
+        last = max(self._last_step.t if self._last_step is not None else -np.inf, self._driver_time())
+        if step.t <= last:
+            self.stats.imu.late += 1
+            return None
+        return step
+
+    def _keep_frame(self, t_capture: float, z: np.ndarray) -> None:
+        """A tracked Kinect position kept for clock tests (the last ``MAX_TESTED_GAP_S`` + 1 s) and
+        given to the running one; its decision applied."""
+        frames = self._recent_frames
+        frames.append((t_capture, z))
+        while frames[0][0] < t_capture - MAX_TESTED_GAP_S - 1.0:
+            frames.popleft()
+        if self._clock_test is None:
+            return
+        shift = self._clock_test.add_kinect(t_capture, z)
+        if shift is None:
+            return
+        self._clock_test = None
+        if shift > 0:
+            self._imu_shift += shift
+            self._raw_newest -= shift
+            self.stats.clock_shifts += 1
+            self.stats.clock_shift_s = self._imu_shift
 
     def _drain_kinect(self, before: float, strict: bool) -> list[FusedSample]:
         """Process the queued Kinect frames with t < ``before`` (<= when not ``strict``)."""
@@ -483,6 +551,8 @@ class LiveTracker:
         self._note_decisions(tk, released if isinstance(self.driver, AlignedDriver) else ())
         if valid:
             self._last_kinect_used = tk
+            if self.check_clock:
+                self._keep_frame(tk - self.kinect_latency, z)
         now = max(self._raw_newest, tk)
         self._record(released, time.perf_counter() - start, now)
         if without_imu:  # the filter stands at the frame's capture time: the output is at its arrival
@@ -510,7 +580,7 @@ class LiveTracker:
             return []  # no IMU sample yet: the frames wait (bounded queue)
         out: list[FusedSample] = []
         if not self._imu_silent:
-            if self._pending[-1][0] <= self._raw_newest + self.imu_timeout:
+            if self._pending[-1][0] <= self._raw_newest + self.imu_timeout + self._imu_shift:
                 return out
             self._imu_silent = True
             self.stats.imu_silences += 1

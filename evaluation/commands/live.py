@@ -99,9 +99,10 @@ class Status:
         stats = self.tracker.stats
         p50, p99 = stats.latency_percentiles()
         rate = self.samples / max(time.perf_counter() - self.start, 1e-9)
-        jumps = stats.imu.clock_jumps + stats.kinect.clock_jumps
+        jumps = stats.imu.clock_jumps + stats.kinect.clock_jumps + stats.clock_shifts
+        retimed = f" (IMU moved back {stats.clock_shift_s:.3f} s)" if stats.clock_shifts else ""
         print(f"limbtrack live: {'done: ' if final else ''}{self.samples} samples, {rate:.0f} samples/s, latency p50 "
-              f"{1e3 * p50:.1f} ms p99 {1e3 * p99:.1f} ms, dropped {stats.dropped}, clock jumps {jumps}",
+              f"{1e3 * p50:.1f} ms p99 {1e3 * p99:.1f} ms, dropped {stats.dropped}, clock jumps {jumps}{retimed}",
               file=sys.stderr, flush=True)
 
 

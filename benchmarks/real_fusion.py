@@ -1,6 +1,11 @@
 """Diagnosis of fusion on real and semi-real recordings (issue 13): where the error comes from.
 
 Run:  python benchmarks/real_fusion.py [--seeds 5] [--broad-seeds 2] [--trials a9_s1_t1 ...]
+      [--utd-root DIR [--not-shipped]]
+
+``--utd-root`` reads the UTD-MHAD trials from another folder (``Inertial/``, ``Skeleton/``), e.g. the
+whole data set, and ``--not-shipped`` keeps the right-wrist trials the project does not ship: the
+same figures on recordings nothing here was tuned on.
 
 1. **Real (UTD-MHAD)**, every shipped right-wrist trial, the harness's own cases
    (``evaluation.harness_scenarios.utd_case``: two held-out 0.4 s Kinect stretches per seed, the
@@ -77,9 +82,9 @@ def at(traj: Trajectory, t: np.ndarray) -> np.ndarray:
 
 
 # -- real ------------------------------------------------------------------------------------------
-def variant_runs(case: Case, stem: str) -> dict[str, Trajectory]:
+def variant_runs(case: Case, stem: str, root: str | None = None) -> dict[str, Trajectory]:
     """robust with the offline AHRS, with the whole-trial rotation; the crude bridge."""
-    imu, joints = load_utd_mhad_trial(stem)
+    imu, joints = load_utd_mhad_trial(stem, root)
     earth = earth_frame_imu(imu)
     params = case.extras.get("robust_params", {})
     offline = replace(case.inputs, earth_to_camera=None)  # lin_acc: the offline AHRS, the case's rotation
@@ -146,7 +151,7 @@ def stretch_rows(case: Case, trajs: dict[str, Trajectory], results: dict[str, Es
     return rows
 
 
-def real_part(trials: list[str], seeds: int) -> None:
+def real_part(trials: list[str], seeds: int, root: str | None = None) -> None:
     per_trial: dict[str, dict[str, list[float]]] = {}
     stretches: list[dict] = []
     alignments: dict[str, int] = {}
@@ -154,17 +159,18 @@ def real_part(trials: list[str], seeds: int) -> None:
     for stem in trials:
         per_trial[stem] = {}
         for seed in range(seeds):
-            case = utd_case(stem, seed)
+            case = utd_case(stem, seed, root=root)
             key = case.alignment.split(" (")[0]
             alignments[key] = alignments.get(key, 0) + 1
             results = {n: run_estimator(n, case) for n in REAL_ESTIMATORS}
             trajs = {n: r.trajectory for n, r in results.items()}
-            trajs.update(variant_runs(case, stem))
+            trajs.update(variant_runs(case, stem, root))
             for name, traj in trajs.items():
                 err = paired(case, EstimatorResult(name, traj)).error
                 per_trial[stem].setdefault(name, []).append(1e3 * rms(err))
             stretches += stretch_rows(case, trajs, results)
-    print(f"## Real: UTD-MHAD, {len(trials)} right-wrist trials x {seeds} seeds ({time.time() - t0:.0f} s); "
+    where = "shipped" if root is None else f"from {root}"
+    print(f"## Real: UTD-MHAD, {len(trials)} right-wrist trials ({where}) x {seeds} seeds ({time.time() - t0:.0f} s); "
           f"rotations used: {alignments}\n")
     names = list(next(iter(per_trial.values())))
     mean = {n: np.array([np.mean(per_trial[s][n]) for s in trials]) for n in names}
@@ -194,9 +200,9 @@ def real_part(trials: list[str], seeds: int) -> None:
               f"{med('hold_mm'):.0f} | {np.mean(worse):.0%} of {len(rows)} | {rej_text} |")
 
 
-def profile_grid(trials: list[str], seeds: int, values=(2.0, 4.0, 10.0, 20.0, 40.0)) -> None:
+def profile_grid(trials: list[str], seeds: int, values=(2.0, 4.0, 10.0, 20.0, 40.0), root: str | None = None) -> None:
     """robust's median x kinect-hold per ``accel_std`` value, overall and per subject."""
-    cases = [(stem, utd_case(stem, seed)) for stem in trials for seed in range(seeds)]
+    cases = [(stem, utd_case(stem, seed, root=root)) for stem in trials for seed in range(seeds)]
     hold: dict[str, list[float]] = {}
     for stem, case in cases:
         hold.setdefault(stem, []).append(rms(paired(case, run_estimator("kinect-hold", case)).error))
@@ -217,7 +223,7 @@ def profile_grid(trials: list[str], seeds: int, values=(2.0, 4.0, 10.0, 20.0, 40
               + " | ".join(f"{v:.3f}" for v in per) + " |")
     starts = []
     for stem in trials:
-        imu, _ = load_utd_mhad_trial(stem)
+        imu, _ = load_utd_mhad_trial(stem, root)
         n = max(2, int(round(0.1 * imu.fs)))
         starts.append(float(np.linalg.norm(np.asarray(imu.acc[:n]).mean(axis=0))))
     print(f"\n|mean specific force| over each trial's first 0.1 s: {min(starts):.2f}-{max(starts):.2f} m/s² "
@@ -239,13 +245,16 @@ def broad_part(seeds: int) -> None:
     print(f"\n## Semi-real: BROAD trials {', '.join(map(str, BROAD_TRIALS))} x {seeds} seeds\n")
     print("'robust at capture' is robust's estimate at each instant from the samples captured up to it "
           "(the live output one Kinect latency, 60 ms, later): the information the Kinect frame it is "
-          "compared with has. The live output must bridge the latency on the IMU alone.\n")
+          "compared with has. The live output must bridge the latency on the IMU alone. 'robust, optical "
+          "orientation' replaces the live pipeline's AHRS by the optical orientation (it sees the truth: "
+          "``broad_case(optical_orientation=True)``), everything else alike.\n")
     print("| trial | rotation | Kinect clear-view mm | " + " | ".join(f"{n} clear x Kinect" for n in names[:3])
-          + " | robust at capture clear x Kinect | " + " | ".join(f"{n} occl. x interp" for n in names[:3]) + " |")
-    print("|---|---|---|" + "---|" * 7)
+          + " | robust at capture clear x Kinect | robust, optical orientation clear x Kinect | "
+          + " | ".join(f"{n} occl. x interp" for n in names[:3]) + " |")
+    print("|---|---|---|" + "---|" * 8)
     for number in BROAD_TRIALS:
         for alignment in ("calibration", "oracle-orientation"):
-            clear = {n: [] for n in names + ("capture",)}
+            clear = {n: [] for n in names + ("capture", "optical")}
             occl = {n: [] for n in names}
             kin, how = [], set()
             for seed in range(seeds):
@@ -259,9 +268,12 @@ def broad_part(seeds: int) -> None:
                     occl[n].append(rms(p.error[oc]) if oc.any() else np.nan)
                 p = paired(case, EstimatorResult("robust", at_capture_time(case)))
                 clear["capture"].append(rms(p.error[clear_view(case.occlusions, p.t)]))
+                optical = broad_case(number, seed, alignment=alignment, optical_orientation=True)
+                p = paired(optical, run_estimator("robust", optical))
+                clear["optical"].append(rms(p.error[clear_view(optical.occlusions, p.t)]))
             k = np.mean(kin)
             interp = np.nanmean(occl["kinect-interp"])
-            cells = ([f"{np.mean(clear[n]) / k:.2f}" for n in names[:3] + ("capture",)]
+            cells = ([f"{np.mean(clear[n]) / k:.2f}" for n in names[:3] + ("capture", "optical")]
                      + [f"{np.nanmean(occl[n]) / interp:.2f}" for n in names[:3]])
             print(f"| {number} | {alignment} ({'/'.join(sorted(how))}) | {1e3 * k:.1f} | " + " | ".join(cells) + " |")
     print(f"\n({time.time() - t0:.0f} s)")
@@ -311,13 +323,19 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=5, help="seeds per real trial (default 5)")
     parser.add_argument("--broad-seeds", type=int, default=2, help="seeds per BROAD trial (default 2)")
     parser.add_argument("--trials", nargs="+", default=None, help="UTD-MHAD stems (default every shipped right-wrist trial)")
+    parser.add_argument("--utd-root", default=None, help="a UTD-MHAD folder to read the trials from (default the shipped ones)")
+    parser.add_argument("--not-shipped", action="store_true", help="with --utd-root: only the trials the project does not ship")
     parser.add_argument("--skip-broad", action="store_true")
     parser.add_argument("--profile-grid", action="store_true", help="also the accel_std grid of the utd-mhad profile")
     args = parser.parse_args()
-    trials = args.trials or [s for s in shipped_utd_mhad_trials() if parse_stem(s)[0] in WRIST_ACTIONS]
-    real_part(trials, args.seeds)
+    if args.not_shipped and args.utd_root is None:
+        parser.error("--not-shipped: give --utd-root, the folder whose trials are compared with the shipped ones")
+    shipped = set(shipped_utd_mhad_trials())
+    trials = args.trials or [s for s in shipped_utd_mhad_trials(args.utd_root) if parse_stem(s)[0] in WRIST_ACTIONS
+                             and not (args.not_shipped and s in shipped)]
+    real_part(trials, args.seeds, args.utd_root)
     if args.profile_grid:
-        profile_grid(trials, args.seeds)
+        profile_grid(trials, args.seeds, root=args.utd_root)
     if not args.skip_broad:
         broad_part(args.broad_seeds)
 

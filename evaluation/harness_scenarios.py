@@ -43,6 +43,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
+from pathlib import Path
 from typing import Callable, Sequence
 
 import numpy as np
@@ -328,13 +329,18 @@ def _occlusions_in_moves(movement: np.ndarray, t: np.ndarray, rng: np.random.Gen
 
 
 def broad_case(number: int, seed: int, window_s: float = 30.0, occlusion_s: float = 0.7,
-               kinect: str = "v2", alignment: str = "calibration") -> Case:
+               kinect: str = "v2", alignment: str = "calibration", optical_orientation: bool = False) -> Case:
     """Semi-real case on BROAD trial ``number``: real IMU, optical truth, simulated Kinect.
 
     alignment : ``"calibration"`` (the IMU-to-Kinect calibration on the simulated stream: its
         rotation, and its offset less the simulated Kinect's latency on the IMU's times; falling
         back to the optical orientation when it is unavailable) or ``"oracle-orientation"``
-        (the optical orientation's rotation, the streams on the shared clock).
+        (the optical orientation's rotation, the streams on the shared clock). Both run the live
+        pipeline's own AHRS on the raw readings.
+    optical_orientation : a diagnosis that sees the truth: the AHRS replaced by the optical
+        orientation (the specific force rotated into the optical frame by it, gravity removed,
+        block-averaged like the readings; the raw readings still drive the rest detector), on the
+        ``alignment``'s clock.
     """
     if alignment not in ("calibration", "oracle-orientation"):
         raise ValueError(f"alignment: expected 'calibration' or 'oracle-orientation', got {alignment!r}")
@@ -378,6 +384,13 @@ def broad_case(number: int, seed: int, window_s: float = 30.0, occlusion_s: floa
         rotation, how = orientation_rotation(q_opt, np.asarray(earth.quat)), "oracle-orientation"
     inputs, tracks = _imu_tracks(earth, imu.fs, joints, rotation, kin_truth.latency, recording=imu,
                                  causal_orientation=True)
+    if optical_orientation:
+        q_full = np.stack([np.interp(t_full, t_full[qvalid], quat[qvalid, a]) for a in range(4)], axis=1)
+        q_full /= np.linalg.norm(q_full, axis=1, keepdims=True)
+        specific = np.asarray(trial.imu.acc)[win]
+        lin = _block_mean(rotate(q_full, specific) - np.array([0.0, 0.0, STANDARD_GRAVITY]), k)
+        inputs = replace(inputs, lin_acc=lin, earth_to_camera=None)
+        how += ", optical orientation"
     truth = np.where(valid[:, None], pos, np.nan)
     return Case(
         scenario=f"broad-{number}", seed=seed, group="semi-real", inputs=inputs, imu_tracks=tracks,
@@ -423,9 +436,10 @@ UTD_ROBUST_PARAMS = robust_profile("utd-mhad")
 they were chosen); each case adds its calibration's stated rotation uncertainty as ``rotation_std0``."""
 
 
-def utd_case(stem: str, seed: int, n_holdouts: int = 2) -> Case:
-    """Real case on UTD-MHAD trial ``stem``: held-out Kinect stretches are the truth."""
-    imu, joints = load_utd_mhad_trial(stem)
+def utd_case(stem: str, seed: int, n_holdouts: int = 2, root: str | Path | None = None) -> Case:
+    """Real case on UTD-MHAD trial ``stem``: held-out Kinect stretches are the truth. ``root``: a
+    UTD-MHAD folder (``Inertial/``, ``Skeleton/``; default the shipped trials), e.g. the whole data set."""
+    imu, joints = load_utd_mhad_trial(stem, root)
     earth = earth_frame_imu(imu)
     t = np.asarray(joints.t)
     stretches = holdout_stretches(t, seed, n=n_holdouts)

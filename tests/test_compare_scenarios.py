@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from scipy.ndimage import uniform_filter1d
 from scipy.spatial.transform import Rotation
 
 from limbtrack.evaluation.harness_scenarios import (
@@ -55,6 +56,24 @@ def test_semi_real_imu_rotation_agrees_with_the_optical_orientation():
     lin_a, lin_b = a.inputs.lin_acc, b.inputs.lin_acc
     cos = np.sum(lin_a * lin_b) / np.sqrt(np.sum(lin_a**2) * np.sum(lin_b**2))
     assert cos > np.cos(np.radians(5.0))
+
+
+def test_optical_orientation_case_matches_the_optical_acceleration():
+    from limbtrack.evaluation.harness_scenarios import broad_case
+
+    case = broad_case(14, 0, optical_orientation=True)
+    assert case.inputs.earth_to_camera is None and case.alignment.endswith("optical orientation")
+    # the optical orientation puts the specific force into the optical frame, gravity removed: it
+    # follows the optical positions' second derivative (both smoothed over 9 samples, 95 ms);
+    # measured 0.13 m/s² RMS on this slow trial. 0.3 m/s² is below what a 2 deg rotation error
+    # alone would leave (g sin 2 deg = 0.34 m/s² of gravity)
+    t, lin = case.inputs.t_imu, case.inputs.lin_acc
+    truth = case.truth_at(t)
+    ok = np.all(np.isfinite(truth), axis=1)
+    acc = np.gradient(np.gradient(truth[ok], t[ok], axis=0), t[ok], axis=0)
+    smooth, lin_s = (uniform_filter1d(x, 9, axis=0)[5:-5] for x in (acc, lin[ok]))
+    assert np.sqrt(np.mean(np.sum((lin_s - smooth) ** 2, axis=1))) < 0.3
+    assert np.abs(np.mean(lin[ok], axis=0)).max() < 0.1  # measured 0.014 m/s²: no gravity left in
 
 
 def test_real_case_holds_out_kinect_samples_and_scores_on_them():

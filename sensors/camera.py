@@ -193,6 +193,8 @@ def back_project(
     -------
     (N, 3) m ``[x, y, z]`` with ``x = (u - cx) z / fx``, ``y = -(v - cy) z / fy`` (y up), ``z = depth``.
     """
+    if isinstance(u, _SCALARS) and isinstance(v, _SCALARS) and isinstance(depth_m, _SCALARS):
+        return _back_project_one(float(u), float(v), float(depth_m), intrinsics)
     uu, vv, d = np.broadcast_arrays(
         np.atleast_1d(np.asarray(u, dtype=float)),
         np.atleast_1d(np.asarray(v, dtype=float)),
@@ -213,6 +215,25 @@ def back_project(
     out[:, 1] = -(vv - intrinsics.cy) * z / intrinsics.fy
     out[:, 2] = z
     return out
+
+
+_SCALARS = (float, int, np.floating, np.integer)
+
+
+def _back_project_one(u: float, v: float, d: float, intrinsics: CameraIntrinsics) -> np.ndarray:
+    """``back_project`` of one pixel, (1, 3) m: the same checks and arithmetic on Python floats
+    (each value bit-identical to the array form's), without the array form's broadcasting and
+    reductions, which cost about 20x more for one point (the live depth path lifts each joint
+    with several calls)."""
+    if not (math.isfinite(u) and math.isfinite(v)):
+        raise ValueError("back_project: u and v must be finite pixel coordinates")
+    if d < 0 or math.isnan(d):
+        raise ValueError(
+            "back_project: depth_m must be >= 0 metres (0 = hole) and not NaN; "
+            "uint16 Kinect depth is in millimetres: divide by 1000"
+        )
+    z = d if d > 0 else math.nan
+    return np.array([[(u - intrinsics.cx) * z / intrinsics.fx, -(v - intrinsics.cy) * z / intrinsics.fy, z]])
 
 
 def in_image(uv: np.ndarray, intrinsics: CameraIntrinsics) -> np.ndarray:

@@ -197,20 +197,31 @@ def depth_candidates(depth_mm: np.ndarray, u: float, v: float, params: LiftParam
     if not valid.any():
         return []
     seen = valid if measured is None else valid & measured[rows, cols]
-    order = np.argsort(window[valid], kind="stable")
-    values = window[valid][order].astype(float) / 1000.0
-    is_measured = seen[valid][order]
+    depths = window[valid]
+    order = np.argsort(depths, kind="stable")
+    values = (depths[order].astype(float) / 1000.0).tolist()  # ascending: each cluster is a sorted run
+    is_measured = seen[valid][order].tolist()
     centre = float(depth_mm[row, col]) / 1000.0
     centre_measured = centre > 0 and (measured is None or bool(measured[row, col]))
-    breaks = np.flatnonzero(np.diff(values) > params.cluster_gap) + 1
+    gap = params.cluster_gap
+    edges = [0, *(k + 1 for k in range(len(values) - 1) if values[k + 1] - values[k] > gap), len(values)]
     out = []
-    for cluster, meas in zip(np.split(values, breaks), np.split(is_measured, breaks)):
-        if cluster.size >= params.min_support:
-            n_meas = int(meas.sum())
-            use = cluster[meas] if n_meas >= params.min_support else cluster
+    for a, b in zip(edges[:-1], edges[1:]):
+        if b - a >= params.min_support:
+            cluster, meas = values[a:b], is_measured[a:b]
+            n_meas = sum(meas)
+            use = [x for x, m in zip(cluster, meas) if m] if n_meas >= params.min_support else cluster
             own = centre_measured and cluster[0] - 1e-9 <= centre <= cluster[-1] + 1e-9
-            out.append(Candidate(float(np.median(use)), bool(own), n_meas))
+            out.append(Candidate(_sorted_median(use), bool(own), n_meas))
     return out
+
+
+def _sorted_median(values: list[float]) -> float:
+    """The median of ascending ``values`` (not empty): ``np.median``'s value, the middle one or the
+    mean of the two middle ones, without its sort."""
+    n = len(values)
+    mid = n // 2
+    return values[mid] if n % 2 else (values[mid - 1] + values[mid]) / 2
 
 
 def ray_sphere_depth(u: float, v: float, centre: np.ndarray, radius: float, z_surface: float,

@@ -98,3 +98,19 @@ def test_caller_arrays_unchanged():
 def test_bad_input(call, message):
     with pytest.raises(ValueError, match=message):
         call()
+
+
+def test_one_pixel_is_lifted_as_the_array_form_lifts_it():
+    # the scalar path computes on Python floats: every value must be the array form's, bit for bit
+    rng = np.random.default_rng(7)
+    u, v = rng.uniform(0, 512, 200), rng.uniform(0, 424, 200)
+    d = np.where(rng.random(200) < 0.2, 0.0, rng.uniform(0.5, 4.5, 200))  # some holes
+    many = back_project(u, v, d, KINECT_V2_DEPTH)
+    one = np.vstack([back_project(u[i], v[i], float(d[i]), KINECT_V2_DEPTH) for i in range(200)])
+    assert one.shape == (200, 3)
+    np.testing.assert_array_equal(one, many)  # NaN rows (holes) compare equal too
+    for bad_u, bad_d, word in ((np.nan, 1.0, "finite"), (10.0, -1.0, ">= 0"), (10.0, np.nan, ">= 0")):
+        with pytest.raises(ValueError, match=word):
+            back_project(bad_u, 5.0, bad_d)
+        with pytest.raises(ValueError, match=word):
+            back_project(np.array([bad_u]), np.array([5.0]), np.array([bad_d]))

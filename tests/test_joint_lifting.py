@@ -390,3 +390,31 @@ def test_a_non_rigid_joint_still_follows_its_last_lifted_position():
 def test_limbs_of_the_wrong_shape_raise():
     with pytest.raises(ValueError, match=r"limbs: expected \(1, 3\)"):
         lift_frame(np.array([[220.0, 215.0]]), _scene(), CAM, ("WristRight",), limbs=np.zeros((2, 3)))
+
+
+def test_depth_candidates_match_the_clusters_of_a_plain_numpy_reading():
+    # reference: the patch's valid depths sorted, cut where neighbours differ by more than the
+    # cluster gap, each cluster of min_support pixels its median (of the measured pixels when
+    # min_support of them are); the candidates must carry exactly those values
+    params = LiftParams()
+    rng = np.random.default_rng(11)
+    h = params.patch // 2
+    for trial in range(40):
+        depth = np.zeros((424, 512), np.uint16)
+        u, v = 200.0 + trial, 150.0 + trial
+        patch = rng.choice([0, 1800, 1830, 2400, 2420, 3100], size=(2 * h + 1, 2 * h + 1)).astype(np.uint16)
+        patch += rng.integers(0, 15, patch.shape).astype(np.uint16) * (patch > 0)
+        depth[int(v) - h:int(v) + h + 1, int(u) - h:int(u) + h + 1] = patch
+        measured = rng.random(depth.shape) < 0.7
+        got = depth_candidates(depth, u, v, params, measured)
+        window = depth[int(v) - h:int(v) + h + 1, int(u) - h:int(u) + h + 1]
+        seen = measured[int(v) - h:int(v) + h + 1, int(u) - h:int(u) + h + 1]
+        ok = window > 0
+        order = np.argsort(window[ok], kind="stable")
+        vals, meas = window[ok][order] / 1000.0, seen[ok][order]
+        cuts = np.flatnonzero(np.diff(vals) > params.cluster_gap) + 1
+        want = []
+        for c, m in zip(np.split(vals, cuts), np.split(meas, cuts)):
+            if c.size >= params.min_support:
+                want.append((float(np.median(c[m] if m.sum() >= params.min_support else c)), int(m.sum())))
+        assert [(c.depth, c.measured) for c in got] == want

@@ -1,6 +1,7 @@
 """Live pipeline benchmark (issue 14): per-sample cost, latency, real-time factor, memory.
 
-Run:  python benchmarks/live.py [--seconds 60] [--hours 1.0] [--depth-seconds 10] [--skip-startup] [--stages]
+Run:  python benchmarks/live.py [--seconds 60] [--hours 1.0] [--depth-seconds 10] [--skip-startup] [--skip-floor]
+      [--stages]
 
 The stream is synthetic and procedural (so an hour needs no file): a wrist at rest 1 s, then a
 2 s reach of 0.3 m and back, repeated; the IMU sees gravity plus the linear acceleration plus
@@ -32,6 +33,14 @@ white noise (BMI160-like, 0.02 m/s², 0.002 rad/s), the Kinect the position plus
    time into start-up and cost per IMU sample.
 5. Memory over ``--hours`` of stream (RSS from /proc/self/statm, after 5 stream minutes and at the
    end): growth per hour of stream.
+6. The floor (``--skip-floor`` leaves it out): the least any filterpy-based pipeline can take for
+   section 4's 3-minute stream (18000 IMU samples at 100 Hz, 5400 Kinect frames at 30 Hz), each
+   in a fresh subprocess, the best of three: (a) ``python -c pass``; (b) ``import numpy; from
+   filterpy.kalman import KalmanFilter``; (c) (b) plus a bare ``KalmanFilter`` of
+   ``RobustFusion``'s state size (``dim_x``, ``dim_z=3``) doing one ``predict(u)`` per IMU sample
+   and one ``update(z)`` per Kinect frame, in time order, on the stream's samples (read from one
+   ``.npz``). Wall and CPU time, real-time factor 180 s / time, and what (c) leaves per IMU sample
+   for everything else (reading, AHRS, rest and fault detection, writing) within the 100x budget.
 
 ``--stages``: where the cost per IMU sample goes, skeleton path, 100 Hz: the replay of ``--seconds``
 of stream under ``cProfile``, each stage's inclusive time as a share of the whole (the profiler's
@@ -352,6 +361,78 @@ def startup(minutes: float = 3.0, short_s: float = 10.0) -> dict[str, float]:
     return rtf
 
 
+FLOOR_FILTER = """
+import sys
+import numpy as np
+from filterpy.kalman import KalmanFilter
+
+data = np.load(sys.argv[1])
+u, z, kinds = data["u"][:, :, None], data["z"][:, :, None], data["kinds"].tolist()  # (N, 3, 1), (M, 3, 1)
+dim_x, dt = int(sys.argv[2]), 0.01
+kf = KalmanFilter(dim_x=dim_x, dim_z=3)
+kf.F = np.eye(dim_x)
+kf.F[0:3, 3:6] = dt * np.eye(3)  # position <- velocity
+kf.B = np.zeros((dim_x, 3))
+kf.B[0:3], kf.B[3:6] = 0.5 * dt * dt * np.eye(3), dt * np.eye(3)  # position, velocity <- acceleration
+kf.H = np.zeros((3, dim_x))
+kf.H[:, 0:3] = np.eye(3)
+kf.Q, kf.R, kf.P = 1e-6 * np.eye(dim_x), 0.006 ** 2 * np.eye(3), 0.01 * np.eye(dim_x)
+kf.x = np.zeros((dim_x, 1))
+kf.x[0:3] = z[0]
+i = j = 0
+for kind in kinds:
+    if kind == 0:
+        kf.predict(u=u[i])
+        i += 1
+    else:
+        kf.update(z[j])
+        j += 1
+assert i == u.shape[0] and j == z.shape[0] and np.all(np.isfinite(kf.x))
+"""
+"""Floor run (c): a bare filterpy ``KalmanFilter`` over the stream; argv: the ``.npz`` (u (N, 3) m/s²,
+z (M, 3) m, kinds (N + M,) 0 IMU / 1 Kinect in time order) and dim_x."""
+
+
+def floor(minutes: float = 3.0, repeats: int = 3) -> dict[str, tuple[float, float]]:
+    """Section 6: (wall s, CPU s) of the floor runs (a), (b), (c), each the best of ``repeats`` fresh
+    subprocesses (module docstring); prints them with the real-time factors and what is left."""
+    from limbtrack.estimators import RobustFusion
+
+    seconds = 60.0 * minutes
+    dim_x = RobustFusion(dt=0.01, x0=P0).dim_x
+    evs = events(0.0, seconds, 100.0, 30.0, np.random.default_rng(4))
+    kinds = np.array([e[1] for e in evs], dtype=np.int8)
+    u = np.array([e[2] for e in evs if e[1] == 0]) - [0.0, 0.0, G]
+    z = np.array([e[2] for e in evs if e[1] == 1])
+    print(f"\n### 6. Floor: a bare filterpy KalmanFilter over the {minutes:g}-minute stream ({u.shape[0]} IMU samples, "
+          f"{z.shape[0]} Kinect frames), fresh subprocess each, best of {repeats}")
+    with tempfile.TemporaryDirectory() as d:
+        data = Path(d) / "stream.npz"
+        np.savez(data, u=u, z=z, kinds=kinds)
+        runs = {
+            "(a) python -c pass": [sys.executable, "-c", "pass"],
+            "(b) import numpy; from filterpy.kalman import KalmanFilter":
+                [sys.executable, "-c", "import numpy; from filterpy.kalman import KalmanFilter"],
+            f"(c) (b) + KalmanFilter(dim_x={dim_x}, dim_z=3): {u.shape[0]} predict(u), {z.shape[0]} update(z)":
+                [sys.executable, "-c", FLOOR_FILTER, str(data), str(dim_x)],
+        }
+        times = {}
+        for label, cmd in runs.items():
+            best = [timed_run(cmd) for _ in range(repeats)]
+            times[label] = (min(b[0] for b in best), min(b[1] for b in best))
+    print(f"{'run':<78}{'wall s':>8}{'CPU s':>8}{'RTF wall':>10}{'RTF CPU':>9}")
+    for label, (wall, cpu) in times.items():
+        print(f"{label:<78}{wall:>8.2f}{cpu:>8.2f}{seconds / wall:>9.0f}x{seconds / cpu:>8.0f}x")
+    (wall_b, cpu_b), (wall_c, cpu_c) = list(times.values())[1:]
+    n = u.shape[0]
+    budget = seconds / 100.0
+    print(f"the filter's own share ((c) - (b)): {1e6 * (cpu_c - cpu_b) / n:.1f} µs CPU per IMU sample with its Kinect "
+          f"share; left for everything else (reading, AHRS, rest and fault detection, writing) within the 100x "
+          f"budget ({budget:.1f} s): {1e6 * (budget - wall_c) / n:.1f} µs per IMU sample (wall), "
+          f"{1e6 * (budget - cpu_c) / n:.1f} µs (CPU)")
+    return times
+
+
 def rss_mb() -> float:
     with open("/proc/self/statm") as f:
         return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
@@ -385,6 +466,7 @@ def main() -> None:
     ap.add_argument("--depth-seconds", type=float, default=10.0)
     ap.add_argument("--hours", type=float, default=1.0, help="stream hours for the memory figure (>= 0.1)")
     ap.add_argument("--skip-startup", action="store_true")
+    ap.add_argument("--skip-floor", action="store_true", help="leave out section 6 (the filterpy floor)")
     ap.add_argument("--stages", action="store_true", help="also profile where the cost per IMU sample goes")
     args = ap.parse_args()
     print(f"load average at the start (1, 5, 15 min): {', '.join(f'{v:.2f}' for v in os.getloadavg())} "
@@ -397,6 +479,7 @@ def main() -> None:
     p99_depth = depth_path(args.depth_seconds)
     rtf = None if args.skip_startup else startup()
     growth = memory(max(args.hours, 0.1))
+    floor_times = None if args.skip_floor else floor()
     print(f"\nload average at the end (1, 5, 15 min): {', '.join(f'{v:.2f}' for v in os.getloadavg())}")
     print("\n### Targets")
     print(f"Kinect -> output p99, skeleton, default (kinect_outputs): {1e3 * p99_eager:.3f} ms (target <= 2 ms: "
@@ -409,6 +492,10 @@ def main() -> None:
             print(f"replay real-time factor incl. start-up, 3-minute recording, {estimator}: {value:.0f}x "
                   f"(target >= 100x: {'met' if value >= 100 else 'NOT met'})")
     print(f"memory growth {growth:+.2f} MB/h (target < 1 MB/h: {'met' if growth < 1.0 else 'NOT met'})")
+    if floor_times is not None:
+        wall_c, cpu_c = list(floor_times.values())[-1]
+        print(f"floor (a bare filterpy KalmanFilter over the 3-minute stream, start-up included): {wall_c:.2f} s wall "
+              f"({180.0 / wall_c:.0f}x), {cpu_c:.2f} s CPU ({180.0 / cpu_c:.0f}x)")
 
 
 if __name__ == "__main__":

@@ -40,7 +40,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.signal import butter
 
 FAULT_REASONS = ("ok", "saturation", "shock", "vibration", "gap", "non-finite", "hold")
 """Codes of ``ImuFaultDetector.reason`` / ``imu_fault_reasons``: the first test that failed
@@ -106,6 +105,8 @@ class ImuFaultDetector:
         self.gyr_limit = None if gyr_range is None else float(gyr_range) * (1.0 - clip_tolerance)
         self.shock_acc, self.vibration_rms = float(shock_acc), float(vibration_rms)
         self.cutoff_hz = min(float(motion_band_hz), 0.4 * self.fs)
+        from scipy.signal import butter  # here, not at module level: importing scipy.signal takes ~0.1 s
+
         b, a = butter(2, self.cutoff_hz / (0.5 * self.fs), btype="highpass")
         self._b, self._a = b.tolist(), a.tolist()
         self._alpha = 1.0 - math.exp(-1.0 / (vibration_window_s * self.fs))
@@ -117,36 +118,40 @@ class ImuFaultDetector:
         self.highpass_norm = math.nan
         self.vibration_level = 0.0
         self._t_last = -math.inf
-        self._z1 = self._z2 = None  # biquad state (direct form II transposed), (3,) each
+        self._z1 = self._z2 = None  # biquad state (direct form II transposed), [x, y, z] each
         self._hold = 0
         self.ring_samples = int(math.ceil(self.RING_S * self.fs))
         self._ringing = 0
 
-    def _restart(self, acc: np.ndarray) -> None:
-        """High-pass state in steady state for a constant input ``acc`` (output 0)."""
-        b0, b1, b2 = self._b
-        self._z2 = b2 * acc
-        self._z1 = (b1 + b2) * acc
+    def _restart(self, acc: list[float]) -> None:
+        """High-pass state in steady state for a constant input ``acc`` [x, y, z] m/s² (output 0)."""
+        _, b1, b2 = self._b
+        b12 = b1 + b2
+        self._z2 = [b2 * a for a in acc]
+        self._z1 = [b12 * a for a in acc]
 
-    def _highpass(self, acc: np.ndarray) -> np.ndarray:
+    def _highpass(self, acc: list[float]) -> list[float]:
+        """One biquad step (direct form II transposed) per axis: [x, y, z] m/s² in, high-passed out."""
         b0, b1, b2 = self._b
         _, a1, a2 = self._a
-        y = b0 * acc + self._z1
-        self._z1 = b1 * acc - a1 * y + self._z2
-        self._z2 = b2 * acc - a2 * y
+        z1, z2 = self._z1, self._z2
+        y = [b0 * a + z for a, z in zip(acc, z1)]
+        self._z1 = [b1 * a - a1 * v + z for a, v, z in zip(acc, y, z2)]
+        self._z2 = [b2 * a - a2 * v for a, v in zip(acc, y)]
         return y
 
     def push(self, t: float, acc: np.ndarray, gyr: np.ndarray) -> bool:
         """Judge the sample at ``t`` (s) with ``acc`` (3,) m/s² and ``gyr`` (3,) rad/s; True = trusted.
 
-        The caller's arrays are read, never kept or modified.
+        The caller's arrays are read, never kept or modified. The arithmetic runs per axis on
+        Python floats, in the order of numpy's elementwise operations on (3,) arrays (each value
+        bit-identical to them; the squared norm summed x, y, z in turn, as ``hp @ hp``).
         """
-        acc = np.array(acc, dtype=float).reshape(3)
-        gyr = np.array(gyr, dtype=float).reshape(3)
+        a = np.asarray(acc, dtype=float).reshape(3).tolist()
+        w = np.asarray(gyr, dtype=float).reshape(3).tolist()
         t = float(t)
         reason = "ok"
-        finite = math.isfinite(t) and bool(np.all(np.isfinite(acc))) and bool(np.all(np.isfinite(gyr)))
-        if not finite:
+        if not (math.isfinite(t) and all(map(math.isfinite, a)) and all(map(math.isfinite, w))):
             reason = "non-finite"
             self.highpass_norm = math.nan
         else:
@@ -154,10 +159,10 @@ class ImuFaultDetector:
             if self._z1 is None or not (0.0 < dt <= self.max_dt):
                 if self._z1 is not None:  # not the first sample: a gap, a repeat or a jump back
                     reason = "gap"
-                self._restart(acc)
+                self._restart(a)
             self._t_last = t
-            hp = self._highpass(acc)
-            norm = math.sqrt(float(hp @ hp))
+            h0, h1, h2 = self._highpass(a)
+            norm = math.sqrt(h0 * h0 + h1 * h1 + h2 * h2)
             self.highpass_norm = norm
             shock = norm > self.shock_acc
             if shock:
@@ -167,8 +172,8 @@ class ImuFaultDetector:
             else:
                 self.vibration_level = math.sqrt((1.0 - self._alpha) * self.vibration_level**2 + self._alpha * norm * norm)
             if reason == "ok":
-                if (self.acc_limit is not None and float(np.max(np.abs(acc))) >= self.acc_limit) or (
-                        self.gyr_limit is not None and float(np.max(np.abs(gyr))) >= self.gyr_limit):
+                if (self.acc_limit is not None and max(map(abs, a)) >= self.acc_limit) or (
+                        self.gyr_limit is not None and max(map(abs, w)) >= self.gyr_limit):
                     reason = "saturation"
                 elif shock:
                     reason = "shock"

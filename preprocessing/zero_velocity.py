@@ -49,6 +49,11 @@ import math
 
 import numpy as np
 
+try:  # np.einsum's compiled kernel: np.einsum without ``optimize`` calls it with the same operands
+    from numpy._core.multiarray import c_einsum as _einsum
+except ImportError:  # pragma: no cover - a numpy without it: the public function, the same sums
+    _einsum = np.einsum
+
 STANDARD_GRAVITY = 9.80665
 """m/s², g of ``shoe_statistic`` when none is given, and ``estimate_rest_reference``'s fallback."""
 
@@ -211,11 +216,13 @@ class HysteresisState:
              enter: float, leave: float, recover_len: float, recover_after: float, recover_rotation: float) -> bool:
         """One sample: window sums ``s1`` (3,) m/s², ``s2`` m²/s⁴, ``g2`` rad²/s², ``count``; the
         sample's bias-corrected rate (3,) rad/s; ``dt`` s since the previous sample; the settings
-        of ``hysteresis_settings``. Returns rest."""
+        of ``hysteresis_settings``. Returns rest. (The state is read into locals once and written
+        back once; the arithmetic is the kernel's, operation for operation.)"""
         s10, s11, s12 = float(s1[0]), float(s1[1]), float(s1[2])
-        if self.ref_count == 0.0:  # no reference yet: the window's own mean (the test is then SHOE's)
+        rest, ref_count = self.rest, self.ref_count
+        if ref_count == 0.0:  # no reference yet: the window's own mean (the test is then SHOE's)
             u0, u1, u2 = s10 / count, s11 / count, s12 / count
-        elif self.rest == 0.0:  # in motion: carry the reference with the gyroscope, du/dt = -ω × u
+        elif rest == 0.0:  # in motion: carry the reference with the gyroscope, du/dt = -ω × u
             u0, u1, u2 = self.u0, self.u1, self.u2
             w0, w1, w2 = float(rate[0]), float(rate[1]), float(rate[2])
             size = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
@@ -237,25 +244,25 @@ class HysteresisState:
         shoe = ((s2 - norm_s1_sq / count) / sig_a2 + gyro_term) / count
         uu = u0 * u0 + u1 * u1 + u2 * u2
         ref = ((s2 - 2.0 * (u0 * s10 + u1 * s11 + u2 * s12) + count * uu) / sig_a2 + gyro_term) / count
-        self.quiet_run = self.quiet_run + 1.0 if shoe < enter else 0.0
-        self.motion_run = 0.0 if self.rest == 1.0 else self.motion_run + 1.0
-        if self.rest == 1.0:
+        quiet_run = self.quiet_run = self.quiet_run + 1.0 if shoe < enter else 0.0
+        motion_run = self.motion_run = 0.0 if rest == 1.0 else self.motion_run + 1.0
+        if rest == 1.0:
             if ref >= leave:
-                self.rest = 0.0
-        elif ref < enter or (self.quiet_run >= recover_len
-                             and (self.motion_run >= recover_after or self.rotation >= recover_rotation)):
-            self.rest = 1.0
-            self.ref_count = 0.0
+                rest = self.rest = 0.0
+        elif ref < enter or (quiet_run >= recover_len
+                             and (motion_run >= recover_after or self.rotation >= recover_rotation)):
+            rest = self.rest = 1.0
+            ref_count = 0.0
             self.rotation = 0.0
             self.r0 = self.r1 = self.r2 = 0.0
-        if self.rest == 1.0:  # the reference is the mean specific force over this rest
-            self.ref_count += 1.0
-            self.r0 += s10 / count
-            self.r1 += s11 / count
-            self.r2 += s12 / count
-            u0, u1, u2 = self.r0 / self.ref_count, self.r1 / self.ref_count, self.r2 / self.ref_count
+        if rest == 1.0:  # the reference is the mean specific force over this rest
+            ref_count += 1.0
+            r0, r1, r2 = self.r0 + s10 / count, self.r1 + s11 / count, self.r2 + s12 / count
+            self.r0, self.r1, self.r2 = r0, r1, r2
+            u0, u1, u2 = r0 / ref_count, r1 / ref_count, r2 / ref_count
+        self.ref_count = ref_count
         self.u0, self.u1, self.u2 = u0, u1, u2
-        return self.rest == 1.0
+        return rest == 1.0
 
     def as_array(self) -> np.ndarray:
         """(11,) the state in the kernel's layout: [rest, quiet_run, ref_count, u (3), ref_sum (3),
@@ -360,22 +367,22 @@ def _init_settings(detector: "ZeroVelocityDetector | ZeroLagRestDetector", fs: f
     detector.gyro_bias = np.zeros(3) if gyro_bias is None else np.asarray(gyro_bias, dtype=float).copy()
 
 
-def _buffer_sample(detector: "ZeroVelocityDetector | ZeroLagRestDetector", acc: np.ndarray, gyr: np.ndarray) -> np.ndarray:
+def _buffer_sample(detector: "ZeroVelocityDetector | ZeroLagRestDetector", acc: np.ndarray, gyr: np.ndarray) -> list[float]:
     """Check one sample ((3,) m/s², (3,) rad/s, finite) and write it into a streaming detector's
     ring of the last W samples (each at i and i + W, so the window is one contiguous slice);
-    returns its bias-corrected angular rate (3,) rad/s."""
+    returns its bias-corrected angular rate [x, y, z] rad/s (each axis ``gyr - gyro_bias``'s value)."""
     acc = np.asarray(acc, dtype=float)
     gyr = np.asarray(gyr, dtype=float)
     if acc.shape != (3,) or gyr.shape != (3,):
         raise ValueError(f"acc, gyr: expected one sample of shape (3,) each, got {acc.shape} and {gyr.shape}")
     if not all(map(math.isfinite, acc.tolist() + gyr.tolist())):  # cheaper than np.isfinite + all for 6 values
         raise ValueError("acc, gyr: NaN or inf sample; drop or interpolate it first")
-    slot = detector._received % detector._w
-    rate = gyr - detector.gyro_bias
-    detector._acc_ring[slot] = detector._acc_ring[slot + detector._w] = acc
-    detector._rate_ring[slot] = detector._rate_ring[slot + detector._w] = rate
+    w, slot = detector._w, detector._received % detector._w
+    detector._acc_ring[slot] = detector._acc_ring[slot + w] = acc
+    rate = np.subtract(gyr, detector.gyro_bias, out=detector._rate_ring[slot])  # written in place, then copied
+    detector._rate_ring[slot + w] = rate
     detector._received += 1
-    return rate
+    return rate.tolist()
 
 
 class ZeroVelocityDetector:
@@ -437,7 +444,7 @@ class ZeroVelocityDetector:
         acc_window, rate_window = self._window()
         a = acc_window[lo:]
         w = rate_window[lo:]
-        rest = self._state.step(np.add.reduce(a, 0), float(np.einsum("ij,ij->", a, a)), float(np.einsum("ij,ij->", w, w)),
+        rest = self._state.step(np.add.reduce(a, 0), float(_einsum("ij,ij->", a, a)), float(_einsum("ij,ij->", w, w)),
                                 float(a.shape[0]), rate_window[centre], 1.0 / self.fs, *self._settings)
         self._stage1(bool(rest))
 
@@ -569,6 +576,7 @@ class ZeroLagRestDetector:
         self._w = 2 * self.params.half_window(fs) + 1
         self._m1, self._m2, _ = self.params.run_lengths(fs)
         self._settings = hysteresis_settings(fs, self.params)
+        self._dt = 1.0 / self.fs
         # the last W samples, each written twice (at i and i + W of a 2W ring): one contiguous slice
         self._acc_ring = np.zeros((2 * self._w, 3))
         self._rate_ring = np.zeros((2 * self._w, 3))
@@ -584,9 +592,10 @@ class ZeroLagRestDetector:
         end = (self._received - 1) % self._w + 1 + self._w
         a = self._acc_ring[end - size:end]
         w = self._rate_ring[end - size:end]
-        # np.add.reduce: ndarray.sum's reduction without its Python wrapper (the same sums)
-        quiet = self._state.step(np.add.reduce(a, 0), float(np.einsum("ij,ij->", a, a)),
-                                 float(np.einsum("ij,ij->", w, w)), float(size), rate, 1.0 / self.fs, *self._settings)
+        # np.add.reduce and _einsum: ndarray.sum's and np.einsum's kernels without their Python wrappers
+        # (the same sums)
+        quiet = self._state.step(np.add.reduce(a, 0), float(_einsum("ij,ij->", a, a)),
+                                 float(_einsum("ij,ij->", w, w)), float(size), rate, self._dt, *self._settings)
         if quiet:
             self._quiet_run = self._quiet_run + 1 if self._gap < max(self._m1, 1) else 1
             self._gap = 0

@@ -83,8 +83,18 @@ class KalmanDriver:
     def imu(self, step: ImuStep) -> None:
         """Predict to the step's time; a zero-velocity update at a rest."""
         a = step.lin_acc
-        u = a if self.u_last is None else 0.5 * (self.u_last + a)
-        self._advance(step.t, u, step.ok)
+        if self.u_last is None:
+            u = a
+        else:
+            u = self.u_last + a  # a new array: halved in place (the values of 0.5 * (u_last + a))
+            u *= 0.5
+        dt = step.t - self.t  # ``_advance``, written out: one call fewer per IMU sample
+        if dt > 0:
+            if self.takes_imu_ok:
+                self.estimator.predict(u=u, dt=dt, imu_ok=step.ok)
+            else:
+                self.estimator.predict(u=u, dt=dt)
+            self.t = step.t
         if step.rest and self.zero_velocity:
             self.estimator.update_zero_velocity()
         self.u_last = a

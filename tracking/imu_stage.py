@@ -177,13 +177,18 @@ class CausalImuStage:
         return out
 
     def _push(self, t, acc, gyr, lin_acc, ok, track=None) -> list[ImuStep]:
-        self._check_mode("raw" if lin_acc is None else "linear")
-        acc = np.array(acc, dtype=float)
-        gyr = np.array(gyr, dtype=float)
+        mode = "raw" if lin_acc is None else "linear"
+        if mode != self._mode_in:
+            self._check_mode(mode)
         if self.delay == 0 and not self._pending and not self._decided and (self._ahrs is not None or lin_acc is not None):
             # the zero-lag detector past the start-up: the sample is decided and processed at once
-            # (what the queues below do for it, without them)
+            # (what the queues below do for it, without them); nothing keeps the arrays, so the
+            # caller's are read in place (a copy only to make them contiguous float ones)
+            acc = np.ascontiguousarray(acc, dtype=float)
+            gyr = np.ascontiguousarray(gyr, dtype=float)
             return [self._process(float(t), acc, gyr, lin_acc, bool(ok), track, self.detector.update(acc, gyr))]
+        acc = np.array(acc, dtype=float)  # copies: the queues keep them
+        gyr = np.array(gyr, dtype=float)
         self._pending.append((float(t), acc, gyr, lin_acc, bool(ok), track))
         decision = self.detector.update(acc, gyr)
         if decision is not None:
@@ -202,7 +207,7 @@ class CausalImuStage:
         R = self.rotation
         track = R @ self._integrator.step(t, lin_acc, rest) if given_track is None else np.array(given_track, dtype=float)
         self._t_prev = t
-        return ImuStep(t=t + self.offset, lin_acc=R @ lin_acc, rest=bool(rest), track=track, ok=ok)
+        return ImuStep(t + self.offset, R @ lin_acc, bool(rest), track, ok)  # positional: the cheapest call
 
     def _orientation_step(self, t: float, acc: np.ndarray, gyr: np.ndarray, rest: bool) -> np.ndarray:
         """AHRS update for one decided sample ((3,) m/s², (3,) rad/s); returns the earth-frame linear
@@ -232,17 +237,21 @@ class CausalImuStage:
             if self._motion_start is None:
                 self._motion_start = t
             mode = "pull" if t - self._motion_start > self.ahrs_params.gyro_only_max else "gyro"
+        ahrs = self._ahrs
         if mode != self._mode and mode != "gyro":
-            self._ahrs.set_settings(self._settings[mode])
+            ahrs.set_settings(self._settings[mode])
         self._mode = mode
-        dt = 1.0 / self.fs if self._t_prev is None else t - self._t_prev
+        fs = self.fs
+        dt = 1.0 / fs if self._t_prev is None else t - self._t_prev
         # set at every sample, even when unchanged: imufusion's set_sample_period is not idempotent
         # (skipping repeated calls changed the BROAD-16 replay's output)
-        self._ahrs.set_sample_period(float(dt) if abs(dt * self.fs - 1.0) > 0.01 else 1.0 / self.fs)
+        ahrs.set_sample_period(float(dt) if abs(dt * fs - 1.0) > 0.01 else 1.0 / fs)
         g = self._gravity
         feedback = (a[0] / g, a[1] / g, a[2] / g) if mode != "gyro" else (0.0, 0.0, 0.0)
-        self._ahrs.update_no_magnetometer([(x - b) * DEGREES_PER_RADIAN for x, b in zip(w, self._bias)], feedback)
-        x, y, z = rotate_xyz(self._ahrs.get_quaternion().tolist(), a)
+        b0, b1, b2 = self._bias
+        ahrs.update_no_magnetometer([(w[0] - b0) * DEGREES_PER_RADIAN, (w[1] - b1) * DEGREES_PER_RADIAN,
+                                     (w[2] - b2) * DEGREES_PER_RADIAN], feedback)
+        x, y, z = rotate_xyz(ahrs.get_quaternion().tolist(), a)
         return np.array([x, y, z - g])  # minus g·UP: UP is the z axis
 
     def _start_ahrs(self, acc: np.ndarray) -> None:

@@ -90,6 +90,13 @@ class StreamGuard:
         except (TypeError, ValueError):
             t = math.nan
         c = self.counts
+        newest = self._newest
+        if (finite and newest < t < math.inf and not self._held and self.reorder_window == 0.0
+                and (t - newest <= self.clock_jump or newest == -math.inf)):
+            # the common case, in order and no jump: what the checks below conclude for it, without them
+            self._newest = self._released = t
+            c.accepted += 1
+            return [(t, payload)]
         if not (math.isfinite(t) and finite):
             c.nonfinite += 1
             return []

@@ -75,6 +75,18 @@ LOST_STOP_AFTER = 1.0
 """s after a signal: if the block is still running, its ``Interrupted`` was lost and it is sent again."""
 
 
+_BLOCKS: list[dict] = []
+"""The running ``interrupt_signals`` blocks' states (innermost last)."""
+
+
+def stop_received(stop: BaseException) -> None:
+    """Called by clean-up code that caught ``stop``: when it is the running block's ``Interrupted``,
+    the stop is known not to be lost, and ``LOST_STOP_AFTER`` no longer resends the signal, so a
+    clean-up that takes longer (a figure saved to PNG and PDF under load) is not cut short."""
+    if isinstance(stop, Interrupted) and _BLOCKS:
+        _BLOCKS[-1]["received"] = True
+
+
 @contextmanager
 def interrupt_signals() -> Iterator[None]:
     """Within the block, SIGINT and SIGTERM raise ``Interrupted`` in the main thread, once.
@@ -90,7 +102,8 @@ def interrupt_signals() -> Iterator[None]:
     has the signal sent again from a helper thread, so that it is handled at the main thread's
     next Python step and the stop is not lost. C code may also clear the exception without a
     word; so ``LOST_STOP_AFTER`` s after a signal, if the block has not ended, the signal is sent
-    once more (a stop whose clean-up is still running is cut short then, not lost).
+    once more (a stop whose clean-up is still running is cut short then, not lost), unless the
+    clean-up has said it holds the stop (``stop_received``): then it runs to its end.
     """
     if threading.current_thread() is not threading.main_thread():  # signals reach the main thread only
         yield
@@ -98,10 +111,10 @@ def interrupt_signals() -> Iterator[None]:
     watched = (signal.SIGINT, signal.SIGTERM)
     previous = {s: signal.getsignal(s) for s in watched}
     previous_hook = sys.unraisablehook
-    state = {"signum": None, "delivered": False, "ended": False, "watchdog": None}
+    state = {"signum": None, "delivered": False, "ended": False, "watchdog": None, "received": False}
 
     def resend_if_lost() -> None:
-        if not state["ended"]:
+        if not state["ended"] and not state["received"]:
             state["delivered"] = False
             os.kill(os.getpid(), state["signum"])
 
@@ -128,9 +141,11 @@ def interrupt_signals() -> Iterator[None]:
     for s in watched:
         signal.signal(s, stop)
     sys.unraisablehook = swallowed
+    _BLOCKS.append(state)
     try:
         yield
     finally:
+        _BLOCKS.remove(state)
         state["ended"] = True
         if state["watchdog"] is not None:
             state["watchdog"].cancel()

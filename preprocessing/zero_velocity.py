@@ -49,11 +49,6 @@ import math
 
 import numpy as np
 
-try:  # np.einsum's compiled kernel: np.einsum without ``optimize`` calls it with the same operands
-    from numpy._core.multiarray import c_einsum as _einsum
-except ImportError:  # pragma: no cover - a numpy without it: the public function, the same sums
-    _einsum = np.einsum
-
 STANDARD_GRAVITY = 9.80665
 """m/s², g of ``shoe_statistic`` when none is given, and ``estimate_rest_reference``'s fallback."""
 
@@ -444,7 +439,7 @@ class ZeroVelocityDetector:
         acc_window, rate_window = self._window()
         a = acc_window[lo:]
         w = rate_window[lo:]
-        rest = self._state.step(np.add.reduce(a, 0), float(_einsum("ij,ij->", a, a)), float(_einsum("ij,ij->", w, w)),
+        rest = self._state.step(np.add.reduce(a, 0), float(np.einsum("ij,ij->", a, a)), float(np.einsum("ij,ij->", w, w)),
                                 float(a.shape[0]), rate_window[centre], 1.0 / self.fs, *self._settings)
         self._stage1(bool(rest))
 
@@ -592,10 +587,10 @@ class ZeroLagRestDetector:
         end = (self._received - 1) % self._w + 1 + self._w
         a = self._acc_ring[end - size:end]
         w = self._rate_ring[end - size:end]
-        # np.add.reduce and _einsum: ndarray.sum's and np.einsum's kernels without their Python wrappers
+        # np.add.reduce: ndarray.sum's kernel without its Python wrapper
         # (the same sums)
-        quiet = self._state.step(np.add.reduce(a, 0), float(_einsum("ij,ij->", a, a)),
-                                 float(_einsum("ij,ij->", w, w)), float(size), rate, self._dt, *self._settings)
+        quiet = self._state.step(np.add.reduce(a, 0), float(np.einsum("ij,ij->", a, a)),
+                                 float(np.einsum("ij,ij->", w, w)), float(size), rate, self._dt, *self._settings)
         if quiet:
             self._quiet_run = self._quiet_run + 1 if self._gap < max(self._m1, 1) else 1
             self._gap = 0

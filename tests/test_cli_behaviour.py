@@ -232,3 +232,28 @@ def test_a_stop_whose_interrupt_is_swallowed_is_sent_again():
                 time.sleep(0.01)
     assert swallowed == 1
     assert LOST_STOP_AFTER <= time.monotonic() - start < LOST_STOP_AFTER + 1.0
+
+
+def test_a_clean_up_that_holds_the_stop_is_not_cut_short():
+    """Clean-up code that says it caught the stop (``stop_received``) runs past LOST_STOP_AFTER
+    without the signal coming again (``limbtrack live`` saving its plot to PNG and PDF under load)."""
+    import os
+    import signal
+    import time
+
+    from limbtrack.evaluation.cli_io import LOST_STOP_AFTER, Interrupted, interrupt_signals, stop_received
+
+    cleaned = False
+    with pytest.raises(Interrupted):
+        with interrupt_signals():
+            try:
+                os.kill(os.getpid(), signal.SIGINT)
+                time.sleep(0.5)
+            except BaseException as stop:
+                stop_received(stop)
+                end = time.monotonic() + LOST_STOP_AFTER + 0.5
+                while time.monotonic() < end:  # a clean-up longer than the watchdog's delay
+                    time.sleep(0.01)
+                cleaned = True
+                raise
+    assert cleaned

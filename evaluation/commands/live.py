@@ -34,6 +34,7 @@ import sys
 import time
 from pathlib import Path
 
+from ..cli_io import stop_received
 from .fuse import add_fusion_arguments, fusion_params, resolve_calibration
 from .recordings import FORMATS, RECORDING_FORMATS, pick_joint, read_recordings
 
@@ -290,7 +291,8 @@ def run(args: argparse.Namespace) -> int:
                           tracker_params={"reorder_window": args.reorder_window, "rest_lookahead": args.rest_lookahead,
                                           "kinect_outputs": not args.imu_rate_only},
                           observe=lambda tracker: setattr(status, "tracker", tracker), **params)
-    except BaseException:
+    except BaseException as stop:
+        stop_received(stop)  # the clean-up below (a plot saved to PNG and PDF) runs to its end
         for s in sinks:
             s.close()  # the pipeline was flushed into them: complete files of what was released
         status.print(final=True)

@@ -8,8 +8,9 @@ with the time-offset estimate, the depth repair).
 from __future__ import annotations
 
 import importlib
-import sys
 from typing import TYPE_CHECKING
+
+from limbtrack.lazy_exports import export_dir, export_loader, export_owners
 
 if __name__ != "limbtrack.preprocessing":  # the folder imported as a top-level package, e.g. from the repo root
     raise ImportError("this folder is the package limbtrack.preprocessing: import it as 'limbtrack.preprocessing' "
@@ -26,7 +27,7 @@ _EXPORTS = {
 }
 """Module of this package -> the names it exports here."""
 
-_OWNER = {name: module for module, names in _EXPORTS.items() for name in names}
+_OWNER = export_owners(_EXPORTS)
 """Exported name -> the module of this package that defines it."""
 
 if TYPE_CHECKING:  # the same names for static readers (type checkers, the API reference's griffe)
@@ -61,13 +62,8 @@ def __getattr__(name: str):
     """
     if name == "imu_trajectory":
         return importlib.import_module("limbtrack").imu_trajectory
-    module = _OWNER.get(name)
-    if module is None:
-        raise AttributeError(f"module 'limbtrack.preprocessing' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    setattr(sys.modules[__name__], name, value)
-    return value
+    return _load(name)
 
 
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+_load = export_loader(__name__, _OWNER)
+__dir__ = export_dir(__name__, __all__)

@@ -7,10 +7,11 @@ simulators, the loaders with scipy.io, the calibration).
 
 from __future__ import annotations
 
-import importlib
 import sys
 import types
 from typing import TYPE_CHECKING
+
+from limbtrack.lazy_exports import export_dir, export_loader, export_owners
 
 if __name__ != "limbtrack.sensors":  # the folder imported as a top-level package, e.g. from the repo root
     raise ImportError("this folder is the package limbtrack.sensors: import it as 'limbtrack.sensors' "
@@ -141,22 +142,12 @@ __all__ = [
 ]
 
 
-_OWNER = {name: module for module, names in _EXPORTS.items() for name in names}
+_OWNER = export_owners(_EXPORTS)
 """Exported name -> the module of this package that defines it."""
 
 
-def __getattr__(name: str):
-    """Import an exported name from its module on first access, then keep it as an attribute."""
-    module = _OWNER.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    setattr(sys.modules[__name__], name, value)
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+__getattr__ = export_loader(__name__, _OWNER)  # an exported name imported from its module on first access
+__dir__ = export_dir(__name__, __all__)
 
 
 class _Package(types.ModuleType):

@@ -30,8 +30,9 @@ delay), "none" when neither (an untrusted IMU sample and no recent Kinect positi
 
 A gap in the IMU's stamps (over ``clock_check.MIN_GAP_S`` beyond one period, ``check_clock``): a
 loss of samples or a forward jump of the IMU's clock? ``tracking.clock_check.ClockJumpTest`` decides
-on the Kinect frames after it, the IMU distrusted meanwhile (``imu_ok`` False for estimators that
-take it); a jump found moves every later IMU sample back by it (``TrackerStats.clock_shifts``,
+on the Kinect frames after it and before it (the tracker keeps the valid frames of the last
+``MAX_TESTED_GAP_S`` + 1 s); while the evidence leans to a jump (``ClockJumpTest.suspect``) the IMU
+is distrusted (``imu_ok`` False for estimators that take it); a jump found moves every later IMU sample back by it (``TrackerStats.clock_shifts``,
 ``clock_shift_s``). In a replay of stamped files the moved IMU then runs that much behind the
 Kinect: the Kinect frames wait for it (the silence limit grows by the shift) and the outputs
 resume once the IMU passes the last output; the samples that would go back in time are dropped
@@ -245,7 +246,7 @@ class LiveTracker:
         self._clock_test: ClockJumpTest | None = None
         self._imu_shift = 0.0  # s taken off the stage's step times: the clock jumps found
         self._imu_previous: float | None = None  # the previous accepted raw IMU time (IMU clock)
-        # tracked Kinect frames (capture time, position) of the last MAX_TESTED_GAP_S, for a clock test
+        # valid Kinect frames (capture time, position) of the last MAX_TESTED_GAP_S + 1 s, for a clock test
         self._recent_frames: deque[tuple[float, np.ndarray]] = deque()
         self._imu_guard = StreamGuard(reorder_window, clock_jump)
         self._kinect_guard = StreamGuard(reorder_window, clock_jump)
@@ -511,7 +512,7 @@ class LiveTracker:
         return step
 
     def _keep_frame(self, t_capture: float, z: np.ndarray) -> None:
-        """A tracked Kinect position kept for clock tests (the last ``MAX_TESTED_GAP_S`` + 1 s) and
+        """A valid (tracked or inferred) Kinect position kept for clock tests (the last ``MAX_TESTED_GAP_S`` + 1 s) and
         given to the running one; its decision applied."""
         frames = self._recent_frames
         frames.append((t_capture, z))

@@ -37,9 +37,9 @@ same figures on recordings nothing here was tuned on.
    live output one Kinect latency later, the information the Kinect frame it is compared with
    has). Then the IMU's timing: per trial, the lag of its acceleration behind the optical one.
 
-3. ``--profile-grid``: the grid behind the ``"utd-mhad"`` profile's ``accel_std``
-   (``estimators.robust_profiles``): ``robust``'s median x kinect-hold over the real trials for
-   each value, overall and per subject; and the start of each trial's IMU stream, the |acc| of
+3. ``--profile-grid``: the grids behind the ``"utd-mhad"`` profile's ``accel_std`` and
+   ``unseen_velocity_tau`` (``estimators.robust_profiles``): ``robust``'s median x kinect-hold over
+   the real trials for each value, overall and per subject; and the start of each trial's IMU stream, the |acc| of
    its first 0.1 s (what the causal stage once took for g, ``tracking.imu_stage``).
 
 Targets (issue 13): real, robust median ≤ 0.6x kinect-hold and below it on ≥ 85 % of trials, best
@@ -200,27 +200,34 @@ def real_part(trials: list[str], seeds: int, root: str | None = None) -> None:
               f"{med('hold_mm'):.0f} | {np.mean(worse):.0%} of {len(rows)} | {rej_text} |")
 
 
-def profile_grid(trials: list[str], seeds: int, values=(2.0, 4.0, 10.0, 20.0, 40.0), root: str | None = None) -> None:
-    """robust's median x kinect-hold per ``accel_std`` value, overall and per subject."""
+PROFILE_GRIDS = {"accel_std": (2.0, 4.0, 10.0, 20.0, 40.0), "unseen_velocity_tau": (None, 0.2, 0.3, 0.4, 0.8)}
+"""``"utd-mhad"`` profile parameter -> the values ``--profile-grid`` tries (None: the decay off)."""
+
+
+def profile_grid(trials: list[str], seeds: int, root: str | None = None) -> None:
+    """robust's median x kinect-hold per value of each ``PROFILE_GRIDS`` parameter (the others at
+    the profile's values), overall and per subject."""
     cases = [(stem, utd_case(stem, seed, root=root)) for stem in trials for seed in range(seeds)]
     hold: dict[str, list[float]] = {}
     for stem, case in cases:
         hold.setdefault(stem, []).append(rms(paired(case, run_estimator("kinect-hold", case)).error))
     subjects = sorted({parse_stem(s)[1] for s in trials})
-    print(f"\n## UTD-MHAD profile grid: robust's accel_std ({len(trials)} trials x {seeds} seeds)\n")
-    print("| accel_std m/s² | median x kinect-hold | below kinect-hold | " + " | ".join(f"subject {s}" for s in subjects) + " |")
-    print("|---|---|---|" + "---|" * len(subjects))
-    for value in values:
-        err: dict[str, list[float]] = {}
-        for stem, case in cases:
-            params = dict(case.extras["robust_params"], accel_std=value)
-            traj = replay("robust", case.inputs, **params).trajectory
-            err.setdefault(stem, []).append(rms(paired(case, EstimatorResult("robust", traj)).error))
-        ratio = {stem: np.mean(err[stem]) / np.mean(hold[stem]) for stem in trials}
-        per = [np.median([r for st, r in ratio.items() if parse_stem(st)[1] == s]) for s in subjects]
-        values_all = np.array(list(ratio.values()))
-        print(f"| {value:g} | {np.median(values_all):.3f} | {np.mean(values_all < 1):.0%} | "
-              + " | ".join(f"{v:.3f}" for v in per) + " |")
+    for name, values in PROFILE_GRIDS.items():
+        print(f"\n## UTD-MHAD profile grid: robust's {name} ({len(trials)} trials x {seeds} seeds)\n")
+        print(f"| {name} | median x kinect-hold | below kinect-hold | "
+              + " | ".join(f"subject {s}" for s in subjects) + " |")
+        print("|---|---|---|" + "---|" * len(subjects))
+        for value in values:
+            err: dict[str, list[float]] = {}
+            for stem, case in cases:
+                params = dict(case.extras["robust_params"], **{name: value})
+                traj = replay("robust", case.inputs, **params).trajectory
+                err.setdefault(stem, []).append(rms(paired(case, EstimatorResult("robust", traj)).error))
+            ratio = {stem: np.mean(err[stem]) / np.mean(hold[stem]) for stem in trials}
+            per = [np.median([r for st, r in ratio.items() if parse_stem(st)[1] == s]) for s in subjects]
+            values_all = np.array(list(ratio.values()))
+            print(f"| {'off' if value is None else f'{value:g}'} | {np.median(values_all):.3f} | "
+                  f"{np.mean(values_all < 1):.0%} | " + " | ".join(f"{v:.3f}" for v in per) + " |")
     starts = []
     for stem in trials:
         imu, _ = load_utd_mhad_trial(stem, root)
@@ -326,7 +333,7 @@ def main() -> None:
     parser.add_argument("--utd-root", default=None, help="a UTD-MHAD folder to read the trials from (default the shipped ones)")
     parser.add_argument("--not-shipped", action="store_true", help="with --utd-root: only the trials the project does not ship")
     parser.add_argument("--skip-broad", action="store_true")
-    parser.add_argument("--profile-grid", action="store_true", help="also the accel_std grid of the utd-mhad profile")
+    parser.add_argument("--profile-grid", action="store_true", help="also the accel_std and unseen_velocity_tau grids of the utd-mhad profile")
     args = parser.parse_args()
     if args.not_shipped and args.utd_root is None:
         parser.error("--not-shipped: give --utd-root, the folder whose trials are compared with the shipped ones")

@@ -77,8 +77,22 @@ the increment is added to the step's ``Q``. Measured: a simulated circle whose c
 acceleration carries 30x the stated white error is tracked 0.73x as far off with it
 (``tests/test_robust_fusion.py``); on the harness's fault cases it takes the IMU clock jump's
 clear-view error from 3.81x to 2.73x the Kinect's (still not recovered) and leaves the others as
-they were; on BROAD, UTD-MHAD (0.585x against 0.587x kinect-hold without it) and the synthetic
+they were; on BROAD, UTD-MHAD (0.585x against 0.587x kinect-hold without it, before the velocity decay below) and the synthetic
 cases the figures move by at most 0.01.
+
+**An unseen wrist slows down** (``unseen_velocity_tau``, off by default). While no Kinect frame has
+been taken for ``kinect_timeout`` s (``source_`` ``"imu"`` or ``"none"``), the velocity decays
+toward rest with time constant τ, an Ornstein-Uhlenbeck prior on the unseen wrist's velocity::
+
+    v⁺ = e^(-dt/τ) v + (u - b - [u]× θ) dt,   p⁺ = p + τ (1 - e^(-dt/τ)) v + (u - b - [u]× θ) dt²/2
+
+(the decay enters ``F``, so the covariance and the RTS smoother see it). It is for an IMU that
+informs the velocity little (a large ``accel_std``), whose filter takes its velocity from the last
+Kinect frames: human movements are bursts of 0.5-1 s that end at rest, and a Kinect v1's velocity
+at the start of a loss carries its jitter and its frames' unknown timing, so holding that
+velocity for the whole loss overshoots. With a trusted IMU the integrated acceleration already
+stops the wrist, and the decay would take real motion off (the ``"default"`` and ``"broad"``
+profiles leave it off). Measured in ``docs/fusion.md`` (``"utd-mhad"`` profile, τ 0.3 s).
 
 **Zero velocity.** ``update_zero_velocity()`` fuses ``v = 0`` with σ ``zupt_std`` at rests.
 
@@ -191,6 +205,8 @@ class RobustFusion(KalmanFilter):
     reanchor_on_innovations : True: a re-anchoring's velocity is the prediction's corrected by the
         slope of the run's innovations (the IMU keeps the motion's shape); False: the slope of the
         run's positions.
+    unseen_velocity_tau : s, time constant of the velocity's decay toward rest while no Kinect
+        frame has been taken for ``kinect_timeout`` s (module docstring); None: no decay.
     """
 
     accepts_imu_faults = True
@@ -204,7 +220,8 @@ class RobustFusion(KalmanFilter):
                  inferred_scale: float = 9.0, zupt_std: float = 0.01, kinect_timeout: float = 0.15,
                  run_gap: float = 0.12, soft_after_reanchor: int = 30, pos_std0: float = 0.05, vel_std0: float = 0.1,
                  adapt_frames: int = 10, max_fading: float = 100.0, fading_margin: float = 2.0,
-                 reanchor_after_jump: int = 60, reanchor_on_innovations: bool = True) -> None:
+                 reanchor_after_jump: int = 60, reanchor_on_innovations: bool = True,
+                 unseen_velocity_tau: float | None = None) -> None:
         super().__init__(dim_x=12, dim_z=3, dim_u=3)
         for name, val in (("accel_std", accel_std), ("meas_std", meas_std), ("bias_walk", bias_walk),
                           ("bias_std0", bias_std0), ("rotation_std0", rotation_std0),
@@ -220,6 +237,8 @@ class RobustFusion(KalmanFilter):
                              f"(1: a right model's average), got {adapt_frames}, {max_fading}, {fading_margin}")
         if int(reanchor_after_jump) < int(reanchor_after):
             raise ValueError(f"reanchor_after_jump: must be >= reanchor_after ({reanchor_after}), got {reanchor_after_jump}")
+        if unseen_velocity_tau is not None and not (np.isfinite(unseen_velocity_tau) and unseen_velocity_tau > 0):
+            raise ValueError(f"unseen_velocity_tau: must be finite and > 0 s, or None for no decay, got {unseen_velocity_tau}")
         if int(reanchor_after) < 2:
             raise ValueError(f"reanchor_after: must be >= 2 frames (a slope needs two), got {reanchor_after}")
         self.accel_std, self.meas_std = float(accel_std), float(meas_std)
@@ -261,6 +280,7 @@ class RobustFusion(KalmanFilter):
         self._last_z = [math.nan] * 3
         self.reanchor_after_jump = int(reanchor_after_jump)
         self.reanchor_on_innovations = bool(reanchor_on_innovations)
+        self.unseen_velocity_tau = None if unseen_velocity_tau is None else float(unseen_velocity_tau)
         self._run = FrameRun(self.reanchor_after_jump)
         self._run_jumped = False
         self._z_accepted: np.ndarray | None = None
@@ -337,6 +357,8 @@ class RobustFusion(KalmanFilter):
         ok = bool(imu_ok)
         uc = as_column(u, 3, "u", copy=False) if (u is not None and ok) else _ZERO_U
         F0, B0, Q0 = self.transition(uc[:, 0], dt, ok)
+        if self.unseen_velocity_tau is not None and self.time_ + dt - self._t_kinect > self.kinect_timeout:
+            self._decay_velocity(F0, dt)
         self.F = F0 if F is None else np.asarray(F, dtype=float)
         self.B = B0 if B is None else np.asarray(B, dtype=float)
         if Q is None:
@@ -352,6 +374,15 @@ class RobustFusion(KalmanFilter):
         self.imu_ok_ = ok
         self._steps += 1
         self._set_source()
+
+    def _decay_velocity(self, F: np.ndarray, dt: float) -> None:
+        """Write the unseen wrist's velocity decay over ``dt`` s into ``F`` (12, 12), a fresh array
+        from ``transition``: ``v ← e^(-dt/τ) v``, ``p ← p + τ (1 - e^(-dt/τ)) v``."""
+        tau = self.unseen_velocity_tau
+        k = math.exp(-dt / tau)
+        for i in range(3):
+            F[3 + i, 3 + i] = k
+            F[i, 3 + i] = tau * (1.0 - k)
 
     def _set_source(self) -> None:
         kinect = (self.time_ - self._t_kinect) <= self.kinect_timeout

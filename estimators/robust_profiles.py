@@ -18,10 +18,18 @@ and the ``csv`` format.
   filter takes its velocity from the last Kinect frames and its acceleration from the IMU. On
   the 31 shipped right-wrist trials x 5 seeds (``python benchmarks/real_fusion.py --profile-grid``;
   the harness's held-out 0.4 s stretches, each
-  trial calibrated by the windowed displacement fit, the live pipeline's causal AHRS), robust's
-  median RMSE against holding the last Kinect sample was 0.67x at 2, 0.59x at 4, 0.59x at 10,
-  0.59x at 20 and 0.60x at 40 m/s², and the two subjects agreed (at 10: s1, 11 trials, 0.59x;
-  s2, 20 trials, 0.59x); 10 lies inside the flat optimum;
+  trial calibrated by the windowed displacement fit, the live pipeline's causal AHRS, the
+  profile's other values), robust's median RMSE against holding the last Kinect sample was 0.62x
+  at 2, 0.57x at 4, 0.54x at 10, 0.56x at 20 and 0.57x at 40 m/s² (without the velocity decay
+  below: 0.67x at 2, 0.59x at 4-20, 0.60x at 40); 10 lies inside the flat optimum;
+- ``unseen_velocity_tau`` 0.3 s: with the IMU informing the velocity this little, a loss of the
+  Kinect started at the last frames' velocity, which carries the Kinect v1's jitter and its frames'
+  unknown timing (no timestamps, frames spread evenly over the trial), and held it for the whole
+  loss. The velocity now decays toward rest once no frame has been taken for ``kinect_timeout``
+  (``RobustFusion``'s docstring). Same grid, same trials: off 0.587x, below kinect-hold on 81 % of
+  the trials; 0.2 s 0.547x, 0.3 s 0.541x, 0.4 s 0.542x, 0.8 s 0.580x, each 84 %. Chosen on the
+  shipped trials only; on the 136 right-wrist trials the project does not ship, 3 seeds
+  (``--utd-root ../shared/datasets/utd-mhad --not-shipped``), see ``docs/fusion.md``;
 - ``bias_walk`` 0.5 m/s^2.5: the earth-frame bias turns with the wrist (a tilt residue of gravity);
 - ``gate_probability`` 1 - 1e-6: the jitter is heavy-tailed (at 0.999 the gate rejected ~15 % of
   the frames);
@@ -41,7 +49,8 @@ from types import MappingProxyType
 
 ROBUST_PROFILES = MappingProxyType({
     "default": MappingProxyType({}),
-    "utd-mhad": MappingProxyType({"meas_std": 0.02, "accel_std": 10.0, "bias_walk": 0.5, "gate_probability": 0.999999}),
+    "utd-mhad": MappingProxyType({"meas_std": 0.02, "accel_std": 10.0, "bias_walk": 0.5, "gate_probability": 0.999999,
+                                 "unseen_velocity_tau": 0.3}),
     "broad": MappingProxyType({"accel_std": 1.0}),
 })
 """Profile name -> ``RobustFusion`` keyword arguments (read only; module docstring)."""

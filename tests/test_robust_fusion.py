@@ -195,6 +195,39 @@ def test_distrusted_imu_sample_ignores_its_input():
     assert f1.P[3, 3] > RobustFusion(dt=DT).P[3, 3] + (3.0 * DT) ** 2 * 0.99
 
 
+def test_an_unseen_wrist_slows_down_with_the_stated_time_constant():
+    tau, v0 = 0.3, np.array([2.0, -1.0, 0.5])
+    f = RobustFusion(dt=DT, x0=[0, 0, 2.0], unseen_velocity_tau=tau, kinect_timeout=0.05)
+    f.update([0.0, 0.0, 2.0], state=2)  # a frame at t = 0: the next 0.05 s are still Kinect-backed
+    f.x[3:6, 0] = v0
+    for _ in range(4):
+        f.predict(u=np.zeros(3), dt=DT)
+    # within kinect_timeout: plain constant velocity, 0.04 s at v0
+    np.testing.assert_allclose(f.x[3:6, 0], v0, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(f.position, [0.08, -0.04, 2.02], rtol=0, atol=1e-12)
+    f.predict(u=np.zeros(3), dt=DT)  # 0.05 s: on kinect_timeout's edge, decayed or not
+    p_start, v_start = f.position.copy(), f.x[3:6, 0].copy()
+    n = 40  # then 0.4 s unseen: v = v_start e^(-t/τ), p = p_start + v_start τ (1 - e^(-t/τ)), exact per step
+    for _ in range(n):
+        f.predict(u=np.zeros(3), dt=DT)
+    decay = np.exp(-n * DT / tau)
+    np.testing.assert_allclose(f.x[3:6, 0], v_start * decay, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(f.position, p_start + v_start * tau * (1 - decay), rtol=0, atol=1e-12)
+    # the decay is in F: the velocity variance shrinks by e^(-2dt/τ) per step before Q
+    P_before = f.P.copy()
+    f.predict(u=np.zeros(3), dt=DT)
+    np.testing.assert_allclose(f.F[3:6, 3:6], np.eye(3) * np.exp(-DT / tau), rtol=1e-12)
+    assert f.P[3, 3] < P_before[3, 3] + f.Q[3, 3]
+    # off by default: the same unseen 0.4 s keeps the velocity
+    g = RobustFusion(dt=DT, x0=[0, 0, 2.0], kinect_timeout=0.05)
+    g.x[3:6, 0] = v0
+    for _ in range(n):
+        g.predict(u=np.zeros(3), dt=DT)
+    np.testing.assert_allclose(g.x[3:6, 0], v0, rtol=0, atol=1e-12)
+    with pytest.raises(ValueError, match="unseen_velocity_tau"):
+        RobustFusion(unseen_velocity_tau=0.0)
+
+
 def test_source_labels():
     f = RobustFusion(dt=DT, x0=[0, 0, 2.0], kinect_timeout=0.05)
     f.predict(u=np.zeros(3), dt=DT)

@@ -1,6 +1,6 @@
 """Diagnosis of fusion on real and semi-real recordings (issue 13): where the error comes from.
 
-Run:  python benchmarks/real_fusion.py [--seeds 5] [--broad-seeds 2] [--trials a9_s1_t1 ...]
+Run:  python benchmarks/real_fusion.py [--seeds 5] [--broad-seeds 5] [--trials a9_s1_t1 ...]
       [--utd-root DIR [--not-shipped]]
 
 ``--utd-root`` reads the UTD-MHAD trials from another folder (``Inertial/``, ``Skeleton/``), e.g. the
@@ -328,7 +328,7 @@ def broad_imu_timing(max_lag: int = 10) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--seeds", type=int, default=5, help="seeds per real trial (default 5)")
-    parser.add_argument("--broad-seeds", type=int, default=2, help="seeds per BROAD trial (default 2)")
+    parser.add_argument("--broad-seeds", type=int, default=5, help="seeds per BROAD trial (default 5)")
     parser.add_argument("--trials", nargs="+", default=None, help="UTD-MHAD stems (default every shipped right-wrist trial)")
     parser.add_argument("--utd-root", default=None, help="a UTD-MHAD folder to read the trials from (default the shipped ones)")
     parser.add_argument("--not-shipped", action="store_true", help="with --utd-root: only the trials the project does not ship")

@@ -58,16 +58,22 @@ inside the issue's 0.5 s recovery bound. Fewer re-anchor on the simulated Kinect
 artefacts (harness broad-16, 2 seeds, mean RMSE: 6 frames 133 mm, 8 frames 11.3 mm against
 gated-kalman's 11.4 mm; 4 frames broke broad-14 too, 42 mm against 6.6 mm).
 
-**A run that starts with a Kinect jump** (its first frame farther from the last frame the filter
-took than ``max_speed`` allows in the time between: the Kinect's own stream jumped, a wrist swap or
-another person's joint, rather than the filter drifting off a continuous stream) re-anchors only
+**A run that starts with a Kinect jump** (its first frame farther from the last confirmed frame
+the filter took than ``max_speed`` allows in the time between: the Kinect's own stream jumped, a
+wrist swap or another person's joint, rather than the filter drifting off a continuous stream;
+a taken frame is confirmed when it ends a streak of ``confirm_frames`` (3) taken frames without a
+gap over ``run_gap`` or a jump, so one or two artefacts accepted after a loss are no reference)
+re-anchors only
 at ``reanchor_after_jump`` frames (default 60: 2 s at 30 fps, 3.2 s at 19 fps), the filter
 bridging on the IMU meanwhile; when the true wrist comes back it lands inside the gate. The
 bound stays finite, so a Kinect that really moved on is followed. On the harness's fault cases
 (``limbtrack compare --scenario faults``, 2 seeds) this took the wrist swap from 1.37 s to 0.02 s
 to recover within 2x the Kinect's clear-view error, another person's wrist from 0.67 s to 0.02 s
 (worst 2 s window against kinect-hold 8.3x and 19x -> 0.32x), with no change on the BROAD,
-UTD-MHAD or synthetic cases.
+UTD-MHAD or synthetic cases. The confirmation came later: on BROAD 16, seed 2, an artefact
+frame accepted after an occlusion made the true wrist's return a "jump", and the filter bridged
+for 2 s, 0.74 m off at worst (clear view 10.5x the Kinect's; 0.87x with the confirmation;
+``tests/test_robust_fusion.py``).
 
 **Fading** (``adapt_frames``, ``fading_margin``, ``max_fading``; ``_fade``): when the averaged
 normalised innovation of the accepted frames stays above ``fading_margin`` (2: the model is
@@ -207,6 +213,8 @@ class RobustFusion(KalmanFilter):
         run's positions.
     unseen_velocity_tau : s, time constant of the velocity's decay toward rest while no Kinect
         frame has been taken for ``kinect_timeout`` s (module docstring); None: no decay.
+    confirm_frames : consecutive taken frames that make the last of them the jump test's reference
+        (module docstring; 1: every taken frame).
     """
 
     accepts_imu_faults = True
@@ -221,7 +229,7 @@ class RobustFusion(KalmanFilter):
                  run_gap: float = 0.12, soft_after_reanchor: int = 30, pos_std0: float = 0.05, vel_std0: float = 0.1,
                  adapt_frames: int = 10, max_fading: float = 100.0, fading_margin: float = 2.0,
                  reanchor_after_jump: int = 60, reanchor_on_innovations: bool = True,
-                 unseen_velocity_tau: float | None = None) -> None:
+                 unseen_velocity_tau: float | None = None, confirm_frames: int = 3) -> None:
         super().__init__(dim_x=12, dim_z=3, dim_u=3)
         for name, val in (("accel_std", accel_std), ("meas_std", meas_std), ("bias_walk", bias_walk),
                           ("bias_std0", bias_std0), ("rotation_std0", rotation_std0),
@@ -239,6 +247,8 @@ class RobustFusion(KalmanFilter):
             raise ValueError(f"reanchor_after_jump: must be >= reanchor_after ({reanchor_after}), got {reanchor_after_jump}")
         if unseen_velocity_tau is not None and not (np.isfinite(unseen_velocity_tau) and unseen_velocity_tau > 0):
             raise ValueError(f"unseen_velocity_tau: must be finite and > 0 s, or None for no decay, got {unseen_velocity_tau}")
+        if int(confirm_frames) < 1:
+            raise ValueError(f"confirm_frames: must be >= 1 (1: every taken frame is a reference), got {confirm_frames}")
         if int(reanchor_after) < 2:
             raise ValueError(f"reanchor_after: must be >= 2 frames (a slope needs two), got {reanchor_after}")
         self.accel_std, self.meas_std = float(accel_std), float(meas_std)
@@ -281,10 +291,14 @@ class RobustFusion(KalmanFilter):
         self.reanchor_after_jump = int(reanchor_after_jump)
         self.reanchor_on_innovations = bool(reanchor_on_innovations)
         self.unseen_velocity_tau = None if unseen_velocity_tau is None else float(unseen_velocity_tau)
+        self.confirm_frames = int(confirm_frames)
         self._run = FrameRun(self.reanchor_after_jump)
         self._run_jumped = False
         self._z_accepted: np.ndarray | None = None
         self._t_accepted = -math.inf
+        self._z_confirmed = np.full(3, np.nan)  # an array from the start: filterpy's Saver stacks it
+        self._t_confirmed = -math.inf
+        self._taken_streak = 0
         self._soft_left = 0
         self._steps = 0
         self.decisions_ = DecisionLog()
@@ -535,8 +549,20 @@ class RobustFusion(KalmanFilter):
 
     def _took(self, z: np.ndarray) -> None:
         """Remember ``z`` (3,) or (3, 1) m as the last Kinect frame the filter took (accepted,
-        soft or re-anchored on), for the jump test of the next run."""
-        self._z_accepted, self._t_accepted = z.ravel().copy(), self.time_
+        soft or re-anchored on). It becomes the jump test's reference once confirmed: it ends a
+        streak of ``confirm_frames`` taken frames, each within ``run_gap`` of the one before and
+        no farther from it than ``max_speed`` allows. The first few frames taken after a loss may
+        be artefacts that slipped through the gate (the simulated Kinect's jump artefacts come in
+        runs at an occlusion's ends), and the true wrist's return must not count as a jump away
+        from them."""
+        z = z.ravel().copy()
+        gap = self.time_ - self._t_accepted
+        consecutive = (self._z_accepted is not None and 0.0 < gap <= self.run_gap
+                       and float(np.linalg.norm(z - self._z_accepted)) <= self.max_speed * gap)
+        self._taken_streak = self._taken_streak + 1 if consecutive else 1
+        if self._taken_streak >= self.confirm_frames:
+            self._z_confirmed, self._t_confirmed = z, self.time_
+        self._z_accepted, self._t_accepted = z, self.time_
 
     def _accepted(self, m2: float, st: int, z: np.ndarray) -> None:
         self._took(z)
@@ -545,13 +571,14 @@ class RobustFusion(KalmanFilter):
         self._set_source()
 
     def _kinect_jumped(self, z: np.ndarray) -> bool:
-        """True when ``z`` (3,) m lies farther from the last frame the filter took than the arm can
-        move in the time between (``max_speed``): the Kinect's own stream jumped (a wrist swap,
-        another person's joint), rather than the filter drifting away from a continuous stream."""
-        if self._z_accepted is None:
+        """True when ``z`` (3,) m lies farther from the last confirmed frame the filter took
+        (``_took``) than the arm can move in the time between (``max_speed``): the Kinect's own
+        stream jumped (a wrist swap, another person's joint), rather than the filter drifting away
+        from a continuous stream."""
+        if self._t_confirmed == -math.inf:
             return False
-        gap = max(self.time_ - self._t_accepted, 1e-3)
-        return float(np.linalg.norm(z - self._z_accepted)) > self.max_speed * gap
+        gap = max(self.time_ - self._t_confirmed, 1e-3)
+        return float(np.linalg.norm(z - self._z_confirmed)) > self.max_speed * gap
 
     def _extend_run(self, z: np.ndarray, innovation: np.ndarray) -> None:
         """Append a rejected frame (position ``z`` (3,) m, its innovation (3,) m) to the run;

@@ -159,6 +159,43 @@ def test_a_run_that_starts_with_a_kinect_jump_reanchors_later():
     assert g.decisions_.last().action == "accept"
 
 
+def test_artefacts_taken_after_a_loss_are_no_reference_for_the_jump_test():
+    # BROAD 16, seed 2 (harness): after an occlusion artefact frames fell inside the gate and
+    # were accepted; the true wrist's next frames then looked like a jump away from them and
+    # waited reanchor_after_jump frames (2 s, 0.7 m off). Only a streak of reanchor_after taken
+    # frames is a reference for the jump test.
+    p, a = still_target()
+    f = RobustFusion(dt=DT, x0=p[0], reanchor_after_jump=60)
+    run(f, p[:150], a[:150], noise=0.002, seed=10)
+    for _ in range(50):  # a 0.5 s loss bridged without the IMU: the gate widens
+        f.predict(u=np.zeros(3), dt=DT, imu_ok=False)
+    artefact = p[0] + [0.2, 0.0, 0.0]
+    f.update(artefact, state=2)
+    assert f.decisions_.last().action == "accept"  # inside the widened gate
+    for _ in range(KINECT_EVERY):  # and a second artefact frame beside it, also taken
+        f.predict(u=np.zeros(3), dt=DT)
+    f.update(artefact + [0.0, 0.002, 0.0], state=2)
+    assert f.decisions_.last().action == "accept"
+    actions = []
+    for frame in range(1, f.reanchor_after + 1):
+        for _ in range(KINECT_EVERY):
+            f.predict(u=np.zeros(3), dt=DT)
+        f.update(p[0] + [0.0, 0.001 * frame, 0.0], state=2)  # the true wrist, 0.2 m from the artefact 30 ms before (6.7 m/s)
+        actions.append(f.decisions_.last().action)
+    # back on the true wrist within reanchor_after frames (or accepted sooner), never 60
+    assert "reanchor" in actions or actions[-1] == "accept"
+    assert np.linalg.norm(f.position - p[0]) < 0.02
+    # a frame taken right after a confirmed one is a reference: a swap from there is a jump
+    g = RobustFusion(dt=DT, x0=p[0], reanchor_after_jump=60)
+    run(g, p[:150], a[:150], noise=0.002, seed=10)
+    for frame in range(f.reanchor_after + 1):
+        for _ in range(KINECT_EVERY):
+            g.predict(u=np.zeros(3), dt=DT)
+        g.update(p[0] + [0.3, 0.001 * frame, 0.0], state=2)  # 0.3 m in 50 ms: 6 m/s
+    assert g.decisions_.last().action == "reject"
+    assert np.linalg.norm(g.position - p[0]) < 0.01
+
+
 def test_a_jumping_run_never_reanchors():
     p, a = still_target()
     f = RobustFusion(dt=DT, x0=p[0])
@@ -311,6 +348,8 @@ def test_bad_parameters_are_named():
         RobustFusion(reanchor_after=1)
     with pytest.raises(ValueError, match="rotation_std0"):
         RobustFusion(rotation_std0=0.0)
+    with pytest.raises(ValueError, match="confirm_frames"):
+        RobustFusion(confirm_frames=0)
     with pytest.raises(ValueError, match="state"):
         RobustFusion().update([0, 0, 1.0], state=5)
     with pytest.raises(ValueError, match="z"):

@@ -556,9 +556,7 @@ class RobustFusion(KalmanFilter):
         runs at an occlusion's ends), and the true wrist's return must not count as a jump away
         from them."""
         z = z.ravel().copy()
-        gap = self.time_ - self._t_accepted
-        consecutive = (self._z_accepted is not None and 0.0 < gap <= self.run_gap
-                       and float(np.linalg.norm(z - self._z_accepted)) <= self.max_speed * gap)
+        consecutive = self._z_accepted is not None and self._follows(self._t_accepted, self._z_accepted, z)
         self._taken_streak = self._taken_streak + 1 if consecutive else 1
         if self._taken_streak >= self.confirm_frames:
             self._z_confirmed, self._t_confirmed = z, self.time_
@@ -584,12 +582,15 @@ class RobustFusion(KalmanFilter):
         """Append a rejected frame (position ``z`` (3,) m, its innovation (3,) m) to the run;
         restart the run at a jump faster than ``max_speed`` or after a gap longer than
         ``run_gap`` (the run is of consecutive frames)."""
-        if len(self._run):
-            t_prev, z_prev = self._run.times[-1], self._run.positions[-1]
-            gap = max(self.time_ - t_prev, 1e-3)
-            if gap > self.run_gap or float(np.linalg.norm(z - z_prev)) > self.max_speed * gap:
-                self._run.clear()
+        if len(self._run) and not self._follows(self._run.times[-1], self._run.positions[-1], z):
+            self._run.clear()
         self._run.append(self.time_, z, innovation)
+
+    def _follows(self, t_prev: float, z_prev: np.ndarray, z: np.ndarray) -> bool:
+        """True when frame ``z`` (3,) m, now, continues frame ``z_prev`` (3,) m of time ``t_prev``
+        s: no gap over ``run_gap`` and no step faster than ``max_speed``."""
+        gap = max(self.time_ - t_prev, 1e-3)
+        return gap <= self.run_gap and float(np.linalg.norm(z - z_prev)) <= self.max_speed * gap
 
     def _reanchor(self, R: np.ndarray) -> None:
         """Reset position and velocity to the run of rejected frames (see the module docstring).

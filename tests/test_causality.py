@@ -76,3 +76,22 @@ def test_the_offline_zupt_track_is_not_causal(synthetic):
     n = int(_released_before(part, CUT).sum())
     moved = np.abs(part.trajectory.pos[:n] - full.trajectory.pos[:n]).max()
     assert moved > 1e-5
+
+
+def test_robust_with_the_utd_profile_is_causal_through_its_velocity_decay(real):
+    # the "utd-mhad" profile decays the velocity while the Kinect is unseen; cut inside the first
+    # held-out stretch (the decay acting) and after it: every earlier output stays bit for bit
+    params = dict(real.extras["robust_params"])
+    assert params["unseen_velocity_tau"] is not None
+    full = replay("robust", real.inputs, **params)
+    undecayed = replay("robust", real.inputs, **dict(params, unseen_velocity_tau=None))
+    assert not np.array_equal(full.trajectory.pos, undecayed.trajectory.pos)  # the decay acts here
+    a, b = real.occlusions[0]
+    for t_cut in (0.5 * (a + b), b + 0.3):
+        part = replay("robust", cut_inputs(real.inputs, t_cut), **params)
+        before = _released_before(part, t_cut)
+        n = int(before.sum())
+        unseen = np.isin(part.trajectory.source[:n], ("imu", "none"))
+        assert unseen.sum() > 3  # the compared outputs include decayed steps
+        np.testing.assert_array_equal(part.trajectory.pos[:n], full.trajectory.pos[:n])
+        np.testing.assert_array_equal(part.trajectory.cov[:n], full.trajectory.cov[:n])

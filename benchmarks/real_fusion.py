@@ -37,8 +37,8 @@ same figures on recordings nothing here was tuned on.
    live output one Kinect latency later, the information the Kinect frame it is compared with
    has). Then the IMU's timing: per trial, the lag of its acceleration behind the optical one.
 
-3. ``--profile-grid``: the grids behind the ``"utd-mhad"`` profile's ``accel_std`` and
-   ``unseen_velocity_tau`` (``estimators.robust_profiles``): ``robust``'s median x kinect-hold over
+3. ``--profile-grid``: the grids behind the ``"utd-mhad"`` profile's ``accel_std``,
+   ``unseen_velocity_tau`` and ``unseen_control_gain`` (``estimators.robust_profiles``): ``robust``'s median x kinect-hold over
    the real trials for each value, overall and per subject; and the start of each trial's IMU stream, the |acc| of
    its first 0.1 s (what the causal stage once took for g, ``tracking.imu_stage``).
 
@@ -200,7 +200,8 @@ def real_part(trials: list[str], seeds: int, root: str | None = None) -> None:
               f"{med('hold_mm'):.0f} | {np.mean(worse):.0%} of {len(rows)} | {rej_text} |")
 
 
-PROFILE_GRIDS = {"accel_std": (2.0, 4.0, 10.0, 20.0, 40.0), "unseen_velocity_tau": (None, 0.2, 0.3, 0.4, 0.8)}
+PROFILE_GRIDS = {"accel_std": (2.0, 4.0, 10.0, 20.0, 40.0), "unseen_velocity_tau": (None, 0.2, 0.3, 0.4, 0.8),
+                 "unseen_control_gain": (1.0, 0.8, 0.7, 0.6, 0.5, 0.3, 0.0)}
 """``"utd-mhad"`` profile parameter -> the values ``--profile-grid`` tries (None: the decay off)."""
 
 
@@ -333,7 +334,7 @@ def main() -> None:
     parser.add_argument("--utd-root", default=None, help="a UTD-MHAD folder to read the trials from (default the shipped ones)")
     parser.add_argument("--not-shipped", action="store_true", help="with --utd-root: only the trials the project does not ship")
     parser.add_argument("--skip-broad", action="store_true")
-    parser.add_argument("--profile-grid", action="store_true", help="also the accel_std and unseen_velocity_tau grids of the utd-mhad profile")
+    parser.add_argument("--profile-grid", action="store_true", help="also the accel_std, unseen_velocity_tau and unseen_control_gain grids of the utd-mhad profile")
     args = parser.parse_args()
     if args.not_shipped and args.utd_root is None:
         parser.error("--not-shipped: give --utd-root, the folder whose trials are compared with the shipped ones")

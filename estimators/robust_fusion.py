@@ -100,6 +100,19 @@ velocity for the whole loss overshoots. With a trusted IMU the integrated accele
 stops the wrist, and the decay would take real motion off (the ``"default"`` and ``"broad"``
 profiles leave it off). Measured in ``docs/fusion.md`` (``"utd-mhad"`` profile, τ 0.3 s).
 
+**An unseen wrist's expected acceleration** (``unseen_control_gain`` c, 1 by default). In the same
+condition the control enters the model as ``c u`` (F's rotation coupling and the attitude term of
+Q with it). With the control the true acceleration plus an error of its own size, ``u = a + e``
+(a and e independent, RMS σ_A and σ_e), the expected acceleration given the control is
+``E[a | u] = σ_A² / (σ_A² + σ_e²) u``: regression toward zero, the attenuation of a regressor
+measured with error. While the Kinect is taken the whole control is applied: every frame corrects
+the prediction and teaches the bias and rotation states; in a loss nothing does, and a control as
+wrong as it is right is worth about half of itself. For the ``"default"`` and ``"broad"`` profiles
+(an IMU whose error is a small part of the arm's acceleration) c = 1; the ``"utd-mhad"`` profile
+(``accel_std`` 10 m/s² against the arm's 10-20 m/s² peaks) takes 0.6, measured in
+``docs/fusion.md``. The control actually applied is ``control_input_`` (3, 1), and
+``batch_filter`` records ``B`` times it for the RTS smoother.
+
 **Zero velocity.** ``update_zero_velocity()`` fuses ``v = 0`` with σ ``zupt_std`` at rests.
 
 **What the sample rests on** (``source_``): ``"both"`` (IMU trusted, a Kinect frame accepted within
@@ -215,6 +228,8 @@ class RobustFusion(KalmanFilter):
         frame has been taken for ``kinect_timeout`` s (module docstring); None: no decay.
     confirm_frames : consecutive taken frames that make the last of them the jump test's reference
         (module docstring; 1: every taken frame).
+    unseen_control_gain : in [0, 1], the share of the control acceleration the model applies while
+        no Kinect frame has been taken for ``kinect_timeout`` s (module docstring); 1: all of it.
     """
 
     accepts_imu_faults = True
@@ -229,7 +244,8 @@ class RobustFusion(KalmanFilter):
                  run_gap: float = 0.12, soft_after_reanchor: int = 30, pos_std0: float = 0.05, vel_std0: float = 0.1,
                  adapt_frames: int = 10, max_fading: float = 100.0, fading_margin: float = 2.0,
                  reanchor_after_jump: int = 60, reanchor_on_innovations: bool = True,
-                 unseen_velocity_tau: float | None = None, confirm_frames: int = 3) -> None:
+                 unseen_velocity_tau: float | None = None, confirm_frames: int = 3,
+                 unseen_control_gain: float = 1.0) -> None:
         super().__init__(dim_x=12, dim_z=3, dim_u=3)
         for name, val in (("accel_std", accel_std), ("meas_std", meas_std), ("bias_walk", bias_walk),
                           ("bias_std0", bias_std0), ("rotation_std0", rotation_std0),
@@ -247,6 +263,9 @@ class RobustFusion(KalmanFilter):
             raise ValueError(f"reanchor_after_jump: must be >= reanchor_after ({reanchor_after}), got {reanchor_after_jump}")
         if unseen_velocity_tau is not None and not (np.isfinite(unseen_velocity_tau) and unseen_velocity_tau > 0):
             raise ValueError(f"unseen_velocity_tau: must be finite and > 0 s, or None for no decay, got {unseen_velocity_tau}")
+        if not (np.isfinite(unseen_control_gain) and 0.0 <= unseen_control_gain <= 1.0):
+            raise ValueError(f"unseen_control_gain: must be in [0, 1] (1: the whole control, 0: none while the "
+                             f"wrist is unseen), got {unseen_control_gain}")
         if int(confirm_frames) < 1:
             raise ValueError(f"confirm_frames: must be >= 1 (1: every taken frame is a reference), got {confirm_frames}")
         if int(reanchor_after) < 2:
@@ -292,6 +311,8 @@ class RobustFusion(KalmanFilter):
         self.reanchor_on_innovations = bool(reanchor_on_innovations)
         self.unseen_velocity_tau = None if unseen_velocity_tau is None else float(unseen_velocity_tau)
         self.confirm_frames = int(confirm_frames)
+        self.unseen_control_gain = float(unseen_control_gain)
+        self.control_input_ = _ZERO_U
         self._run = FrameRun(self.reanchor_after_jump)
         self._run_jumped = False
         self._z_accepted: np.ndarray | None = None
@@ -370,8 +391,11 @@ class RobustFusion(KalmanFilter):
         dt = self.dt if dt is None else check_dt(dt)
         ok = bool(imu_ok)
         uc = as_column(u, 3, "u", copy=False) if (u is not None and ok) else _ZERO_U
+        unseen = self.time_ + dt - self._t_kinect > self.kinect_timeout
+        if unseen and self.unseen_control_gain != 1.0 and uc is not _ZERO_U:
+            uc = uc * self.unseen_control_gain  # the expected acceleration of an unseen wrist (module docstring)
         F0, B0, Q0 = self.transition(uc[:, 0], dt, ok)
-        if self.unseen_velocity_tau is not None and self.time_ + dt - self._t_kinect > self.kinect_timeout:
+        if self.unseen_velocity_tau is not None and unseen:
             self._decay_velocity(F0, dt)
         self.F = F0 if F is None else np.asarray(F, dtype=float)
         self.B = B0 if B is None else np.asarray(B, dtype=float)
@@ -383,6 +407,7 @@ class RobustFusion(KalmanFilter):
             self.Q = np.asarray(Q, dtype=float)
         self.x = self.F @ self.x + self.B @ uc
         self.P = self.F @ self.P @ self.F.T + self.Q  # symmetric to rounding; the update symmetrises
+        self.control_input_ = uc
         self.x_prior, self.P_prior = self.x.copy(), self.P.copy()
         self.time_ += dt
         self.imu_ok_ = ok
@@ -654,8 +679,7 @@ class RobustFusion(KalmanFilter):
             ok = True if imu_ok is None else bool(imu_ok[k])
             u = None if us is None else us[k]
             self.predict(u=u, dt=None if dts is None else dts[k], imu_ok=ok)
-            if u is not None and ok:
-                controls[k] = self.B @ as_column(u, 3, "u")
+            controls[k] = self.B @ self.control_input_  # the input the step applied (scaled while unseen)
             self.update(zs[k], R=None if Rs is None else Rs[k], state=None if states is None else states[k])
             Fs[k], Qs[k] = self.F, self.Q  # Q after the update: it holds the step's fading increment
             means_p[k], covs_p[k] = self.x_prior, self.P_prior

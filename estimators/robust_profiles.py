@@ -30,6 +30,14 @@ and the ``csv`` format.
   the trials; 0.2 s 0.547x, 0.3 s 0.541x, 0.4 s 0.542x, 0.8 s 0.580x, each 84 %. Chosen on the
   shipped trials only; on the 136 right-wrist trials the project does not ship, 3 seeds
   (``--utd-root ../shared/datasets/utd-mhad --not-shipped``), see ``docs/fusion.md``;
+- ``unseen_control_gain`` 0.7: in the same condition the model applies 0.7 of the control, the
+  expected acceleration given a control whose error is of the arm's own size (``RobustFusion``'s
+  docstring). With τ 0.3 s, same grid, same trials: 1 (the whole control) 0.541x, 0.8 0.532x,
+  0.7 0.529x, 0.6 0.534x, 0.5 0.538x, 0.3 0.552x, 0 (none: a decaying constant-velocity bridge)
+  0.546x, each below kinect-hold on 84 % of the trials. That a bridge without the IMU is nearly as
+  good as one with all of it says how little this IMU, through a rotation known to several
+  degrees, tells about a 0.4 s loss. Chosen on the shipped trials only (their optimum, 0.7); the
+  unshipped trials in ``docs/fusion.md``;
 - ``bias_walk`` 0.5 m/s^2.5: the earth-frame bias turns with the wrist (a tilt residue of gravity);
 - ``gate_probability`` 1 - 1e-6: the jitter is heavy-tailed (at 0.999 the gate rejected ~15 % of
   the frames);
@@ -50,7 +58,7 @@ from types import MappingProxyType
 ROBUST_PROFILES = MappingProxyType({
     "default": MappingProxyType({}),
     "utd-mhad": MappingProxyType({"meas_std": 0.02, "accel_std": 10.0, "bias_walk": 0.5, "gate_probability": 0.999999,
-                                 "unseen_velocity_tau": 0.3}),
+                                 "unseen_velocity_tau": 0.3, "unseen_control_gain": 0.7}),
     "broad": MappingProxyType({"accel_std": 1.0}),
 })
 """Profile name -> ``RobustFusion`` keyword arguments (read only; module docstring)."""

@@ -265,6 +265,40 @@ def test_an_unseen_wrist_slows_down_with_the_stated_time_constant():
         RobustFusion(unseen_velocity_tau=0.0)
 
 
+def test_an_unseen_wrist_takes_the_stated_share_of_the_control():
+    c, u = 0.7, np.array([4.0, -2.0, 1.0])
+    f = RobustFusion(dt=DT, x0=[0, 0, 2.0], unseen_control_gain=c, kinect_timeout=0.05)
+    g = RobustFusion(dt=DT, x0=[0, 0, 2.0], kinect_timeout=0.05)  # the whole control throughout
+    for est in (f, g):
+        est.update([0.0, 0.0, 2.0], state=2)  # a frame at t = 0: the next 0.05 s are Kinect-backed
+    for _ in range(4):  # within kinect_timeout both apply u: same state to the bit
+        f.predict(u=u, dt=DT)
+        g.predict(u=u, dt=DT)
+    np.testing.assert_array_equal(f.x, g.x)
+    np.testing.assert_array_equal(f.control_input_[:, 0], u)
+    f.predict(u=u, dt=DT)  # 0.05 s: on kinect_timeout's edge
+    x_start = f.x.copy()
+    n = 30  # then 0.3 s unseen, at rest bias and rotation error 0: v += c u dt, p += v dt + c u dt²/2 per step
+    for _ in range(n):
+        f.predict(u=u, dt=DT)
+    T = n * DT
+    np.testing.assert_allclose(f.control_input_[:, 0], c * u, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(f.x[3:6, 0], x_start[3:6, 0] + c * u * T, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(f.position, x_start[0:3, 0] + x_start[3:6, 0] * T + 0.5 * c * u * T**2, rtol=0, atol=1e-12)
+    # the rotation coupling sees the scaled input too: F's p-row block is -dt²/2 [c u]x
+    np.testing.assert_allclose(f.F[0:3, 9:12], -0.5 * DT**2 * skew(c * u), rtol=0, atol=1e-15)
+    # batch_filter records the control term it applied (what the RTS smoother replays)
+    h = RobustFusion(dt=DT, x0=[0, 0, 2.0], unseen_control_gain=c, kinect_timeout=0.05)
+    zs = [np.array([0.0, 0.0, 2.0])] + [None] * 20
+    h.batch_filter(zs, us=np.tile(u, (21, 1)), dts=np.full(21, DT))
+    B = h.B
+    np.testing.assert_allclose(h.controls_[1, :, 0], (B @ u), rtol=0, atol=1e-15)  # t = 0.02 s: seen
+    np.testing.assert_allclose(h.controls_[-1, :, 0], (B @ (c * u)), rtol=0, atol=1e-15)  # 0.2 s: unseen
+    for bad in (-0.1, 1.5, float("nan")):
+        with pytest.raises(ValueError, match="unseen_control_gain"):
+            RobustFusion(unseen_control_gain=bad)
+
+
 def test_source_labels():
     f = RobustFusion(dt=DT, x0=[0, 0, 2.0], kinect_timeout=0.05)
     f.predict(u=np.zeros(3), dt=DT)

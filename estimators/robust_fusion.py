@@ -312,6 +312,7 @@ class RobustFusion(KalmanFilter):
         self.unseen_velocity_tau = None if unseen_velocity_tau is None else float(unseen_velocity_tau)
         self.confirm_frames = int(confirm_frames)
         self.unseen_control_gain = float(unseen_control_gain)
+        self._unseen_model = self.unseen_velocity_tau is not None or self.unseen_control_gain != 1.0
         self.control_input_ = _ZERO_U
         self._run = FrameRun(self.reanchor_after_jump)
         self._run_jumped = False
@@ -391,11 +392,11 @@ class RobustFusion(KalmanFilter):
         dt = self.dt if dt is None else check_dt(dt)
         ok = bool(imu_ok)
         uc = as_column(u, 3, "u", copy=False) if (u is not None and ok) else _ZERO_U
-        unseen = self.time_ + dt - self._t_kinect > self.kinect_timeout
+        unseen = self._unseen_model and self.time_ + dt - self._t_kinect > self.kinect_timeout
         if unseen and self.unseen_control_gain != 1.0 and uc is not _ZERO_U:
             uc = uc * self.unseen_control_gain  # the expected acceleration of an unseen wrist (module docstring)
         F0, B0, Q0 = self.transition(uc[:, 0], dt, ok)
-        if self.unseen_velocity_tau is not None and unseen:
+        if unseen and self.unseen_velocity_tau is not None:
             self._decay_velocity(F0, dt)
         self.F = F0 if F is None else np.asarray(F, dtype=float)
         self.B = B0 if B is None else np.asarray(B, dtype=float)

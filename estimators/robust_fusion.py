@@ -444,12 +444,12 @@ class RobustFusion(KalmanFilter):
         if kinematics_only:
             self.K[6:12] = 0.0
         self.x = self.x + self.K @ y
-        if position_only:
-            I_KH = self._I.copy()
-            I_KH[:, 0:3] -= self.K
+        if position_only:  # (I - K H) P (I - K H)ᵀ with H = [I 0]: three (12, 3) x (3, 12) products
+            A = self.P - self.K @ self.P[0:3, :]
+            P = A - A[:, 0:3] @ self.K.T + self.K @ R @ self.K.T
         else:
             I_KH = self._I - self.K @ H
-        P = I_KH @ self.P @ I_KH.T + self.K @ R @ self.K.T
+            P = I_KH @ self.P @ I_KH.T + self.K @ R @ self.K.T
         self.P = (P + P.T) * 0.5
         self.z = z
         self.x_post, self.P_post = self.x.copy(), self.P.copy()
@@ -616,7 +616,7 @@ class RobustFusion(KalmanFilter):
         """True when frame ``z`` (3,) m, now, continues frame ``z_prev`` (3,) m of time ``t_prev``
         s: no gap over ``run_gap`` and no step faster than ``max_speed``."""
         gap = max(self.time_ - t_prev, 1e-3)
-        return gap <= self.run_gap and float(np.linalg.norm(z - z_prev)) <= self.max_speed * gap
+        return gap <= self.run_gap and math.dist(z.tolist(), z_prev.tolist()) <= self.max_speed * gap
 
     def _reanchor(self, R: np.ndarray) -> None:
         """Reset position and velocity to the run of rejected frames (see the module docstring).

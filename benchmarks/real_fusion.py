@@ -28,6 +28,8 @@ same figures on recordings nothing here was tuned on.
    held-out samples), and the growth (error at the last truth sample minus the first); and the
    gate's decisions around each failure (share of Kinect frames rejected in the 1 s after the
    stretch, for the stretches the estimator bridged worse than ``kinect-hold`` and the others).
+   By the calibration's stated rotation σ (per case): ``robust`` and ``kalman`` against
+   ``kinect-hold``, the measure behind ``RobustFusion.max_rotation_prior_deg``.
 2. **Semi-real (BROAD)**, trials 14, 16, 21, 24, 27 (``broad_case``: real IMU, optical truth, a
    simulated Kinect v2): with the calibration's rotation and with BROAD's optical orientation
    (``alignment="oracle-orientation"``). Clear view: IMU samples outside every occlusion and the
@@ -155,6 +157,7 @@ def real_part(trials: list[str], seeds: int, root: str | None = None) -> None:
     per_trial: dict[str, dict[str, list[float]]] = {}
     stretches: list[dict] = []
     alignments: dict[str, int] = {}
+    by_std: list[tuple[float, float, float]] = []  # per case: calibration σ deg, robust and kalman x kinect-hold
     t0 = time.time()
     for stem in trials:
         per_trial[stem] = {}
@@ -168,6 +171,8 @@ def real_part(trials: list[str], seeds: int, root: str | None = None) -> None:
             for name, traj in trajs.items():
                 err = paired(case, EstimatorResult(name, traj)).error
                 per_trial[stem].setdefault(name, []).append(1e3 * rms(err))
+            by_std.append((np.degrees(case.extras["robust_params"]["rotation_std0"]),
+                           *(per_trial[stem][n][-1] / per_trial[stem]["kinect-hold"][-1] for n in ("robust", "kalman"))))
             stretches += stretch_rows(case, trajs, results)
     where = "shipped" if root is None else f"from {root}"
     print(f"## Real: UTD-MHAD, {len(trials)} right-wrist trials ({where}) x {seeds} seeds ({time.time() - t0:.0f} s); "
@@ -184,6 +189,7 @@ def real_part(trials: list[str], seeds: int, root: str | None = None) -> None:
              for k, s in enumerate(trials) if mean["robust"][k] > mean["kinect-hold"][k]]
     print("\nTrials robust bridges worse than kinect-hold (robust / kalman x kinect-hold): "
           + (", ".join(f"{s} {r:.2f} / {q:.2f}" for s, r, q in sorted(worse, key=lambda w: -w[1])) or "none"))
+    rotation_std_table(np.array(by_std))
     print("\nPer held-out stretch (medians; velocity error in m/s; 'rejected after' = share of Kinect "
           "frames rejected in the 1 s after the stretch, for stretches bridged worse / better than kinect-hold):\n")
     print("| estimator | error at start mm | velocity error at start | growth mm | RMSE mm | hold mm | worse than hold | rejected after (worse / better) |")
@@ -198,6 +204,26 @@ def real_part(trials: list[str], seeds: int, root: str | None = None) -> None:
         rej_text = "–" if np.all(np.isnan(rej)) else f"{np.nanmean(rej[worse]) if worse.any() else np.nan:.0%} / {np.nanmean(rej[~worse]) if (~worse).any() else np.nan:.0%}"
         print(f"| {n} | {med('start_mm'):.0f} | {med('vel_err'):.2f} | {med('growth_mm'):.0f} | {med('rmse_mm'):.0f} | "
               f"{med('hold_mm'):.0f} | {np.mean(worse):.0%} of {len(rows)} | {rej_text} |")
+
+
+STD_BINS = (0.0, 6.0, 10.0, 15.0, 20.0, 25.0, 30.0, np.inf)
+"""deg, the bins of the calibration's rotation σ in ``rotation_std_table``."""
+
+
+def rotation_std_table(rows: np.ndarray) -> None:
+    """Per bin of the calibration's stated rotation σ (deg, about its weakest axis; ``rows`` (N, 3):
+    σ, robust and kalman x kinect-hold per case): the cases' median multiple and the share below 1.
+    ``RobustFusion.max_rotation_prior_deg`` (how uncertain a flagged calibration ``limbtrack fuse``
+    takes for robust) comes from this table on the shipped trials."""
+    print("\nBy the calibration's rotation σ (per case = trial x seed; robust's rotation prior):\n")
+    print("| rotation σ deg | cases | robust median x kinect-hold | robust below | kalman median | kalman below |")
+    print("|---|---|---|---|---|---|")
+    for lo, hi in zip(STD_BINS[:-1], STD_BINS[1:]):
+        sel = (rows[:, 0] >= lo) & (rows[:, 0] < hi)
+        if sel.any():
+            r, k = rows[sel, 1], rows[sel, 2]
+            print(f"| {lo:g}-{hi:g} | {sel.sum()} | {np.median(r):.2f} | {np.mean(r < 1):.0%} | {np.median(k):.2f} | "
+                  f"{np.mean(k < 1):.0%} |")
 
 
 PROFILE_GRIDS = {"accel_std": (2.0, 4.0, 10.0, 20.0, 40.0), "unseen_velocity_tau": (None, 0.2, 0.3, 0.4, 0.8),

@@ -235,6 +235,16 @@ class RobustFusion(KalmanFilter):
     accepts_imu_faults = True
     """``predict`` takes ``imu_ok`` (the IMU fault detector's flag)."""
 
+    max_rotation_prior_deg = 20.0
+    """deg, the widest calibration rotation uncertainty (1σ about its weakest axis, the prior
+    ``rotation_std0``) the rotation-error state is measured to absorb: on the UTD-MHAD cases
+    (``python benchmarks/real_fusion.py --seeds 5``, its table by the calibration's σ; shipped
+    trials) robust's median is 0.52-0.76x kinect-hold up to 20 deg and 0.80-0.93x beyond it
+    (7 cases); on the unshipped trials (``docs/fusion.md``) 0.52-0.56x up to 20 deg, then 0.83x,
+    1.00x and 1.07x at 20-25, 25-30 and over 30 deg.
+    ``limbtrack fuse`` / ``live --calibrate auto`` fuse a flagged calibration up to this σ
+    (``evaluation.commands.fuse.resolve_calibration``)."""
+
     def __init__(self, dt: float = 0.01, x0: np.ndarray | None = None, accel_std: float = 0.1,
                  meas_std: float = 0.006, bias_walk: float = 0.04, bias_std0: float = 0.2,
                  rotation_std0: float = 0.05, rotation_walk: float = 0.002, orientation_std: float = 0.02,

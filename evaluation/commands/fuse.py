@@ -46,6 +46,10 @@ jumps during occlusions (0.15-0.4 m on the simulated z-line occlusion, where a c
 measured 98 mm RMS but stays near its fixes elsewhere)."""
 
 
+DEFAULT_ESTIMATOR = "robust"
+"""``--estimator``'s default: the fault-tolerant ``estimators.RobustFusion``."""
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``fuse`` parser (its options are added on first use: ``cli_io.CommandParser``)."""
     subparsers.add_parser(
@@ -72,7 +76,7 @@ def add_fusion_arguments(parser: argparse.ArgumentParser) -> None:
     """The estimator and calibration options shared by ``fuse`` and ``live``."""
     from limbtrack.tracking.estimator_drivers import ESTIMATORS
 
-    parser.add_argument("--estimator", default="robust", choices=ESTIMATORS.names,
+    parser.add_argument("--estimator", default=DEFAULT_ESTIMATOR, choices=ESTIMATORS.names,
                         help="fusion estimator (default robust: estimators.RobustFusion, fault-tolerant)")
     parser.add_argument("--calibration", type=Path, default=None, metavar="CAL.json",
                         help="calibration file from limbtrack calibrate (offset, rotation, gyro bias)")
@@ -135,12 +139,60 @@ def resolve_calibration(args: argparse.Namespace, imu, joints, joint: str, comma
         raise ValueError("--kinect-latency: --calibrate auto finds an offset that already holds the latency; leave it at 0")
     cal = estimate_calibration(imu, joints, joint=joint)
     if not cal.reliable:
-        raise ValueError("IMU-to-Kinect calibration is unreliable: " + "; ".join(cal.problems)
-                         + ". Record a calibration movement (several seconds of varied wrist motion along more than "
-                         "one direction, in view of the Kinect), or give --calibration / --calibrate none --rotation")
+        accept_flagged_calibration(cal, args.estimator, command)
     print(f"limbtrack {command}: calibration offset {1e3 * cal.offset:+.1f} ms (IMU to Kinect clock), rotation from "
           f"the {cal.domain} fit within {cal.rotation_bound_deg:.1f} deg (95 %)")
     return cal
+
+
+def accept_flagged_calibration(cal, estimator: str, command: str) -> None:
+    """Let a flagged estimated calibration feed ``estimator`` (a ``tracking.ESTIMATORS`` name) with
+    a warning on stderr when ``usable_flagged_calibration`` allows it; else ``ValueError`` naming
+    the calibration's problems and the fixes (and ``--estimator robust`` where that one would take it)."""
+    from limbtrack.tracking.estimator_drivers import ESTIMATORS
+
+    cls = ESTIMATORS.cls(estimator)
+    limit = rotation_prior_limit(cls)
+    std = calibration_rotation_std(cal)
+    if not usable_flagged_calibration(cal, cls):
+        default = ESTIMATORS.cls(DEFAULT_ESTIMATOR)
+        hint = (f"; --estimator {DEFAULT_ESTIMATOR} carries the rotation's error in its state and fuses a "
+                f"calibration uncertain to {rotation_prior_limit(default):g} deg"
+                if limit is None and usable_flagged_calibration(cal, default) else "")
+        where = (f"rotation uncertainty {std:.1f} deg exceeds the {limit:g} deg that {estimator}'s "
+                 "rotation-error state takes; " if limit is not None else "")
+        raise ValueError("IMU-to-Kinect calibration is unreliable: " + where + "; ".join(cal.problems)
+                         + ". Record a calibration movement (several seconds of varied wrist motion along more "
+                         "than one direction, in view of the Kinect), or give --calibration / --calibrate none "
+                         "--rotation" + hint)
+    print(f"limbtrack {command}: warning: the calibration is flagged ({'; '.join(cal.problems)}); fused with "
+          f"{estimator}, whose rotation-error state starts from its {std:.1f} deg uncertainty and refines it "
+          f"online (taken up to {limit:g} deg)", file=sys.stderr)
+
+
+def rotation_prior_limit(estimator_cls: type) -> float | None:
+    """deg, the widest calibration rotation σ the estimator class's rotation-error state is
+    measured to absorb (its ``max_rotation_prior_deg``); None for an estimator without that state."""
+    limit = getattr(estimator_cls, "max_rotation_prior_deg", None)
+    return None if limit is None else float(limit)
+
+
+def calibration_rotation_std(cal) -> float:
+    """deg, a calibration's rotation σ about its weakest axis (inf when it states none)."""
+    import math
+
+    if cal.rotation_std_deg is None:
+        return math.inf
+    return float(max(cal.rotation_std_deg))
+
+
+def usable_flagged_calibration(cal, estimator_cls: type) -> bool:
+    """True when an estimated calibration that raised quality flags may still feed ``estimator_cls``:
+    the class carries the rotation's error in its state (``max_rotation_prior_deg``) and the
+    calibration's rotation σ is finite and within it. An estimator without that state takes only
+    a reliable calibration (the rotation error would pass straight into its track)."""
+    limit = rotation_prior_limit(estimator_cls)
+    return limit is not None and calibration_rotation_std(cal) <= limit
 
 
 def kinect_disagreement(traj, joints, joint: str) -> tuple[float, float]:

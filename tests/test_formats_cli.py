@@ -185,3 +185,24 @@ def test_an_imu_file_that_contradicts_the_format_is_named(tmp_path, capsys):
         err = capsys.readouterr().err
         assert said in err and err.count("\n") == 1, err
     assert not (tmp_path / "x.csv").exists()
+
+
+def test_a_thigh_worn_utd_mhad_trial_is_not_fused_with_the_wrist(tmp_path):
+    # actions 22-27 wore the IMU on the right thigh: the file name tells it (here a wrist trial's
+    # files renamed as action 22, so the check, not the data, decides)
+    import shutil
+
+    from limbtrack.evaluation.commands.recordings import check_utd_mhad_joint
+
+    paths = utd_mhad_paths("a9_s1_t1")
+    (tmp_path / "Inertial").mkdir()
+    (tmp_path / "Skeleton").mkdir()
+    imu = tmp_path / "Inertial" / "a22_s1_t1_inertial.mat"
+    shutil.copy(paths.inertial, imu)
+    shutil.copy(paths.skeleton, tmp_path / "Skeleton" / "a22_s1_t1_skeleton.mat")
+    out = tmp_path / "x.csv"
+    line = one_error_line(run("fuse", "--format", "utd-mhad", "--imu", str(imu), "--out", str(out)), "fuse")
+    assert "right thigh" in line and "--joint KneeRight" in line and not out.exists()
+    check_utd_mhad_joint(imu, "KneeRight")  # a thigh joint passes
+    check_utd_mhad_joint(paths.inertial, "WristRight")  # a wrist action with the wrist passes
+    check_utd_mhad_joint(tmp_path / "renamed.mat", "WristRight")  # no UTD-MHAD name: not checked

@@ -61,6 +61,27 @@ def read_utd_mhad_pair(imu_path: Path, kinect_path: Path) -> tuple[ImuRecording,
     return load_utd_mhad(imu_path, kinect_path)
 
 
+THIGH_JOINTS = ("HipRight", "KneeRight")
+"""The Kinect joints at the ends of the right thigh, where UTD-MHAD's actions 22-27 wore the IMU."""
+
+
+def check_utd_mhad_joint(imu_path: Path, joint: str) -> None:
+    """Refuse to fuse a UTD-MHAD trial whose IMU was worn on the right thigh (actions 22-27, told by
+    the file's ``a<action>_s<subject>_t<trial>`` name) with a joint off the thigh: the wrist would
+    be given the thigh's motion. A renamed file (no such name) is not checked."""
+    from limbtrack.sensors.loaders.utd_mhad import imu_placement, parse_stem
+
+    stem = Path(imu_path).name.removesuffix("_inertial.mat")
+    try:
+        action = parse_stem(stem)[0]
+    except ValueError:
+        return
+    if imu_placement(action) == "right thigh" and joint not in THIGH_JOINTS:
+        raise ValueError(f"--imu {Path(imu_path).name}: UTD-MHAD action {action} was recorded with the IMU on the "
+                         f"right thigh, not at {joint}; pass --joint {THIGH_JOINTS[1]} or --joint {THIGH_JOINTS[0]} "
+                         "(the joints at the thigh's ends, the sensor between them)")
+
+
 def read_skip_pair(imu_path: Path, kinect_path: Path) -> tuple[ImuRecording, JointStream]:
     """``--format skip``: the phone IMU with its times moved onto the Kinect's time base by the
     nominal wall-clock offset, and the Kinect v2 skeleton."""
@@ -109,6 +130,8 @@ class RecordingFormat:
         find the joint file from the IMU file, else None (then ``--kinect`` is required).
     default_joint : the joint carrying the IMU when ``--joint`` is not given.
     profile : the sensors' noise profile (``estimators.robust_profiles``) the fusion runs with.
+    check_joint : ``(imu_path, joint) -> None``, raising ``ValueError`` when the recording says the
+        IMU was not worn at that joint; None: nothing to check.
     """
 
     imu: str
@@ -117,13 +140,15 @@ class RecordingFormat:
     find_kinect: Callable[[Path], Path] | None = None
     default_joint: str = "WristRight"
     profile: str = "default"
+    check_joint: Callable[[Path, str], None] | None = None
 
 
 RECORDING_FORMATS = {
     "csv": RecordingFormat("an IMU CSV (t, ax, ay, az, gx, gy, gz)", "a joint CSV (t, [joint,] x, y, z, [state])",
                            read_csv_pair),
     "utd-mhad": RecordingFormat("a UTD-MHAD *_inertial.mat", "its *_skeleton.mat (found beside it or in ../Skeleton)",
-                                read_utd_mhad_pair, find_kinect=utd_mhad_skeleton_beside, profile="utd-mhad"),
+                                read_utd_mhad_pair, find_kinect=utd_mhad_skeleton_beside, profile="utd-mhad",
+                                check_joint=check_utd_mhad_joint),
     "skip": RecordingFormat("the skip session's accgyro_*.mat", "its metadata_*.mat (found beside it)",
                             read_skip_pair, find_kinect=skip_metadata_beside, default_joint="SpineBase"),
     "broad": RecordingFormat("a BROAD trial .mat", "a joint CSV of the same session (BROAD holds no Kinect)",
@@ -201,7 +226,10 @@ def read_recordings(imu_path: Path, kinect_path: Path | None, fmt: str, joint: s
     require_file(kinect_path, "--kinect")
     spec = RECORDING_FORMATS[fmt]
     imu, joints = spec.read(Path(imu_path), kinect_path)
-    return imu, joints, pick_joint(joints, joint, spec.default_joint)
+    picked = pick_joint(joints, joint, spec.default_joint)
+    if spec.check_joint is not None:
+        spec.check_joint(Path(imu_path), picked)
+    return imu, joints, picked
 
 
 def require_file(path: Path, option: str) -> None:

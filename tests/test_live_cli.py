@@ -111,6 +111,11 @@ def test_the_live_replay_streams_replays_samples_and_keeps_none(session):
 def test_udp_datagrams_on_loopback(session):
     d = session
     rx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    # --speed 0 sends the run's ~650 datagrams in a burst while this thread shares the GIL with the
+    # sender: with the default 208 KiB receive buffer (about 1 KiB of kernel memory per datagram)
+    # the kernel dropped 24 of them under load (counted in /proc/net/snmp as UDP RcvbufErrors); 4 MiB
+    # (the machine's rmem_max) holds the whole run
+    rx.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4 << 20)
     rx.bind(("127.0.0.1", 0))
     rx.settimeout(2.0)
     port = rx.getsockname()[1]

@@ -54,6 +54,7 @@ from limbtrack.sensors.imu_sim import simulate_imu
 from limbtrack.sensors.imu_tracking import integrate_earth_frame
 from limbtrack.sensors.kinect_sim import CLEAN, LOST, CameraPose, default_camera_pose, simulate_kinect
 from limbtrack.sensors.loaders import BroadTrial, broad_trial_path, load_broad_trial, load_utd_mhad_trial, shipped_utd_mhad_trials
+from limbtrack.sensors.loaders.utd_mhad import UTD_MAX_OFFSET
 from limbtrack.estimators.robust_profiles import robust_profile
 from limbtrack.sensors.calibration import ImuKinectCalibration, calibrate_imu_to_kinect
 from limbtrack.sensors.model import NOT_TRACKED
@@ -425,10 +426,6 @@ def holdout_stretches(t: np.ndarray, seed: int, n: int = 2, length: float = HOLD
     return tuple((lo + p * step, lo + p * step + length) for p in picks)
 
 
-UTD_MAX_OFFSET = 0.2
-"""s, the calibration's offset search on a UTD-MHAD trial, ±0.2 s about the shared start: the
-streams share start and end, but the Kinect v1 skeleton lags its capture by tens of ms and the
-trials' offsets found by the windowed fit spread over about ±0.1 s."""
 
 UTD_ROBUST_PARAMS = robust_profile("utd-mhad")
 """``RobustFusion`` noise levels for UTD-MHAD's sensors (``Case.extras["robust_params"]``): the
@@ -455,7 +452,7 @@ def utd_case(stem: str, seed: int, n_holdouts: int = 2, root: str | Path | None 
     kept = JointStream(t=t, positions=positions, joints=joints.joints, state=state, name=f"{stem} with hold-outs")
     # the calibration on the kept samples only (the held-out ones are the truth): without rests
     # it is the windowed displacement fit, offset and rotation (sensors.calibration.calibrate_by_windows)
-    cal = calibrate_imu_to_kinect(earth, kept, joint=JOINT, max_offset=UTD_MAX_OFFSET)
+    cal = calibrate_imu_to_kinect(earth, kept, joint=JOINT, max_offset=UTD_MAX_OFFSET)  # sensors.loaders.utd_mhad
     how = calibration_label(cal, cal.offset)
     earth = replace(earth, t=np.asarray(earth.t) + cal.offset)  # IMU times on the Kinect's clock
     imu = replace(imu, t=np.asarray(imu.t) + cal.offset)

@@ -13,8 +13,10 @@ File format (``CALIBRATION_FORMAT``, ``version`` ``CALIBRATION_VERSION``): a JSO
 ``format``, ``version``, ``offset_s``, ``rotation`` (3 rows of 3), ``acc_bias_mps2`` and
 ``acc_bias_std_mps2`` (3 numbers or null), ``gyro_bias_radps`` (3 numbers), ``fs_hz`` (number or
 null), ``rotation_std_deg`` (3 numbers or null), ``rotation_bound_deg`` (number or null, 95 %),
-``offset_peak_r`` (number or null), ``joint``, ``domain``, ``method`` ("estimated" or "given"),
-``problems`` (list of strings; empty = reliable). ``load`` names the field at fault and the fix.
+``offset_peak_r`` (number or null), ``offset_at_edge`` (true when the offset search's best lag lay
+at the edge of its range: the offset is then not determined; optional, false when missing),
+``joint``, ``domain``, ``method`` ("estimated" or "given"), ``problems`` (list of strings; empty =
+reliable). ``load`` names the field at fault and the fix.
 """
 
 from __future__ import annotations
@@ -71,6 +73,7 @@ class Calibration:
     rotation_std_deg: np.ndarray | None = None
     rotation_bound_deg: float | None = None
     offset_peak_r: float | None = None
+    offset_at_edge: bool = False
     joint: str = "WristRight"
     domain: str = ""
     method: str = "given"
@@ -112,7 +115,8 @@ class Calibration:
             acc_bias_std=fit.acc_bias_std, fs=fs,
             rotation_std_deg=None if frame is None else np.degrees(np.asarray(frame.angle_std, dtype=float)),
             rotation_bound_deg=None if frame is None else float(frame.angle_bound_deg(confidence)),
-            offset_peak_r=float(fit.time.peak), joint=fit.joint, domain=fit.domain, method="estimated",
+            offset_peak_r=float(fit.time.peak), offset_at_edge=bool(fit.time.at_edge), joint=fit.joint,
+            domain=fit.domain, method="estimated",
             problems=tuple(fit.problems),
         )
 
@@ -130,7 +134,7 @@ class Calibration:
             "acc_bias_mps2": listed(self.acc_bias), "acc_bias_std_mps2": listed(self.acc_bias_std),
             "fs_hz": number(self.fs), "rotation_std_deg": listed(self.rotation_std_deg),
             "rotation_bound_deg": number(self.rotation_bound_deg), "offset_peak_r": number(self.offset_peak_r),
-            "joint": self.joint, "domain": self.domain, "method": self.method, "problems": list(self.problems),
+            "offset_at_edge": bool(self.offset_at_edge), "joint": self.joint, "domain": self.domain, "method": self.method, "problems": list(self.problems),
         }
 
     def save(self, path: str | Path) -> Path:
@@ -158,6 +162,9 @@ class Calibration:
                 raise ValueError(f"{where}: field {key!r} is missing; re-run limbtrack calibrate")
         if isinstance(data["offset_s"], bool) or not isinstance(data["offset_s"], (int, float)):
             raise ValueError(f"{where}: field 'offset_s' must be a number of seconds, got {data['offset_s']!r}")
+        at_edge = data.get("offset_at_edge", False)
+        if not isinstance(at_edge, bool):
+            raise ValueError(f"{where}: field 'offset_at_edge' must be true or false, got {at_edge!r}")
         problems = data.get("problems", [])
         if not isinstance(problems, list):
             raise ValueError(f"{where}: field 'problems' must be a list of strings, got {problems!r}")
@@ -166,7 +173,7 @@ class Calibration:
                 offset=data["offset_s"], rotation=data["rotation"], gyro_bias=data["gyro_bias_radps"],
                 acc_bias=data.get("acc_bias_mps2"), acc_bias_std=data.get("acc_bias_std_mps2"), fs=data.get("fs_hz"),
                 rotation_std_deg=data.get("rotation_std_deg"), rotation_bound_deg=data.get("rotation_bound_deg"),
-                offset_peak_r=data.get("offset_peak_r"), joint=str(data.get("joint", "WristRight")),
+                offset_peak_r=data.get("offset_peak_r"), offset_at_edge=at_edge, joint=str(data.get("joint", "WristRight")),
                 domain=str(data.get("domain", "")), method=str(data.get("method", "estimated")), problems=problems,
             )
         except ValueError as err:

@@ -16,6 +16,7 @@ from limbtrack.estimators import GatedKalman, KalmanBaseline, RobustFusion
 from limbtrack.estimators.robust_profiles import estimator_profile
 from limbtrack.evaluation.cli import main
 from limbtrack.evaluation.commands.fuse import accept_flagged_calibration, usable_flagged_calibration
+from limbtrack.evaluation.commands.recordings import RECORDING_FORMATS
 from limbtrack.evaluation.fusion_runner import recording_inputs, replay
 from limbtrack.evaluation.harness_scenarios import holdout_stretches
 from limbtrack.sensors.calibration_file import Calibration, estimate_calibration
@@ -24,9 +25,9 @@ from limbtrack.sensors.loaders.utd_mhad import utd_mhad_paths
 from limbtrack.sensors.model import NOT_TRACKED, JointStream
 
 
-def flagged(std_deg: float | None) -> Calibration:
+def flagged(std_deg: float | None, offset_at_edge: bool = False) -> Calibration:
     return Calibration(rotation_std_deg=None if std_deg is None else [1.0, 2.0, std_deg], method="estimated",
-                       problems=("rotation error bound above 5 deg",))
+                       offset_at_edge=offset_at_edge, problems=("rotation error bound above 5 deg",))
 
 
 @pytest.mark.parametrize("std, robust_ok", [(4.8, True), (19.9, True), (20.0, True), (20.1, False), (74.0, False),
@@ -36,6 +37,18 @@ def test_a_flagged_calibration_feeds_only_a_rotation_state_and_only_up_to_its_li
     assert usable_flagged_calibration(cal, RobustFusion) is robust_ok
     for cls in (KalmanBaseline, GatedKalman):  # no rotation state: a flagged calibration never feeds them
         assert not usable_flagged_calibration(cal, cls)
+
+
+def test_an_undetermined_offset_is_refused_whatever_the_rotation():
+    # no state absorbs a wrong time offset: a best lag at the search's edge refuses even a 5 deg rotation
+    cal = flagged(5.0, offset_at_edge=True)
+    assert not usable_flagged_calibration(cal, RobustFusion)
+    with pytest.raises(ValueError, match="time offset is not determined"):
+        accept_flagged_calibration(cal, "robust", "fuse")
+    assert Calibration.from_dict(cal.to_dict()).offset_at_edge  # kept in the file
+    with pytest.raises(ValueError, match="'offset_at_edge' must be true or false"):
+        Calibration.from_dict({**cal.to_dict(), "offset_at_edge": "yes"})
+    assert not Calibration.from_dict({k: v for k, v in cal.to_dict().items() if k != "offset_at_edge"}).offset_at_edge
 
 
 def test_the_refusal_names_the_limit_and_the_estimator_that_would_take_it(capsys):
@@ -80,7 +93,7 @@ def held_out_bridge(stem: str, seed: int = 0) -> tuple[float, float]:
     truth = pos[:, j, :].copy()
     pos[held, j, :], state[held, j] = np.nan, NOT_TRACKED
     kept = JointStream(t=t, positions=pos, joints=joints.joints, state=state, name=f"{stem} with hold-outs")
-    cal = estimate_calibration(imu, kept, joint="WristRight")
+    cal = estimate_calibration(imu, kept, joint="WristRight", **RECORDING_FORMATS["utd-mhad"].calibration_kwargs())
     if not cal.reliable:
         accept_flagged_calibration(cal, "robust", "fuse")
     params = estimator_profile(RobustFusion, "utd-mhad", float(max(cal.rotation_std_deg)))
@@ -97,7 +110,7 @@ def held_out_bridge(stem: str, seed: int = 0) -> tuple[float, float]:
 
 @pytest.mark.parametrize("stem", ["a9_s1_t1", "a10_s1_t1", "a16_s1_t1", "a18_s1_t1"])
 def test_the_flagged_calibration_bridges_held_out_stretches_better_than_holding(stem):
-    # the four trials of the default run; strict inequality, no tolerance: measured 206 / 415, 253 / 386,
+    # the four trials of the default run; strict inequality, no tolerance: measured 204 / 415, 254 / 386,
     # 101 / 117 and 163 / 322 mm (a16_s1_t1 the closest: one of its stretches is nearly still)
     fused, hold = held_out_bridge(stem)
     assert fused < hold, (stem, fused, hold)

@@ -17,7 +17,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .recordings import add_recording_arguments, given_paths, read_recordings
+from .recordings import RECORDING_FORMATS, add_recording_arguments, given_paths, read_recordings
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -51,7 +51,8 @@ def run(args: argparse.Namespace) -> int:
     if args.max_rotation_error is not None and not args.max_rotation_error > 0:
         raise ValueError(f"--max-rotation-error: must be a positive number of degrees, got {args.max_rotation_error}")
     imu, joints, joint = read_recordings(args.imu, args.kinect, args.format, args.joint)
-    cal = estimate_calibration(imu, joints, joint=joint, max_rotation_error_deg=args.max_rotation_error)
+    cal = estimate_calibration(imu, joints, joint=joint, max_rotation_error_deg=args.max_rotation_error,
+                               **RECORDING_FORMATS[args.format].calibration_kwargs())
     if args.require_reliable and not cal.reliable:
         raise ValueError("calibration is unreliable: " + "; ".join(cal.problems) + "; record several seconds of "
                          "varied wrist motion along more than one direction, in view of the Kinect")

@@ -35,7 +35,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .recordings import add_recording_arguments, given_paths, read_recordings
+from .recordings import RECORDING_FORMATS, add_recording_arguments, given_paths, read_recordings
 
 DISAGREEMENT_FACTOR = 3.0
 """The fused track's median distance from its tracked Kinect input may reach this many Kinect noise
@@ -137,7 +137,7 @@ def resolve_calibration(args: argparse.Namespace, imu, joints, joint: str, comma
         raise ValueError("--rotation: only used with --calibrate none; --calibrate auto estimates the rotation")
     if args.kinect_latency != 0:
         raise ValueError("--kinect-latency: --calibrate auto finds an offset that already holds the latency; leave it at 0")
-    cal = estimate_calibration(imu, joints, joint=joint)
+    cal = estimate_calibration(imu, joints, joint=joint, **RECORDING_FORMATS[args.format].calibration_kwargs())
     if not cal.reliable:
         accept_flagged_calibration(cal, args.estimator, command)
     print(f"limbtrack {command}: calibration offset {1e3 * cal.offset:+.1f} ms (IMU to Kinect clock), rotation from "
@@ -159,8 +159,12 @@ def accept_flagged_calibration(cal, estimator: str, command: str) -> None:
         hint = (f"; --estimator {DEFAULT_ESTIMATOR} carries the rotation's error in its state and fuses a "
                 f"calibration uncertain to {rotation_prior_limit(default):g} deg"
                 if limit is None and usable_flagged_calibration(cal, default) else "")
-        where = (f"rotation uncertainty {std:.1f} deg exceeds the {limit:g} deg that {estimator}'s "
-                 "rotation-error state takes; " if limit is not None else "")
+        where = ""
+        if limit is not None and cal.offset_at_edge:
+            where = "the time offset is not determined (its best lag lies at the edge of the search); "
+        elif limit is not None:
+            where = (f"rotation uncertainty {std:.1f} deg exceeds the {limit:g} deg that {estimator}'s "
+                     "rotation-error state takes; ")
         raise ValueError("IMU-to-Kinect calibration is unreliable: " + where + "; ".join(cal.problems)
                          + ". Record a calibration movement (several seconds of varied wrist motion along more "
                          "than one direction, in view of the Kinect), or give --calibration / --calibrate none "
@@ -188,15 +192,18 @@ def calibration_rotation_std(cal) -> float:
 
 def usable_flagged_calibration(cal, estimator_cls: type) -> bool:
     """True when an estimated calibration that raised quality flags may still feed ``estimator_cls``:
-    the class carries the rotation's error in its state (``max_rotation_prior_deg``) and the
-    calibration's rotation σ is finite and within it. An estimator without that state takes only
-    a reliable calibration (the rotation error would pass straight into its track)."""
+    the class carries the rotation's error in its state (``max_rotation_prior_deg``), the
+    calibration's rotation σ is finite and within it, and its offset is determined (not at the
+    edge of the search: no state absorbs a wrong offset). An estimator without that state takes
+    only a reliable calibration (the rotation error would pass straight into its track)."""
     limit = rotation_prior_limit(estimator_cls)
-    return limit is not None and calibration_rotation_std(cal) <= limit
+    return limit is not None and not cal.offset_at_edge and calibration_rotation_std(cal) <= limit
 
 
-def kinect_disagreement(traj, joints, joint: str) -> tuple[float, float]:
-    """(median distance m of the fused track from its tracked Kinect positions, the Kinect's 3-D noise sigma m)."""
+def kinect_disagreement(traj, joints, joint: str, kinect_model: str = "v2") -> tuple[float, float]:
+    """(median distance m of the fused track from its tracked Kinect positions, the Kinect's 3-D noise
+    sigma m: the joints' own variance, else ``kinect_model``'s (``sensors.kinect_sim.KINECT_PRESETS``)
+    at their depth)."""
     import numpy as np
 
     from limbtrack.sensors.model import NOT_TRACKED
@@ -211,14 +218,15 @@ def kinect_disagreement(traj, joints, joint: str) -> tuple[float, float]:
         return float("nan"), float("nan")
     fused = np.stack([np.interp(one.t[ok], traj.t, traj.pos[:, a]) for a in range(3)], axis=1)
     rmse = float(np.median(np.linalg.norm(fused - pos[ok], axis=1)))
-    var = one.variance[:, 0] if one.variance is not None else kinect_variance(one, KINECT_PRESETS["v2"])[:, 0]
+    var = one.variance[:, 0] if one.variance is not None else kinect_variance(one, KINECT_PRESETS[kinect_model])[:, 0]
     noise = float(np.sqrt(3.0 * np.nanmedian(var[ok])))  # 3-D: isotropic variance on each axis
     return rmse, noise
 
 
-def warn_if_disagreeing(traj, joints, joint: str, command: str) -> None:
-    """The issue-16 check: warn when the fused track is far from its own tracked Kinect input."""
-    rmse, noise = kinect_disagreement(traj, joints, joint)
+def warn_if_disagreeing(traj, joints, joint: str, command: str, kinect_model: str = "v2") -> None:
+    """The issue-16 check: warn when the fused track is far from its own tracked Kinect input
+    (its noise from ``kinect_model``'s preset where the joints carry no variance)."""
+    rmse, noise = kinect_disagreement(traj, joints, joint, kinect_model)
     if rmse > DISAGREEMENT_FACTOR * noise:
         print(f"limbtrack {command}: warning: the fused track is {1e3 * rmse:.0f} mm (median) from its own Kinect input "
               f"where the Kinect tracks {joint} ({DISAGREEMENT_FACTOR:g}x the Kinect's {1e3 * noise:.0f} mm noise); "
@@ -247,8 +255,6 @@ def fusion_params(args: argparse.Namespace, cal) -> dict:
     (``estimators.robust_profiles``) and the calibration's stated rotation uncertainty."""
     from limbtrack.estimators.robust_profiles import estimator_profile
     from limbtrack.tracking.estimator_drivers import ESTIMATORS
-
-    from .recordings import RECORDING_FORMATS
 
     std = None if cal.rotation_std_deg is None else float(max(cal.rotation_std_deg))
     return estimator_profile(ESTIMATORS.cls(args.estimator), RECORDING_FORMATS[args.format].profile, std)
@@ -334,7 +340,7 @@ def run(args: argparse.Namespace) -> int:
         write_track(args.out, out)
         print(f"limbtrack fuse: {len(out)} samples ({out.name}, offline: RTS-smoothed over the whole recording) "
               f"written to {args.out}")
-        warn_if_disagreeing(out, joints, joint, "fuse")
+        warn_if_disagreeing(out, joints, joint, "fuse", RECORDING_FORMATS[args.format].kinect_model)
         return 0
     inputs, joints, joint, cal = fused_inputs(args, "fuse")
     result = replay(args.estimator, inputs, tracker_params={"rest_lookahead": args.rest_lookahead,
@@ -345,5 +351,5 @@ def run(args: argparse.Namespace) -> int:
     print(f"limbtrack fuse: {len(out)} samples ({args.estimator}) written to {args.out}")
     # judged on the IMU-rate rows: a row a Kinect frame released at its arrival sits on that frame's
     # fix, and the check interpolates the track at the frames' times
-    warn_if_disagreeing(result.imu_rate_trajectory, joints, joint, "fuse")
+    warn_if_disagreeing(result.imu_rate_trajectory, joints, joint, "fuse", RECORDING_FORMATS[args.format].kinect_model)
     return 0

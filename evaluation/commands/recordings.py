@@ -82,6 +82,14 @@ def check_utd_mhad_joint(imu_path: Path, joint: str) -> None:
                          "(the joints at the thigh's ends, the sensor between them)")
 
 
+def utd_mhad_calibration_params() -> dict:
+    """A UTD-MHAD trial's calibration: the offset searched within ±``UTD_MAX_OFFSET`` (its streams
+    share start and end; ``sensors.loaders.utd_mhad``), not the default ±1 s."""
+    from limbtrack.sensors.loaders.utd_mhad import UTD_MAX_OFFSET
+
+    return {"max_offset": UTD_MAX_OFFSET}
+
+
 def read_skip_pair(imu_path: Path, kinect_path: Path) -> tuple[ImuRecording, JointStream]:
     """``--format skip``: the phone IMU with its times moved onto the Kinect's time base by the
     nominal wall-clock offset, and the Kinect v2 skeleton."""
@@ -132,6 +140,10 @@ class RecordingFormat:
     profile : the sensors' noise profile (``estimators.robust_profiles``) the fusion runs with.
     check_joint : ``(imu_path, joint) -> None``, raising ``ValueError`` when the recording says the
         IMU was not worn at that joint; None: nothing to check.
+    kinect_model : the ``sensors.kinect_sim.KINECT_PRESETS`` noise model of the joints where they
+        carry no variance (the fused track's disagreement check).
+    calibration_params : ``() -> dict``, keyword arguments the format's recordings give
+        ``sensors.calibration_file.estimate_calibration`` (e.g. the offset search range); None: none.
     """
 
     imu: str
@@ -141,6 +153,12 @@ class RecordingFormat:
     default_joint: str = "WristRight"
     profile: str = "default"
     check_joint: Callable[[Path, str], None] | None = None
+    kinect_model: str = "v2"
+    calibration_params: Callable[[], dict] | None = None
+
+    def calibration_kwargs(self) -> dict:
+        """``calibration_params()``, or no arguments."""
+        return {} if self.calibration_params is None else dict(self.calibration_params())
 
 
 RECORDING_FORMATS = {
@@ -148,7 +166,8 @@ RECORDING_FORMATS = {
                            read_csv_pair),
     "utd-mhad": RecordingFormat("a UTD-MHAD *_inertial.mat", "its *_skeleton.mat (found beside it or in ../Skeleton)",
                                 read_utd_mhad_pair, find_kinect=utd_mhad_skeleton_beside, profile="utd-mhad",
-                                check_joint=check_utd_mhad_joint),
+                                check_joint=check_utd_mhad_joint, kinect_model="v1",
+                                calibration_params=utd_mhad_calibration_params),
     "skip": RecordingFormat("the skip session's accgyro_*.mat", "its metadata_*.mat (found beside it)",
                             read_skip_pair, find_kinect=skip_metadata_beside, default_joint="SpineBase"),
     "broad": RecordingFormat("a BROAD trial .mat", "a joint CSV of the same session (BROAD holds no Kinect)",

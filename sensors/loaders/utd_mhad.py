@@ -48,6 +48,11 @@ UTD_MHAD_ACTIONS = {
 }
 """Action number -> name (UTD-MHAD numbering)."""
 
+UTD_MAX_OFFSET = 0.2
+"""s, the IMU-to-Kinect offset search on a UTD-MHAD trial, ±0.2 s about the shared start: the
+streams share start and end, but the Kinect v1 skeleton lags its capture by tens of ms and the
+trials' offsets found by the windowed fit spread over about ±0.1 s."""
+
 WRIST_ACTIONS = range(1, 22)
 """Actions recorded with the IMU on the right wrist; for 22-27 it is on the right thigh."""
 
@@ -235,6 +240,7 @@ def load_utd_mhad_trial(stem: str, root: str | Path | None = None) -> tuple[ImuR
 __all__ = [
     "UTD_MHAD_FS",
     "UTD_MHAD_ACTIONS",
+    "UTD_MAX_OFFSET",
     "WRIST_ACTIONS",
     "UtdMhadPaths",
     "parse_stem",

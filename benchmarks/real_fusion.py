@@ -121,6 +121,14 @@ def crude_bridge(case: Case, lin_acc_cam: np.ndarray) -> Trajectory:
     return Trajectory(t=t_imu, pos=pos, name="bridge")
 
 
+def sigma_at(traj: Trajectory, t: np.ndarray) -> np.ndarray:
+    """(K, 3) m: the estimate's reported 1σ per axis (``Trajectory.sigma``, else the covariance's
+    diagonal) interpolated to the times ``t`` (K,) s."""
+    sigma = traj.sigma if traj.sigma is not None else np.sqrt(np.einsum("kii->ki", traj.cov))
+    return np.stack([np.interp(t, traj.t, sigma[:, a]) for a in range(3)], axis=1)
+
+
+
 def stretch_rows(case: Case, trajs: dict[str, Trajectory], results: dict[str, EstimatorResult]) -> list[dict]:
     """Per held-out stretch and estimator: error at start, velocity error at start, growth,
     RMSE, the hold's RMSE, and the share of Kinect frames rejected in the 1 s after it."""
@@ -158,6 +166,7 @@ def real_part(trials: list[str], seeds: int, root: str | None = None) -> None:
     stretches: list[dict] = []
     alignments: dict[str, int] = {}
     by_std: list[tuple[float, float, float]] = []  # per case: calibration σ deg, robust and kalman x kinect-hold
+    z_scores: list[np.ndarray] = []  # per case: robust's |held-out error| over its reported σ, (K, 3)
     t0 = time.time()
     for stem in trials:
         per_trial[stem] = {}
@@ -174,6 +183,8 @@ def real_part(trials: list[str], seeds: int, root: str | None = None) -> None:
             by_std.append((np.degrees(case.extras["robust_params"]["rotation_std0"]),
                            *(per_trial[stem][n][-1] / per_trial[stem]["kinect-hold"][-1] for n in ("robust", "kalman"))))
             stretches += stretch_rows(case, trajs, results)
+            robust = paired(case, results["robust"])
+            z_scores.append(np.abs(robust.error) / sigma_at(results["robust"].trajectory, robust.t))
     where = "shipped" if root is None else f"from {root}"
     print(f"## Real: UTD-MHAD, {len(trials)} right-wrist trials ({where}) x {seeds} seeds ({time.time() - t0:.0f} s); "
           f"rotations used: {alignments}\n")
@@ -190,6 +201,10 @@ def real_part(trials: list[str], seeds: int, root: str | None = None) -> None:
     print("\nTrials robust bridges worse than kinect-hold (robust / kalman x kinect-hold): "
           + (", ".join(f"{s} {r:.2f} / {q:.2f}" for s, r, q in sorted(worse, key=lambda w: -w[1])) or "none"))
     rotation_std_table(np.array(by_std))
+    z = np.concatenate(z_scores)
+    print(f"\nrobust's reported uncertainty (sx, sy, sz) on the {len(z)} held-out samples, per axis: |error| within "
+          f"1σ {np.mean(z < 1):.0%}, within 2σ {np.mean(z < 2):.0%}, median |error| / σ {np.median(z):.2f} "
+          "(a Gaussian: 68 %, 95 %, 0.67)")
     print("\nPer held-out stretch (medians; velocity error in m/s; 'rejected after' = share of Kinect "
           "frames rejected in the 1 s after the stretch, for stretches bridged worse / better than kinect-hold):\n")
     print("| estimator | error at start mm | velocity error at start | growth mm | RMSE mm | hold mm | worse than hold | rejected after (worse / better) |")
@@ -286,6 +301,8 @@ def broad_part(seeds: int) -> None:
           + " | robust at capture clear x Kinect | robust, optical orientation clear x Kinect | "
           + " | ".join(f"{n} occl. x interp" for n in names[:3]) + " |")
     print("|---|---|---|" + "---|" * 8)
+    z_clear: dict[int, list[np.ndarray]] = {}
+    z_occl: dict[int, list[np.ndarray]] = {}
     for number in BROAD_TRIALS:
         for alignment in ("calibration", "oracle-orientation"):
             clear = {n: [] for n in names + ("capture", "optical")}
@@ -296,10 +313,15 @@ def broad_part(seeds: int) -> None:
                 how.add(case.alignment.split(" (")[0])
                 kin.append(kinect_clear_error(case))
                 for n in names:
-                    p = paired(case, run_estimator(n, case))
+                    result = run_estimator(n, case)
+                    p = paired(case, result)
                     cv, oc = clear_view(case.occlusions, p.t), case.occluded(p.t)
                     clear[n].append(rms(p.error[cv]))
                     occl[n].append(rms(p.error[oc]) if oc.any() else np.nan)
+                    if n == "robust" and alignment == "calibration":
+                        z = np.abs(p.error) / sigma_at(result.trajectory, p.t)
+                        z_clear.setdefault(number, []).append(z[cv])
+                        z_occl.setdefault(number, []).append(z[oc])
                 p = paired(case, EstimatorResult("robust", at_capture_time(case)))
                 clear["capture"].append(rms(p.error[clear_view(case.occlusions, p.t)]))
                 optical = broad_case(number, seed, alignment=alignment, optical_orientation=True)
@@ -311,6 +333,14 @@ def broad_part(seeds: int) -> None:
                      + [f"{np.nanmean(occl[n]) / interp:.2f}" for n in names[:3]])
             print(f"| {number} | {alignment} ({'/'.join(sorted(how))}) | {1e3 * k:.1f} | " + " | ".join(cells) + " |")
     print(f"\n({time.time() - t0:.0f} s)")
+    print("\nrobust's reported uncertainty (sx, sy, sz; calibration rotation): share of the per-axis errors within "
+          "1σ and 2σ (a Gaussian: 68 %, 95 %)\n")
+    print("| trial | clear view within 1σ | within 2σ | occlusion within 1σ | within 2σ |")
+    print("|---|---|---|---|---|")
+    for number in BROAD_TRIALS:
+        zc, zo = np.concatenate(z_clear[number]), np.concatenate(z_occl[number])
+        print(f"| {number} | {np.mean(zc < 1):.0%} | {np.mean(zc < 2):.0%} | "
+              + (f"{np.mean(zo < 1):.0%} | {np.mean(zo < 2):.0%} |" if zo.size else "– | – |"))
     broad_imu_timing()
 
 

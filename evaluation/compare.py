@@ -54,15 +54,16 @@ def _reason(err: Exception) -> str:
     return str(err) if type(err) is ValueError else f"{type(err).__name__}: {err}"
 
 
-def run_case(scenario: str, seed: int, estimators: Sequence[str]) -> tuple[list[tuple], list[str]]:
-    """One task: build the case, run and score every estimator.
+def run_case(scenario: str, seed: int, estimators: Sequence[str], utd_root: str | None = None) -> tuple[list[tuple], list[str]]:
+    """One task: build the case (``utd_root``: ``harness_scenarios.scenario_registry``), run and
+    score every estimator.
 
     Returns (rows, problems): rows ``(scenario, seed, estimator, metric, value)`` and one line per
     estimator (or case) that could not run, with the reason (a ``ValueError``'s message; any other
     exception with its type, so that a failure is visible in the summary without sinking the run).
     """
     try:
-        case = build_case(scenario, seed)
+        case = build_case(scenario, seed, utd_root)
     except Exception as err:  # one bad case must not sink the run: it is reported in summary.md
         return [], [f"{scenario} seed {seed}: case not built: {_reason(err)}"]
     rows: list[tuple] = []
@@ -109,7 +110,7 @@ class Progress:
 
 def compare(scenarios: Sequence[str] | str | None = None, estimators: Sequence[str] | str | None = None,
             seeds: int | Iterable[int] = DEFAULT_SEEDS, workers: int | None = None, scheduler: str | None = None,
-            progress: bool | IO[str] = False) -> pd.DataFrame:
+            progress: bool | IO[str] = False, utd_root: str | None = None) -> pd.DataFrame:
     """Run the harness; returns the tidy table (``COLUMNS``).
 
     Parameters
@@ -121,6 +122,8 @@ def compare(scenarios: Sequence[str] | str | None = None, estimators: Sequence[s
     workers : local worker processes (1 = this process; None, the default, = the CPU count).
     scheduler : a Dask scheduler address; the tasks run there instead (``workers`` is ignored).
     progress : True (stderr) or a text stream for a progress bar; False for none.
+    utd_root : a UTD-MHAD folder whose right-wrist trials are the real group instead of the shipped
+        ones (``harness_scenarios.scenario_registry``); with ``scheduler``, a path the workers see.
 
     Notes
     -----
@@ -131,7 +134,7 @@ def compare(scenarios: Sequence[str] | str | None = None, estimators: Sequence[s
     workers are stopped at once and the exception, re-raised, carries ``partial``: the same table
     for the cases finished so far.
     """
-    names = resolve_scenarios(scenarios)
+    names = resolve_scenarios(scenarios, utd_root)
     ests = check_estimators(estimators)
     seed_list = check_seeds(seeds)
     tasks = [(s, seed) for s in names for seed in seed_list]
@@ -143,7 +146,7 @@ def compare(scenarios: Sequence[str] | str | None = None, estimators: Sequence[s
     with make_executor(workers, scheduler) as executor:
         try:
             for s, seed in tasks:
-                future = executor.submit(run_case, s, seed, ests)
+                future = executor.submit(run_case, s, seed, ests, utd_root)
                 pending.append(future)
                 if bar is not None:  # called when the task ends (at once for the serial executor)
                     future.add_done_callback(lambda f, what=f"{s} seed {seed}": bar.step(what))

@@ -54,7 +54,7 @@ from limbtrack.sensors.imu_sim import simulate_imu
 from limbtrack.sensors.imu_tracking import integrate_earth_frame
 from limbtrack.sensors.kinect_sim import CLEAN, LOST, CameraPose, default_camera_pose, simulate_kinect
 from limbtrack.sensors.loaders import BroadTrial, broad_trial_path, load_broad_trial, load_utd_mhad_trial, shipped_utd_mhad_trials
-from limbtrack.sensors.loaders.utd_mhad import UTD_MAX_OFFSET
+from limbtrack.sensors.loaders.utd_mhad import UTD_MAX_OFFSET, WRIST_ACTIONS, parse_stem
 from limbtrack.estimators.robust_profiles import robust_profile
 from limbtrack.sensors.calibration import ImuKinectCalibration, calibrate_imu_to_kinect
 from limbtrack.sensors.model import NOT_TRACKED
@@ -504,27 +504,57 @@ DEFAULT_SCENARIOS = tuple(n for n, (g, _) in HARNESS_SCENARIOS.items() if g == "
 """Scenarios of ``limbtrack compare`` without ``--scenario``."""
 
 
-def resolve_scenarios(names: Sequence[str] | str | None = None) -> tuple[str, ...]:
+@lru_cache(maxsize=8)
+def _utd_folder_scenarios(root: str) -> tuple[tuple[str, str], ...]:
+    """(scenario name, trial stem) for every right-wrist trial in UTD-MHAD folder ``root``."""
+    folder = Path(root)
+    if not ((folder / "Inertial").is_dir() and (folder / "Skeleton").is_dir()):
+        raise ValueError(f"UTD-MHAD folder {root}: no Inertial/ and Skeleton/ in it; give the folder the data "
+                         "set unpacks to (it holds both)")
+    stems = [s for s in shipped_utd_mhad_trials(folder) if parse_stem(s)[0] in WRIST_ACTIONS]
+    if not stems:
+        raise ValueError(f"UTD-MHAD folder {root}: no right-wrist trial in it (actions 1-21: Inertial/a<action>_s<subject>"
+                         "_t<trial>_inertial.mat with its Skeleton/..._skeleton.mat)")
+    return tuple((f"utd-{s}", s) for s in stems)
+
+
+def scenario_registry(utd_root: str | Path | None = None) -> dict[str, tuple[str, Callable[[int], Case]]]:
+    """``HARNESS_SCENARIOS``; with ``utd_root`` (a UTD-MHAD folder, e.g. the whole data set) its real
+    group is every right-wrist trial of that folder instead of the shipped ones."""
+    if utd_root is None:
+        return HARNESS_SCENARIOS
+    reg = {n: v for n, v in HARNESS_SCENARIOS.items() if v[0] != "real"}
+    root = str(utd_root)
+    for name, stem in _utd_folder_scenarios(root):
+        reg[name] = ("real", lambda seed, s=stem: utd_case(s, seed, root=root))
+    return reg
+
+
+def resolve_scenarios(names: Sequence[str] | str | None = None, utd_root: str | Path | None = None) -> tuple[str, ...]:
     """Harness scenario names from names, group names ("synthetic", "semi-real", "real", "all")
-    or base scenario names (``"x-move"`` = both IMU presets); None gives ``DEFAULT_SCENARIOS``."""
+    or base scenario names (``"x-move"`` = both IMU presets); None gives ``DEFAULT_SCENARIOS``, or
+    with ``utd_root`` the real group of that folder (``scenario_registry``)."""
+    registry = scenario_registry(utd_root)
     if names is None:
+        if utd_root is not None:
+            return tuple(n for n, (g, _) in registry.items() if g == "real")
         return DEFAULT_SCENARIOS
     if isinstance(names, str):
         names = [names]
     out: list[str] = []
     for name in names:
         if name == "all":
-            picked = list(HARNESS_SCENARIOS)
+            picked = list(registry)
         elif name in SCENARIO_GROUPS:
-            picked = [n for n, (g, _) in HARNESS_SCENARIOS.items() if g == name]
-        elif name in HARNESS_SCENARIOS:
+            picked = [n for n, (g, _) in registry.items() if g == name]
+        elif name in registry:
             picked = [name]
         elif name in SCENARIO_NAMES:
             picked = [f"{name}-{p}" for p in ("mpu6050", "bmi160")]
         else:
             raise ValueError(
                 f"scenario: unknown name {name!r}; valid names are the groups {', '.join(SCENARIO_GROUPS + ('all',))}, "
-                f"the base scenarios {', '.join(SCENARIO_NAMES)}, or one of: {', '.join(HARNESS_SCENARIOS)}"
+                f"the base scenarios {', '.join(SCENARIO_NAMES)}, or one of: {', '.join(registry)}"
             )
         out += [p for p in picked if p not in out]
     if not out:
@@ -532,12 +562,12 @@ def resolve_scenarios(names: Sequence[str] | str | None = None) -> tuple[str, ..
     return tuple(out)
 
 
-def build_case(scenario: str, seed: int) -> Case:
-    """The ``Case`` of harness scenario ``scenario`` at ``seed``."""
-    resolve_scenarios([scenario])
-    return HARNESS_SCENARIOS[scenario][1](int(seed))
+def build_case(scenario: str, seed: int, utd_root: str | Path | None = None) -> Case:
+    """The ``Case`` of harness scenario ``scenario`` at ``seed`` (``utd_root``: ``scenario_registry``)."""
+    resolve_scenarios([scenario], utd_root)
+    return scenario_registry(utd_root)[scenario][1](int(seed))
 
 
 __all__ = ["Case", "HARNESS_SCENARIOS", "DEFAULT_SCENARIOS", "SCENARIO_GROUPS", "SIMULATED_ORIENTATIONS", "build_case",
-           "resolve_scenarios", "synthetic_case", "broad_case", "utd_case", "holdout_stretches", "orientation_rotation",
+           "resolve_scenarios", "scenario_registry", "synthetic_case", "broad_case", "utd_case", "holdout_stretches", "orientation_rotation",
            "kinect_acceleration_rotation", "chordal_mean_rotation"]

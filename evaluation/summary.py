@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 
 from .estimator_runs import HARNESS_ESTIMATORS, PAPER_METHODS, RECOMMENDED
-from .harness_scenarios import HARNESS_SCENARIOS
+from .harness_scenarios import scenario_registry
 from .metrics import nees_bounds
 from .assessment_scoring import summary_lines as assessment_summary_lines
 
@@ -207,8 +207,9 @@ def group_problems(problems: Sequence[str]) -> list[str]:
 
 def write_summary(table: pd.DataFrame, command: str, wall_s: float, seeds: Sequence[int],
                   zero_reduction: float | None = None, problems: Sequence[str] = (),
-                  figures: Sequence[str] = ()) -> str:
-    """The markdown text of ``summary.md``; ``figures`` are image paths relative to it."""
+                  figures: Sequence[str] = (), utd_root: str | None = None) -> str:
+    """The markdown text of ``summary.md``; ``figures`` are image paths relative to it; ``utd_root``
+    the UTD-MHAD folder of the real scenarios (``harness_scenarios.scenario_registry``)."""
     agg = aggregate(table)
     scenarios = list(dict.fromkeys(table.scenario))
     lo, hi = nees_bounds(len(seeds))
@@ -248,8 +249,9 @@ def write_summary(table: pd.DataFrame, command: str, wall_s: float, seeds: Seque
         "",
         "## Per scenario (ranked by 3-D RMSE)",
     ]
+    registry = scenario_registry(utd_root)
     for scen in scenarios:
-        group = HARNESS_SCENARIOS[scen][0] if scen in HARNESS_SCENARIOS else "?"
+        group = registry[scen][0] if scen in registry else "?"
         lines += ["", f"### {scen} ({group})", "", markdown_table(scenario_table(agg, scen))]
     lines += ["", "## Notes", "",
               "- the IMU earth frame is rotated to the camera frame: synthetic, from the simulator's true "

@@ -92,11 +92,11 @@ def test_an_interrupted_harness_carries_the_cases_it_finished(monkeypatch):
     harness = importlib.import_module("limbtrack.evaluation.compare")
     real, calls = harness.run_case, []
 
-    def stop_at_the_third_case(scenario, seed, estimators):
+    def stop_at_the_third_case(scenario, seed, estimators, utd_root=None):
         calls.append(seed)
         if len(calls) == 3:
             raise KeyboardInterrupt
-        return real(scenario, seed, estimators)
+        return real(scenario, seed, estimators, utd_root)
 
     monkeypatch.setattr(harness, "run_case", stop_at_the_third_case)
     with pytest.raises(KeyboardInterrupt) as info:

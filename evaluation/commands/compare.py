@@ -66,6 +66,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              f"default: the {len(DEFAULT_SCENARIOS)} default scenarios")
     parser.add_argument("--estimator", nargs="+", action="extend", metavar="NAME", default=None,
                         help=f"estimators (default all): {', '.join(HARNESS_ESTIMATORS)}")
+    parser.add_argument("--utd-root", type=Path, default=None, metavar="DIR",
+                        help="a UTD-MHAD folder (Inertial/, Skeleton/; e.g. the whole data set): its right-wrist "
+                             "trials are the real group (utd-<trial>) instead of the shipped ones; without "
+                             "--scenario, the run is that group")
     parser.add_argument("--seeds", type=int, default=DEFAULT_SEEDS, metavar="N",
                         help=f"seeds 0..N-1 per scenario (default {DEFAULT_SEEDS})")
     parser.add_argument("--out", type=Path, default=Path("out/compare"), metavar="DIR",
@@ -89,6 +93,8 @@ def command_line(args: argparse.Namespace) -> str:
         parts += ["--scenario", *args.scenario]
     if args.estimator:
         parts += ["--estimator", *args.estimator]
+    if args.utd_root is not None:
+        parts += ["--utd-root", str(args.utd_root)]
     if args.seeds != DEFAULT_SEEDS:
         parts += ["--seeds", str(args.seeds)]
     parts += ["--out", str(args.out)]
@@ -155,7 +161,8 @@ def run(args: argparse.Namespace) -> int:
     from ..harness_scenarios import resolve_scenarios
     from ..summary import depth_zero_reduction, write_summary
 
-    names = resolve_scenarios(args.scenario)
+    utd_root = None if args.utd_root is None else str(args.utd_root)
+    names = resolve_scenarios(args.scenario, utd_root)
     estimators = check_estimators(args.estimator)
     seeds = check_seeds(args.seeds)
     if args.scheduler is None:
@@ -165,7 +172,7 @@ def run(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     try:
         table = compare(names, estimators, seeds, workers=args.workers, scheduler=args.scheduler,
-                        progress=not args.quiet)
+                        progress=not args.quiet, utd_root=utd_root)
     except KeyboardInterrupt as stop:
         return report_interrupt("compare", stop, save_partial(out, stop, len(names) * len(seeds)))
     wall = time.perf_counter() - start
@@ -181,7 +188,7 @@ def run(args: argparse.Namespace) -> int:
             stale.with_suffix(".pdf").unlink(missing_ok=True)  # and the vector copy save_figure writes beside it
     zero = depth_zero_reduction() if any(n.startswith(("x-move", "z-line", "wrist-raise")) for n in names) else None
     text = write_summary(table, command, wall, seeds, zero_reduction=zero, problems=table.attrs.get("problems", []),
-                         figures=[p.relative_to(out).as_posix() for p in figs])
+                         figures=[p.relative_to(out).as_posix() for p in figs], utd_root=utd_root)
     write_atomic(out / "summary.md", lambda tmp: tmp.write_text(text, encoding="utf-8"))
     total = time.perf_counter() - start
     print(f"limbtrack compare: {len(table)} values from {len(names)} scenario(s) x {len(seeds)} seed(s) "

@@ -114,3 +114,24 @@ def test_the_flagged_calibration_bridges_held_out_stretches_better_than_holding(
     # 101 / 117 and 163 / 322 mm (a16_s1_t1 the closest: one of its stretches is nearly still)
     fused, hold = held_out_bridge(stem)
     assert fused < hold, (stem, fused, hold)
+
+
+def test_utd_mhad_calibrates_within_its_offset_range_and_judges_with_a_kinect_v1(tmp_path, capsys):
+    from limbtrack.evaluation.commands.fuse import kinect_disagreement
+    from limbtrack.sensors import read_csv
+
+    paths = utd_mhad_paths("a9_s1_t1")
+    cal_file = tmp_path / "cal.json"
+    assert main(["calibrate", "--format", "utd-mhad", "--imu", str(paths.inertial), "--out", str(cal_file)]) == 0
+    cal = Calibration.load(cal_file)
+    assert abs(cal.offset) <= 0.2 and not cal.offset_at_edge  # the format's ±0.2 s search (UTD_MAX_OFFSET)
+    out = tmp_path / "fused.csv"
+    assert main(["fuse", "--format", "utd-mhad", "--imu", str(paths.inertial), "--out", str(out), "--imu-rate-only"]) == 0
+    capsys.readouterr()
+    _, joints = load_utd_mhad_trial("a9_s1_t1")
+    fused = read_csv(out)
+    _, v1 = kinect_disagreement(fused, joints, "WristRight", "v1")
+    _, v2 = kinect_disagreement(fused, joints, "WristRight", "v2")
+    # the disagreement check's noise: a Kinect v1's at the wrist's depth is larger than a v2's
+    # (sensors.kinect_sim.KINECT_PRESETS: axial 1.6e-3 z² against 2e-4 z², floor 8 against 4 mm)
+    assert v1 > 1.5 * v2

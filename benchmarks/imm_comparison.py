@@ -45,6 +45,7 @@ from limbtrack.evaluation.metrics import paired
 from limbtrack.sensors.loaders import shipped_utd_mhad_trials
 from limbtrack.sensors.loaders.utd_mhad import WRIST_ACTIONS, parse_stem
 from limbtrack.tracking.estimator_drivers import ESTIMATORS, EstimatorKind, KalmanDriver
+from real_fusion import rms  # benchmarks/: the held-out RMSE as real_fusion.py scores it
 
 GRID = ((10.0, 20.0, 0.95), (20.0, 30.0, 0.9), (40.0, 60.0, 0.9), (60.0, 100.0, 0.9), (60.0, 200.0, 0.9),
         (100.0, 150.0, 0.9))
@@ -108,10 +109,6 @@ ESTIMATORS.register("imm", ImuOrConstantVelocity, EstimatorKind(
     make=lambda dt, x0, **p: ImuOrConstantVelocity(dt, x0, **p), driver=KalmanDriver))
 
 
-def rms(values: np.ndarray) -> float:
-    return float(np.sqrt(np.mean(np.sum(np.atleast_2d(values) ** 2, axis=1))))
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--seeds", type=int, default=3, help="seeds per trial (default 3)")
@@ -150,10 +147,15 @@ def main() -> None:
           f"({time.time() - t0:.0f} s)\n")
     print("| estimator | median x kinect-hold | below kinect-hold | worst trial |")
     print("|---|---|---|---|")
+    above = {}
     for row in rows[1:]:
         ratio = np.array([np.mean(err[row][s]) for s in trials]) / hold
         worst = int(np.argmax(ratio))
+        above[row] = ", ".join(f"{trials[k]} {ratio[k]:.2f}" for k in np.argsort(-ratio) if ratio[k] >= 1)
         print(f"| {row} | {np.median(ratio):.3f} | {np.mean(ratio < 1):.0%} | {trials[worst]} {ratio[worst]:.2f}x |")
+    print("\nTrials at or above kinect-hold (x kinect-hold):\n")
+    for row, text in above.items():
+        print(f"- {row}: {text or 'none'}")
 
 
 if __name__ == "__main__":

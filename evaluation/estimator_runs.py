@@ -40,6 +40,7 @@ import numpy as np
 from limbtrack.estimators import ConfidenceFusion, GatedKalman, RobustFusion
 from limbtrack.sensors import Trajectory
 from limbtrack.sensors.model import NOT_TRACKED
+from limbtrack.tracking.estimator_drivers import RECOMMENDED_ESTIMATOR
 
 from . import fusion_runner
 from .fusion_runner import ESTIMATOR_NAMES, kinect_only, make_estimator
@@ -53,9 +54,9 @@ HARNESS_ESTIMATORS = ("confidence", "confidence-kinect-fallback", "confidence-pa
 PAPER_METHODS = ("confidence", "confidence-kinect-fallback", "confidence-paper-imu", "imu-paper")
 """The paper's own methods (fusion under both readings of its decision rule, its whole pipeline,
 and IMU drift correction)."""
-RECOMMENDED = "robust"
-"""The estimator the harness recommends (the default of ``limbtrack fuse``): the fault-tolerant
-``estimators.RobustFusion``; the summary marks it."""
+RECOMMENDED = RECOMMENDED_ESTIMATOR
+"""The estimator the harness recommends (``tracking.RECOMMENDED_ESTIMATOR``, the default of
+``limbtrack fuse``): the fault-tolerant ``estimators.RobustFusion``; the summary marks it."""
 GATE_LOGGING = (GatedKalman, RobustFusion)
 """Estimator classes whose ``decisions_`` hold ``GateDecision`` records (accept/reject per Kinect frame)."""
 PAPER_VARIANT_PARAMS = {"confidence-kinect-fallback": ("confidence", {"fallback": 1})}

@@ -286,6 +286,10 @@ class EstimatorRegistry:
 
 ESTIMATORS = EstimatorRegistry()
 """The live pipeline's estimators by CLI name."""
+
+RECOMMENDED_ESTIMATOR = "robust"
+"""The fault-tolerant ``estimators.RobustFusion``: ``limbtrack fuse`` / ``live``'s default and the
+harness's recommended estimator."""
 ESTIMATORS.register("bayesian", BayesianFusion, _aligned_kind(BayesianFusion))
 ESTIMATORS.register("confidence", ConfidenceFusion, _aligned_kind(ConfidenceFusion))
 ESTIMATORS.register("kalman", KalmanBaseline, _kalman_kind(KalmanBaseline))
@@ -294,4 +298,5 @@ for _name, _cls in ESTIMATOR_CLASSES.items():
     if _name not in ESTIMATORS and hasattr(_cls, "update_zero_velocity"):
         ESTIMATORS.register(_name, _cls, _kalman_kind(_cls))
 
-__all__ = ["AlignedDriver", "ESTIMATORS", "EstimatorKind", "EstimatorRegistry", "KalmanDriver", "KinectOutput"]
+__all__ = ["AlignedDriver", "ESTIMATORS", "EstimatorKind", "EstimatorRegistry", "KalmanDriver", "KinectOutput",
+           "RECOMMENDED_ESTIMATOR"]

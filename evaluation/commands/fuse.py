@@ -46,10 +46,6 @@ jumps during occlusions (0.15-0.4 m on the simulated z-line occlusion, where a c
 measured 98 mm RMS but stays near its fixes elsewhere)."""
 
 
-DEFAULT_ESTIMATOR = "robust"
-"""``--estimator``'s default: the fault-tolerant ``estimators.RobustFusion``."""
-
-
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``fuse`` parser (its options are added on first use: ``cli_io.CommandParser``)."""
     subparsers.add_parser(
@@ -74,9 +70,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def add_fusion_arguments(parser: argparse.ArgumentParser) -> None:
     """The estimator and calibration options shared by ``fuse`` and ``live``."""
-    from limbtrack.tracking.estimator_drivers import ESTIMATORS
+    from limbtrack.tracking.estimator_drivers import ESTIMATORS, RECOMMENDED_ESTIMATOR
 
-    parser.add_argument("--estimator", default=DEFAULT_ESTIMATOR, choices=ESTIMATORS.names,
+    parser.add_argument("--estimator", default=RECOMMENDED_ESTIMATOR, choices=ESTIMATORS.names,
                         help="fusion estimator (default robust: estimators.RobustFusion, fault-tolerant)")
     parser.add_argument("--calibration", type=Path, default=None, metavar="CAL.json",
                         help="calibration file from limbtrack calibrate (offset, rotation, gyro bias)")
@@ -149,14 +145,14 @@ def accept_flagged_calibration(cal, estimator: str, command: str) -> None:
     """Let a flagged estimated calibration feed ``estimator`` (a ``tracking.ESTIMATORS`` name) with
     a warning on stderr when ``usable_flagged_calibration`` allows it; else ``ValueError`` naming
     the calibration's problems and the fixes (and ``--estimator robust`` where that one would take it)."""
-    from limbtrack.tracking.estimator_drivers import ESTIMATORS
+    from limbtrack.tracking.estimator_drivers import ESTIMATORS, RECOMMENDED_ESTIMATOR
 
     cls = ESTIMATORS.cls(estimator)
     limit = rotation_prior_limit(cls)
     std = calibration_rotation_std(cal)
     if not usable_flagged_calibration(cal, cls):
-        default = ESTIMATORS.cls(DEFAULT_ESTIMATOR)
-        hint = (f"; --estimator {DEFAULT_ESTIMATOR} carries the rotation's error in its state and fuses a "
+        default = ESTIMATORS.cls(RECOMMENDED_ESTIMATOR)
+        hint = (f"; --estimator {RECOMMENDED_ESTIMATOR} carries the rotation's error in its state and fuses a "
                 f"calibration uncertain to {rotation_prior_limit(default):g} deg"
                 if limit is None and usable_flagged_calibration(cal, default) else "")
         where = ""
@@ -256,8 +252,8 @@ def fusion_params(args: argparse.Namespace, cal) -> dict:
     from limbtrack.estimators.robust_profiles import estimator_profile
     from limbtrack.tracking.estimator_drivers import ESTIMATORS
 
-    std = None if cal.rotation_std_deg is None else float(max(cal.rotation_std_deg))
-    return estimator_profile(ESTIMATORS.cls(args.estimator), RECORDING_FORMATS[args.format].profile, std)
+    return estimator_profile(ESTIMATORS.cls(args.estimator), RECORDING_FORMATS[args.format].profile,
+                             calibration_rotation_std(cal))
 
 
 def output_trajectory(traj, name: str):

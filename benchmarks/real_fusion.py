@@ -43,6 +43,9 @@ same figures on recordings nothing here was tuned on.
    ``unseen_velocity_tau`` and ``unseen_control_gain`` (``estimators.robust_profiles``): ``robust``'s median x kinect-hold over
    the real trials for each value, overall and per subject; and the start of each trial's IMU stream, the |acc| of
    its first 0.1 s (what the causal stage once took for g, ``tracking.imu_stage``).
+4. ``--broad-grid``: the grid behind the ``"broad"`` profile's ``accel_std`` and ``rotation_walk``: per pair, robust's clear-view
+   and occlusion ratios on every BROAD trial and their means, and what the kink test of a re-anchoring run
+   (``RobustFusion(run_kink_test=)``) changes.
 
 Targets (issue 13): real, robust median ≤ 0.6x kinect-hold and below it on ≥ 85 % of trials, best
 ``-rts`` ≤ 0.9x kinect-interp; semi-real, clear view ≤ 0.9x the Kinect's, occlusion ≤ 0.3x
@@ -57,6 +60,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from limbtrack.estimators.robust_profiles import robust_profile
 from limbtrack.evaluation.estimator_runs import EstimatorResult, run_estimator
 from limbtrack.evaluation.fault_metrics import clear_view, kinect_clear_error
 from limbtrack.evaluation.fusion_runner import replay
@@ -344,6 +348,54 @@ def broad_part(seeds: int) -> None:
     broad_imu_timing()
 
 
+BROAD_ACCEL_GRID = (0.5, 0.7, 1.0)
+"""m/s², the ``"broad"`` profile's ``accel_std`` values of ``--broad-grid``."""
+BROAD_ROTATION_WALK_GRID = (0.002, 0.005, 0.01)
+"""rad/√s, its ``rotation_walk`` values (crossed with ``BROAD_ACCEL_GRID``)."""
+BROAD_ALIGNMENTS = ("calibration", "oracle-orientation")
+
+
+def broad_profile_grid(seeds: int) -> None:
+    """The grid behind the ``"broad"`` profile's ``accel_std`` and ``rotation_walk``: per pair
+    (``BROAD_ACCEL_GRID`` x ``BROAD_ROTATION_WALK_GRID``), robust's clear-view RMSE as a multiple of
+    the Kinect's on every BROAD trial with the calibration's rotation and offset and with the
+    optical rotation on the shared clock (``BROAD_ALIGNMENTS``: the same recording under another
+    alignment), their means, and the mean occlusion RMSE as a multiple of kinect-interp's; then the
+    profile with ``run_kink_test=False``, and ``accel_std`` 0.3 with and without it (what the kink
+    test of a re-anchoring run buys)."""
+    cases = {(a, n, s): broad_case(n, s, alignment=a) for a in BROAD_ALIGNMENTS for n in BROAD_TRIALS
+             for s in range(seeds)}
+    kinect = {key: kinect_clear_error(case) for key, case in cases.items()}
+    interp = {}
+    for key, case in cases.items():
+        p = paired(case, run_estimator("kinect-interp", case))
+        interp[key] = rms(p.error[case.occluded(p.t)])
+    profile = robust_profile("broad")
+    rows = [({"accel_std": a, "rotation_walk": w}, f"{a:g}, {w:g}") for a in BROAD_ACCEL_GRID for w in BROAD_ROTATION_WALK_GRID]
+    rows += [({"run_kink_test": False}, "profile, kink test off"), ({"accel_std": 0.3}, "0.3, profile's"),
+             ({"accel_std": 0.3, "run_kink_test": False}, "0.3, profile's, kink test off")]
+    print(f"\n## BROAD profile grid: robust's accel_std and rotation_walk ({len(BROAD_TRIALS)} trials x {seeds} "
+          f"seeds; profile {profile['accel_std']:g}, {profile.get('rotation_walk', 'the class default')})\n")
+    print("Clear view x the Kinect's, calibration / optical rotation on the shared clock; occlusion x "
+          "kinect-interp averaged over both.\n")
+    print("| accel_std m/s², rotation_walk rad/√s | " + " | ".join(f"{n} clear" for n in BROAD_TRIALS)
+          + " | mean clear, calibration | mean clear, optical rotation | mean clear, both | mean occl. |")
+    print("|---|" + "---|" * (len(BROAD_TRIALS) + 4))
+    for change, label in rows:
+        clear: dict[tuple[str, int], list[float]] = {}
+        occl: list[float] = []
+        for (alignment, number, seed), case in cases.items():
+            params = dict(case.extras.get("robust_params", {}), **change)
+            p = paired(case, EstimatorResult("robust", replay("robust", case.inputs, **params).trajectory))
+            key = (alignment, number, seed)
+            clear.setdefault((alignment, number), []).append(rms(p.error[clear_view(case.occlusions, p.t)]) / kinect[key])
+            occl.append(rms(p.error[case.occluded(p.t)]) / interp[key])
+        mean = {a: np.mean([np.mean(clear[(a, n)]) for n in BROAD_TRIALS]) for a in BROAD_ALIGNMENTS}
+        cells = [" / ".join(f"{np.mean(clear[(a, n)]):.2f}" for a in BROAD_ALIGNMENTS) for n in BROAD_TRIALS]
+        print(f"| {label} | " + " | ".join(cells) + f" | {mean['calibration']:.3f} | {mean['oracle-orientation']:.3f} "
+              f"| {np.mean(list(mean.values())):.3f} | {np.mean(occl):.3f} |")
+
+
 def broad_imu_timing(max_lag: int = 10) -> None:
     """Per BROAD trial, the lag of the IMU's acceleration behind the optical one, at the trial's
     own 285.7 Hz: the accelerometer rotated by the optical orientation, gravity removed, against
@@ -390,6 +442,7 @@ def main() -> None:
     parser.add_argument("--utd-root", default=None, help="a UTD-MHAD folder to read the trials from (default the shipped ones)")
     parser.add_argument("--not-shipped", action="store_true", help="with --utd-root: only the trials the project does not ship")
     parser.add_argument("--skip-broad", action="store_true")
+    parser.add_argument("--broad-grid", action="store_true", help="also the accel_std x rotation_walk grid of the broad profile")
     parser.add_argument("--profile-grid", action="store_true", help="also the accel_std, unseen_velocity_tau and unseen_control_gain grids of the utd-mhad profile")
     args = parser.parse_args()
     if args.not_shipped and args.utd_root is None:
@@ -402,6 +455,8 @@ def main() -> None:
         profile_grid(trials, args.seeds, root=args.utd_root)
     if not args.skip_broad:
         broad_part(args.broad_seeds)
+        if args.broad_grid:
+            broad_profile_grid(args.broad_seeds)
 
 
 if __name__ == "__main__":

@@ -47,12 +47,22 @@ the position is reset to the last frame, the velocity to the prediction's correc
 least-squares slope of the run's innovations ``z - p̂`` (``reanchor_on_innovations``; the slope of
 the positions themselves with False, which is the run's mean velocity, behind an accelerating
 wrist), and their covariances to the Kinect's (``R`` and ``R / Σ(t_i - t̄)²``), with the
-cross-covariances to the bias and rotation cleared. A run broken by a jump restarts at the jump.
-After a re-anchoring the next ``soft_after_reanchor`` frames outside the gate are taken with ``R``
+cross-covariances to the bias and rotation cleared. A run broken by a jump restarts at the jump, and so does a run
+whose innovations kink (``run_kink_test``): a frame farther from the straight line through the
+run's last two innovations than the Kinect's noise explains (the gate's chi-square on that miss)
+is of another source. The simulated Kinect's artefact at an occlusion's end (170-190 mm off, self-
+consistent) followed by the true wrist is such a run, each part within ``max_speed`` of the other;
+re-anchored across the step, the velocity was the step's, 1 m/s off (a trace of BROAD 24, seed
+0, at ``accel_std`` 0.3; over 5 seeds, ``python benchmarks/real_fusion.py --broad-grid``, trial 24's
+clear view is 1.35x the Kinect's without the test and 0.98x with it; at the profile's 0.7 no
+shipped case changes). While the next ``soft_after_reanchor`` frames taken after a re-anchoring
+(accepted or soft) last, a frame outside the gate is taken with ``R``
 inflated by ``m²/γ`` (a soft gate) rather than rejected, moving position and velocity only (a
 Schmidt "consider" update: a wrong wrist must not teach the bias or rotation error): the re-anchoring showed the model too
 confident (harness broad-16 seeds 2 and 4: 690 and 964 mm without, 102 and 87 mm with 30 frames;
-broad-21 seed 2: 414 -> 38 mm). So a filter whose prediction left the gate is back on the Kinect at the ``reanchor_after``-th
+broad-21 seed 2: 414 -> 38 mm). The window is the frames right after the re-anchoring: counted
+by frames outside the gate alone it stayed open for seconds, and on the same BROAD 24 trace an
+artefact 4 s after a re-anchoring was taken softly and dragged the filter 0.45 m off. So a filter whose prediction left the gate is back on the Kinect at the ``reanchor_after``-th
 consecutive self-consistent frame, never later: default 8, 0.27 s at 30 fps and 0.42 s at 19 fps,
 inside the issue's 0.5 s recovery bound. Fewer re-anchor on the simulated Kinect v2's sustained
 artefacts (harness broad-16, 2 seeds, mean RMSE: 6 frames 133 mm, 8 frames 11.3 mm against
@@ -80,7 +90,7 @@ normalised innovation of the accepted frames stays above ``fading_margin`` (2: t
 clearly too confident), the predicted position and velocity covariance is scaled up so that the
 innovation covariance matches what the frames show (a strong tracking filter's fading factor);
 the increment is added to the step's ``Q``. Measured: a simulated circle whose control
-acceleration carries 30x the stated white error is tracked 0.73x as far off with it
+acceleration carries 30x the stated white error is tracked 0.89x as far off with it (27 against 31 mm)
 (``tests/test_robust_fusion.py``); on the harness's fault cases it takes the IMU clock jump's
 clear-view error from 3.81x to 2.73x the Kinect's (still not recovered) and leaves the others as
 they were; on BROAD, UTD-MHAD (0.585x against 0.587x kinect-hold without it, before the velocity decay below) and the synthetic
@@ -212,8 +222,9 @@ class RobustFusion(KalmanFilter):
     inferred_scale : R multiplier for an inferred joint (state 1).
     zupt_std : m/s, σ of the zero-velocity pseudo-measurement.
     kinect_timeout : s, how long an accepted Kinect frame counts as current for ``source_``.
-    soft_after_reanchor : tracked frames after a re-anchoring that are taken softly (R inflated to
-        the gate) instead of rejected: the re-anchoring showed the model too confident.
+    soft_after_reanchor : frames taken after a re-anchoring (accepted or soft) during which a frame
+        outside the gate is taken softly (R inflated to the gate) instead of rejected: the
+        re-anchoring showed the model too confident.
     run_gap : s, longest gap between two frames of one run (0.12 s: two missed frames at 19 fps;
         a re-anchoring run is of consecutive frames).
     pos_std0, vel_std0 : m, m/s, initial σ of position and velocity.
@@ -230,6 +241,8 @@ class RobustFusion(KalmanFilter):
         (module docstring; 1: every taken frame).
     unseen_control_gain : in [0, 1], the share of the control acceleration the model applies while
         no Kinect frame has been taken for ``kinect_timeout`` s (module docstring); 1: all of it.
+    run_kink_test : restart a run of rejected frames where its innovations step (``_kinks``;
+        module docstring); False: only jumps beyond ``max_speed`` and gaps restart it.
     """
 
     accepts_imu_faults = True
@@ -255,7 +268,7 @@ class RobustFusion(KalmanFilter):
                  adapt_frames: int = 10, max_fading: float = 100.0, fading_margin: float = 2.0,
                  reanchor_after_jump: int = 60, reanchor_on_innovations: bool = True,
                  unseen_velocity_tau: float | None = None, confirm_frames: int = 3,
-                 unseen_control_gain: float = 1.0) -> None:
+                 unseen_control_gain: float = 1.0, run_kink_test: bool = True) -> None:
         super().__init__(dim_x=12, dim_z=3, dim_u=3)
         for name, val in (("accel_std", accel_std), ("meas_std", meas_std), ("bias_walk", bias_walk),
                           ("bias_std0", bias_std0), ("rotation_std0", rotation_std0),
@@ -322,6 +335,7 @@ class RobustFusion(KalmanFilter):
         self.unseen_velocity_tau = None if unseen_velocity_tau is None else float(unseen_velocity_tau)
         self.confirm_frames = int(confirm_frames)
         self.unseen_control_gain = float(unseen_control_gain)
+        self.run_kink_test = bool(run_kink_test)
         self._unseen_model = self.unseen_velocity_tau is not None or self.unseen_control_gain != 1.0
         self.control_input_ = _ZERO_U
         self._run = FrameRun(self.reanchor_after_jump)
@@ -505,6 +519,8 @@ class RobustFusion(KalmanFilter):
         m2 = float((y.T @ SI @ y).item())
         if m2 <= self.threshold:
             self._run.clear()
+            if self._soft_left > 0:  # the soft window is the frames right after a re-anchoring
+                self._soft_left -= 1
             if self.adapt_frames:
                 self._learn_innovation(m2)
             self._kalman(y, S, R0, Hm, zc, SI)
@@ -528,7 +544,7 @@ class RobustFusion(KalmanFilter):
             self._t_kinect = self.time_
             self._set_source()
             return
-        self._extend_run(zc.ravel(), y.ravel())
+        self._extend_run(zc.ravel(), y.ravel(), R0)
         if len(self._run) == 1:  # a new run: did the Kinect itself jump away from its last accepted frame?
             self._run_jumped = self._kinect_jumped(zc.ravel())
         if len(self._run) >= (self.reanchor_after_jump if self._run_jumped else self.reanchor_after):
@@ -614,13 +630,37 @@ class RobustFusion(KalmanFilter):
         gap = max(self.time_ - self._t_confirmed, 1e-3)
         return float(np.linalg.norm(z - self._z_confirmed)) > self.max_speed * gap
 
-    def _extend_run(self, z: np.ndarray, innovation: np.ndarray) -> None:
-        """Append a rejected frame (position ``z`` (3,) m, its innovation (3,) m) to the run;
-        restart the run at a jump faster than ``max_speed`` or after a gap longer than
-        ``run_gap`` (the run is of consecutive frames)."""
-        if len(self._run) and not self._follows(self._run.times[-1], self._run.positions[-1], z):
+    def _extend_run(self, z: np.ndarray, innovation: np.ndarray, R: np.ndarray) -> None:
+        """Append a rejected frame (position ``z`` (3,) m, its innovation (3,) m, its noise ``R``
+        (3, 3) m²) to the run; restart the run at a jump faster than ``max_speed``, after a gap
+        longer than ``run_gap``, or at a kink in the innovations (``_kinks``): the run is of
+        consecutive frames of one source."""
+        if len(self._run) and (not self._follows(self._run.times[-1], self._run.positions[-1], z)
+                               or self._kinks(innovation, R)):
             self._run.clear()
         self._run.append(self.time_, z, innovation)
+
+    def _kinks(self, innovation: np.ndarray, R: np.ndarray) -> bool:
+        """True when ``innovation`` (3,) m, now, leaves the straight line through the run's last two
+        innovations by more than the Kinect's noise ``R`` (3, 3) m² explains (``run_kink_test``).
+
+        Along a run of one source the innovation ``z - p̂`` is the filter's position error plus the
+        Kinect's noise, and the error changes smoothly: an offset and a velocity error (the IMU
+        keeps the motion's shape). Its linear extrapolation from frames ``t₁ < t₂`` to ``t₃``,
+        ``y₂ + r (y₂ - y₁)`` with ``r = (t₃ - t₂)/(t₂ - t₁)``, misses ``y₃`` by noise of covariance
+        ``(1 + (1 + r)² + r²) R`` (6R at an even frame rate); the test is the gate's chi-square
+        threshold on that Mahalanobis distance. A run that switches source (the simulated Kinect's
+        artefact at an occlusion's end, then the true wrist, each self-consistent and within
+        ``max_speed`` of the other) steps there, and a re-anchoring's velocity, the slope of the
+        innovations across the step, would be the step's, not the wrist's."""
+        if not self.run_kink_test or len(self._run) < 2:
+            return False
+        t1, t2 = self._run.times[-2], self._run.times[-1]
+        y1, y2 = self._run.innovations[-2], self._run.innovations[-1]
+        r = (self.time_ - t2) / max(t2 - t1, 1e-6)
+        miss = np.asarray(innovation, dtype=float) - (y2 + r * (y2 - y1))
+        scale = 1.0 + (1.0 + r) ** 2 + r**2
+        return float(miss @ inverse_3x3(R * scale) @ miss) > self.threshold
 
     def _follows(self, t_prev: float, z_prev: np.ndarray, z: np.ndarray) -> bool:
         """True when frame ``z`` (3,) m, now, continues frame ``z_prev`` (3,) m of time ``t_prev``

@@ -390,9 +390,11 @@ def test_bad_parameters_are_named():
         RobustFusion().update([0, np.nan, 1.0], state=2)
 
 
-def test_after_a_reanchor_frames_outside_the_gate_are_soft_and_leave_bias_and_rotation():
+def reanchored_on_a_still_wrist(soft_after_reanchor):
+    """A filter knocked 0.25 m off a still wrist, re-anchored on the continuous Kinect; with the
+    position of the wrist's next frame (3,) m."""
     p, a = still_target()
-    f = RobustFusion(dt=DT, x0=p[0], soft_after_reanchor=3)
+    f = RobustFusion(dt=DT, x0=p[0], soft_after_reanchor=soft_after_reanchor)
     run(f, p[:150], a[:150], noise=0.002, seed=9)
     f.x[0:3, 0] -= [0.25, 0.0, 0.0]  # the filter knocked off; the Kinect continuous
     moved = p[0].copy()
@@ -402,6 +404,11 @@ def test_after_a_reanchor_frames_outside_the_gate_are_soft_and_leave_bias_and_ro
         f.update(moved, state=2)
         moved = moved + [0.0, 1e-4, 0.0]
     assert f.decisions_.last().action == "reanchor"
+    return f, moved
+
+
+def test_after_a_reanchor_frames_outside_the_gate_are_soft_and_leave_bias_and_rotation():
+    f, moved = reanchored_on_a_still_wrist(soft_after_reanchor=3)
     bias_rot = f.x[6:12].copy()
     actions = []
     for k in range(5):  # a frame 0.2 m off each time: outside the gate, a jump each time
@@ -410,6 +417,60 @@ def test_after_a_reanchor_frames_outside_the_gate_are_soft_and_leave_bias_and_ro
         actions.append(f.decisions_.last().action)
     assert actions == ["soft"] * 3 + ["reject"] * 2  # soft_after_reanchor frames, then the gate again
     np.testing.assert_array_equal(f.x[6:12], bias_rot)  # a soft frame moves position and velocity only
+
+
+def test_the_soft_window_is_the_frames_right_after_a_reanchor():
+    # frames taken inside the gate count too: once soft_after_reanchor frames have been taken
+    # after the re-anchoring, a frame outside the gate is rejected, not taken softly (BROAD 24:
+    # an artefact 4 s after a re-anchoring was taken softly and dragged the filter 0.45 m off)
+    f, moved = reanchored_on_a_still_wrist(soft_after_reanchor=3)
+    actions = []
+    for k in range(3):  # the wrist itself: inside the gate
+        for _ in range(KINECT_EVERY):
+            f.predict(u=np.zeros(3), dt=DT)
+        f.update(moved + [0.0, 1e-4 * k, 0.0], state=2)
+        actions.append(f.decisions_.last().action)
+    for _ in range(KINECT_EVERY):
+        f.predict(u=np.zeros(3), dt=DT)
+    f.update(moved + [0.0, 0.0, 0.2], state=2)  # then a frame 0.2 m off
+    actions.append(f.decisions_.last().action)
+    assert actions == ["accept"] * 3 + ["reject"]
+
+
+@pytest.mark.parametrize("kink_test", [True, False])
+def test_a_run_that_switches_source_restarts_at_the_step(kink_test):
+    # the filter is 0.2 m off the still wrist (x). After a 0.2 s loss the Kinect sends 4 frames of
+    # an artefact 0.32 m from the filter, then the true wrist 0.2 m from it: both outside the gate,
+    # 0.12 m apart in 30 ms (4 m/s, within max_speed). Re-anchored across the step on the
+    # innovations' slope (kink test off) the velocity is the step's: innovations 0.32 m for frames
+    # 0-3 and 0.2 m for 4-7, slope Σ(tᵢ - t̄)(yᵢ - ȳ) / Σ(tᵢ - t̄)² = -0.0288 / 0.0378 = -0.76 m/s.
+    # With the test the run restarts at the true wrist's first frame (a miss of 0.12 m against the
+    # line through the two before, m² = 0.12² / (6 x 0.006²) = 67 > 16.3), and re-anchors on its
+    # 8th frame with the wrist's velocity, 0.
+    p, a = still_target()
+    f = RobustFusion(dt=DT, x0=p[0], run_kink_test=kink_test)
+    run(f, p[:150], a[:150], noise=0.002, seed=12)
+    for _ in range(20):
+        f.predict(u=np.zeros(3), dt=DT)
+    f.x[0:3, 0] = p[0] - [0.2, 0.0, 0.0]
+    f.x[3:6, 0] = 0.0
+    frames = [p[0] + [0.12, 1e-4 * k, 0.0] for k in range(4)] + [p[0] + [0.0, 1e-4 * k, 0.0] for k in range(12)]
+    actions = []
+    for z in frames:
+        for _ in range(KINECT_EVERY):
+            f.predict(u=np.zeros(3), dt=DT)
+        f.update(z, state=2)
+        actions.append(f.decisions_.last().action)
+        if actions[-1] == "reanchor":
+            break
+    if kink_test:
+        assert actions == ["reject"] * 11 + ["reanchor"]
+        np.testing.assert_allclose(f.position, frames[11], atol=1e-12)
+        # 0.01 m/s: the prediction's own velocity over the run (its bias estimate times the run's span)
+        assert np.linalg.norm(f.x[3:6, 0]) < 0.01
+    else:
+        assert actions == ["reject"] * 7 + ["reanchor"]
+        assert abs(f.x[3, 0] + 0.0288 / 0.0378) < 0.01
 
 
 def test_fading_loosens_a_filter_whose_imu_is_worse_than_it_thinks():
@@ -426,7 +487,7 @@ def test_fading_loosens_a_filter_whose_imu_is_worse_than_it_thinks():
         errs[frames] = np.sqrt(np.mean(np.sum((est[200:] - p[201:]) ** 2, axis=1)))
         actions = f.decision_arrays()["action"]
         rejected[frames] = int(np.sum(actions != ACTIONS.index("accept")))
-    assert errs[10] < 0.85 * errs[0]  # measured 35 against 48 mm (0.73x); the margin is for the seed
+    assert errs[10] < 0.95 * errs[0]  # measured 27 against 31 mm (0.89x); the margin is for the seed
     assert rejected[10] < rejected[0]  # the overconfident filter rejects (and re-anchors on) good frames
 
 

@@ -381,6 +381,7 @@ def broad_profile_grid(seeds: int) -> None:
     print("| accel_std m/s², rotation_walk rad/√s | " + " | ".join(f"{n} clear" for n in BROAD_TRIALS)
           + " | mean clear, calibration | mean clear, optical rotation | mean clear, both | mean occl. |")
     print("|---|" + "---|" * (len(BROAD_TRIALS) + 4))
+    table: dict[tuple[float, float], dict[int, float]] = {}
     for change, label in rows:
         clear: dict[tuple[str, int], list[float]] = {}
         occl: list[float] = []
@@ -394,6 +395,36 @@ def broad_profile_grid(seeds: int) -> None:
         cells = [" / ".join(f"{np.mean(clear[(a, n)]):.2f}" for a in BROAD_ALIGNMENTS) for n in BROAD_TRIALS]
         print(f"| {label} | " + " | ".join(cells) + f" | {mean['calibration']:.3f} | {mean['oracle-orientation']:.3f} "
               f"| {np.mean(list(mean.values())):.3f} | {np.mean(occl):.3f} |")
+        if set(change) == {"accel_std", "rotation_walk"}:
+            table[(change["accel_std"], change["rotation_walk"])] = {
+                n: float(np.mean([np.mean(clear[(a, n)]) for a in BROAD_ALIGNMENTS])) for n in BROAD_TRIALS}
+    leave_one_trial_out(table, (profile["accel_std"], profile["rotation_walk"]))
+
+
+def pick_broad_pair(table: dict[tuple[float, float], dict[int, float]], trials: list[int],
+                    tolerance: float = 0.01) -> tuple[float, float]:
+    """The profile's rule on the grid ``table`` ((accel_std, rotation_walk) -> trial -> clear view
+    x the Kinect's, averaged over both alignments): among the pairs whose mean over ``trials`` is
+    within ``tolerance`` of the best, the least confident model: the largest ``accel_std`` (the
+    widest gate), then the largest walk (the most room for the AHRS's drift)."""
+    means = {pair: float(np.mean([row[n] for n in trials])) for pair, row in table.items()}
+    best = min(means.values())
+    near = [pair for pair, m in means.items() if m <= best + tolerance]
+    return max(near)
+
+
+def leave_one_trial_out(table: dict[tuple[float, float], dict[int, float]], profile: tuple[float, float]) -> None:
+    """The rule of ``pick_broad_pair`` applied to four trials and scored on the fifth: whether the
+    profile's choice carries to a trial it was not chosen on."""
+    print("\nLeave one trial out: the pair the profile's rule picks on the other four trials, and the held-out "
+          "trial's clear view x the Kinect's (mean over both alignments) with it and with the profile's pair.\n")
+    print("| held-out trial | pair picked on the others | held-out clear, that pair | held-out clear, profile's pair |")
+    print("|---|---|---|---|")
+    for held in BROAD_TRIALS:
+        pair = pick_broad_pair(table, [n for n in BROAD_TRIALS if n != held])
+        print(f"| {held} | {pair[0]:g}, {pair[1]:g} | {table[pair][held]:.2f} | {table[profile][held]:.2f} |")
+    print(f"\nThe rule on all five trials picks {'{:g}, {:g}'.format(*pick_broad_pair(table, list(BROAD_TRIALS)))} "
+          f"(the profile: {profile[0]:g}, {profile[1]:g}).")
 
 
 def broad_imu_timing(max_lag: int = 10) -> None:

@@ -46,20 +46,23 @@ and the ``csv`` format.
 
 ``"broad"`` (BROAD's 286 Hz IMU through the live pipeline's causal AHRS, with a Kinect v2
 simulated from the optical truth; no magnetometer): ``accel_std`` 0.7 m/s², ``rotation_walk``
-0.005 rad/√s (1.6 deg of drift over a 30 s window, against 0.6 deg at the class default: the
-AHRS's heading is unobserved, and its tilt drifts about 0.3 deg/s through trial 21's long fast
-motion, where the accelerometer is rejected). The class default ``accel_std`` 0.1 made the filter
-reject most Kinect frames on the fast trial 21. ``python benchmarks/real_fusion.py --broad-grid``
+0.01 rad/√s (3 deg of drift over a 30 s window, against 0.6 deg at the class default: the AHRS's
+heading is unobserved, and its tilt drifts about 0.3 deg/s through trial 21's long fast motion,
+where the accelerometer is rejected). The class default ``accel_std`` 0.1 made the filter reject
+most Kinect frames on the fast trial 21. ``python benchmarks/real_fusion.py --broad-grid``
 crosses ``accel_std`` 0.5 / 0.7 / 1 with ``rotation_walk`` 0.002 / 0.005 / 0.01 on all five
 shipped trials x 5 seeds, each under two alignments (the calibration's rotation and offset; the
 optical rotation on the shared clock), and prints robust's clear-view RMSE as a multiple of the
 Kinect's per trial and on average. At the class walk a lower ``accel_std`` falls off a cliff on
 trial 21 under the second alignment (2.1x at 0.5, 1.9x at 0.7, 1.3x at 1: the gate starts rejecting
 good frames); a walk of 0.005 or more removes the cliff (1.2-1.3x), and the mean over both
-alignments is flat at 0.87-0.88 over 0.5-0.7 x 0.005-0.01 (0.94 at 1, 0.002). The profile takes
-the largest ``accel_std`` and the smallest walk inside that flat optimum (within 0.01 of its best):
-the wider gate and the fewer degrees of freedom are the safer side on recordings it was not tuned
-on. Chosen on the shipped trials only.
+alignments is flat at 0.87-0.88 over 0.5-0.7 x 0.005-0.01 (0.94 at 1, 0.002). The rule
+(``real_fusion.pick_broad_pair``): among the pairs within 0.01 of the best mean, the least
+confident model, the largest ``accel_std`` (the widest gate) and then the largest walk, the safer
+side on recordings it was not tuned on. The same run applies the rule to four trials and scores
+the fifth: the pair it picks does within 0.05 of the profile's on each held-out trial, trial 21
+included (picked on the four slower trials, the walk still comes out at 0.01, since they are
+indifferent to it). Chosen on the shipped trials only.
 """
 
 from __future__ import annotations
@@ -71,7 +74,7 @@ ROBUST_PROFILES = MappingProxyType({
     "default": MappingProxyType({}),
     "utd-mhad": MappingProxyType({"meas_std": 0.02, "accel_std": 10.0, "bias_walk": 0.5, "gate_probability": 0.999999,
                                  "unseen_velocity_tau": 0.3, "unseen_control_gain": 0.7}),
-    "broad": MappingProxyType({"accel_std": 0.7, "rotation_walk": 0.005}),
+    "broad": MappingProxyType({"accel_std": 0.7, "rotation_walk": 0.01}),
 })
 """Profile name -> ``RobustFusion`` keyword arguments (read only; module docstring)."""
 

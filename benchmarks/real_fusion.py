@@ -1,7 +1,7 @@
 """Diagnosis of fusion on real and semi-real recordings (issue 13): where the error comes from.
 
 Run:  python benchmarks/real_fusion.py [--seeds 5] [--broad-seeds 5] [--trials a9_s1_t1 ...]
-      [--utd-root DIR [--not-shipped]]
+      [--utd-root DIR [--not-shipped]] [--skip-broad] [--profile-grid] [--broad-grid] [--timing-grid]
 
 ``--utd-root`` reads the UTD-MHAD trials from another folder (``Inertial/``, ``Skeleton/``), e.g. the
 whole data set, and ``--not-shipped`` keeps the right-wrist trials the project does not ship: the
@@ -29,7 +29,9 @@ same figures on recordings nothing here was tuned on.
    gate's decisions around each failure (share of Kinect frames rejected in the 1 s after the
    stretch, for the stretches the estimator bridged worse than ``kinect-hold`` and the others).
    By the calibration's stated rotation σ (per case): ``robust`` and ``kalman`` against
-   ``kinect-hold``, the measure behind ``RobustFusion.max_rotation_prior_deg``.
+   ``kinect-hold``, the measure behind ``RobustFusion.max_rotation_prior_deg``. For each trial above
+   kinect-hold (``failing_trials``): the calibration's offset, whether its search ended at the edge,
+   and robust's worst stretch.
 2. **Semi-real (BROAD)**, trials 14, 16, 21, 24, 27 (``broad_case``: real IMU, optical truth, a
    simulated Kinect v2): with the calibration's rotation and with BROAD's optical orientation
    (``alignment="oracle-orientation"``). Clear view: IMU samples outside every occlusion and the
@@ -37,15 +39,20 @@ same figures on recordings nothing here was tuned on.
    capture time). Occlusion: RMSE as a multiple of ``kinect-interp``'s. Beside the live output,
    ``robust at capture``: the estimate at each instant from the samples captured up to it (the
    live output one Kinect latency later, the information the Kinect frame it is compared with
-   has). Then the IMU's timing: per trial, the lag of its acceleration behind the optical one.
+   has). Where the live output's error comes from (``latency_bridge``): the position and velocity
+   errors at capture time and the control's error over the latency. Then the IMU's timing: per
+   trial, the lag of its acceleration behind the optical one.
 
 3. ``--profile-grid``: the grids behind the ``"utd-mhad"`` profile's ``accel_std``,
    ``unseen_velocity_tau`` and ``unseen_control_gain`` (``estimators.robust_profiles``): ``robust``'s median x kinect-hold over
    the real trials for each value, overall and per subject; and the start of each trial's IMU stream, the |acc| of
    its first 0.1 s (what the causal stage once took for g, ``tracking.imu_stage``).
 4. ``--broad-grid``: the grid behind the ``"broad"`` profile's ``accel_std`` and ``rotation_walk``: per pair, robust's clear-view
-   and occlusion ratios on every BROAD trial and their means, and what the kink test of a re-anchoring run
-   (``RobustFusion(run_kink_test=)``) changes.
+   and occlusion ratios on every BROAD trial and their means, what the kink test of a re-anchoring run
+   (``RobustFusion(run_kink_test=)``) changes, and what the wide-gate test of the jump test's reference
+   (``wide_gate_test``) changes at the profile and at ``accel_std`` 3, against a plain count of 3 or 8.
+5. ``--timing-grid``: robust's clear view on every BROAD trial with the IMU's times shifted by
+   ±3.5 and ±7 ms after the calibration's offset: how precisely the two clocks must agree.
 
 Targets (issue 13): real, robust median ≤ 0.6x kinect-hold and below it on ≥ 85 % of trials, best
 ``-rts`` ≤ 0.9x kinect-interp; semi-real, clear view ≤ 0.9x the Kinect's, occlusion ≤ 0.3x
@@ -59,11 +66,12 @@ import time
 from dataclasses import replace
 
 import numpy as np
+from filterpy.common import Saver
 
 from limbtrack.estimators.robust_profiles import robust_profile
 from limbtrack.evaluation.estimator_runs import EstimatorResult, run_estimator
 from limbtrack.evaluation.fault_metrics import clear_view, kinect_clear_error
-from limbtrack.evaluation.fusion_runner import replay
+from limbtrack.evaluation.fusion_runner import make_estimator, replay
 from limbtrack.evaluation.harness_scenarios import (BROAD_TRIALS, JOINT, Case, broad_case,
                                                     kinect_acceleration_rotation, utd_case)
 from limbtrack.evaluation.metrics import paired
@@ -135,7 +143,8 @@ def sigma_at(traj: Trajectory, t: np.ndarray) -> np.ndarray:
 
 def stretch_rows(case: Case, trajs: dict[str, Trajectory], results: dict[str, EstimatorResult]) -> list[dict]:
     """Per held-out stretch and estimator: error at start, velocity error at start, growth,
-    RMSE, the hold's RMSE, and the share of Kinect frames rejected in the 1 s after it."""
+    RMSE, the hold's RMSE, the share of Kinect frames rejected in the 1 s after it, how many of
+    the last three tracked frames before it were rejected, and the stretch (start, end) s."""
     rows = []
     inp = case.inputs
     ok = np.all(np.isfinite(inp.kinect_pos), axis=1)
@@ -159,9 +168,12 @@ def stretch_rows(case: Case, trajs: dict[str, Trajectory], results: dict[str, Es
             if res is not None and res.rejected is not None:
                 after = (inp.t_kinect >= b) & (inp.t_kinect < b + 1.0) & ok
                 rejected = float(np.mean(res.rejected[after])) if after.any() else np.nan
+            rejected_before = np.nan  # of the last three tracked frames before the stretch
+            if res is not None and res.rejected is not None:
+                rejected_before = float(np.sum(res.rejected[before[-3:]]))
             rows.append(dict(estimator=name, start_mm=1e3 * err[0], vel_err=float(np.linalg.norm(v_est - v_true)),
                              growth_mm=1e3 * (err[-1] - err[0]), rmse_mm=1e3 * rms(est - truth), hold_mm=1e3 * hold,
-                             rejected_after=rejected))
+                             rejected_after=rejected, rejected_before=rejected_before, stretch=(a, b)))
     return rows
 
 
@@ -171,6 +183,7 @@ def real_part(trials: list[str], seeds: int, root: str | None = None) -> None:
     alignments: dict[str, int] = {}
     by_std: list[tuple[float, float, float]] = []  # per case: calibration σ deg, robust and kalman x kinect-hold
     z_scores: list[np.ndarray] = []  # per case: robust's |held-out error| over its reported σ, (K, 3)
+    offsets: dict[str, list[tuple[float, bool]]] = {}  # per trial and seed: the calibration's offset s, at the search edge
     t0 = time.time()
     for stem in trials:
         per_trial[stem] = {}
@@ -186,7 +199,12 @@ def real_part(trials: list[str], seeds: int, root: str | None = None) -> None:
                 per_trial[stem].setdefault(name, []).append(1e3 * rms(err))
             by_std.append((np.degrees(case.extras["robust_params"]["rotation_std0"]),
                            *(per_trial[stem][n][-1] / per_trial[stem]["kinect-hold"][-1] for n in ("robust", "kalman"))))
-            stretches += stretch_rows(case, trajs, results)
+            rows = stretch_rows(case, trajs, results)
+            for row in rows:
+                row.update(stem=stem, seed=seed)
+            stretches += rows
+            cal = case.extras["calibration"]
+            offsets.setdefault(stem, []).append((cal.offset, bool(cal.time is not None and cal.time.at_edge)))
             robust = paired(case, results["robust"])
             z_scores.append(np.abs(robust.error) / sigma_at(results["robust"].trajectory, robust.t))
     where = "shipped" if root is None else f"from {root}"
@@ -204,6 +222,7 @@ def real_part(trials: list[str], seeds: int, root: str | None = None) -> None:
              for k, s in enumerate(trials) if mean["robust"][k] > mean["kinect-hold"][k]]
     print("\nTrials robust bridges worse than kinect-hold (robust / kalman x kinect-hold): "
           + (", ".join(f"{s} {r:.2f} / {q:.2f}" for s, r, q in sorted(worse, key=lambda w: -w[1])) or "none"))
+    failing_trials(worse, stretches, offsets)
     rotation_std_table(np.array(by_std))
     z = np.concatenate(z_scores)
     print(f"\nrobust's reported uncertainty (sx, sy, sz) on the {len(z)} held-out samples, per axis: |error| within "
@@ -223,6 +242,32 @@ def real_part(trials: list[str], seeds: int, root: str | None = None) -> None:
         rej_text = "–" if np.all(np.isnan(rej)) else f"{np.nanmean(rej[worse]) if worse.any() else np.nan:.0%} / {np.nanmean(rej[~worse]) if (~worse).any() else np.nan:.0%}"
         print(f"| {n} | {med('start_mm'):.0f} | {med('vel_err'):.2f} | {med('growth_mm'):.0f} | {med('rmse_mm'):.0f} | "
               f"{med('hold_mm'):.0f} | {np.mean(worse):.0%} of {len(rows)} | {rej_text} |")
+
+
+def failing_trials(worse: list[tuple[str, float, float]], stretches: list[dict],
+                   offsets: dict[str, list[tuple[float, bool]]]) -> None:
+    """For each trial robust bridges worse than kinect-hold (``worse``: stem, robust and kalman x
+    kinect-hold): the calibration's IMU offset (median over seeds; in how many seeds its search
+    ended at the edge of ``UTD_MAX_OFFSET``, where the offset is not found) and robust's worst
+    held-out stretch: its RMSE and the hold's, robust's error and velocity error at its start,
+    and how many of the last three tracked Kinect frames before it robust rejected."""
+    if not worse:
+        return
+    print("\nThe trials above kinect-hold: the calibration's offset, and robust's worst held-out stretch "
+          "(velocity error in m/s; 'rejected before': of the last three tracked frames before the stretch)\n")
+    print("| trial | robust / kalman x kinect-hold | IMU offset ms (median) | offset at the search edge | "
+          "worst stretch s | robust mm | hold mm | kalman mm | robust error at start mm | velocity error at start | rejected before |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for stem, r, q in sorted(worse, key=lambda w: -w[1]):
+        rows = [x for x in stretches if x["stem"] == stem and x["estimator"] == "robust"]
+        w = max(rows, key=lambda x: x["rmse_mm"] - x["hold_mm"])
+        k = next(x for x in stretches if x["stem"] == stem and x["seed"] == w["seed"]
+                 and x["estimator"] == "kalman" and x["stretch"] == w["stretch"])
+        off = offsets[stem]
+        print(f"| {stem} | {r:.2f} / {q:.2f} | {1e3 * np.median([o for o, _ in off]):+.0f} | "
+              f"{sum(e for _, e in off)} of {len(off)} seeds | {w['stretch'][0]:.2f}-{w['stretch'][1]:.2f} | "
+              f"{w['rmse_mm']:.0f} | {w['hold_mm']:.0f} | {k['rmse_mm']:.0f} | {w['start_mm']:.0f} | "
+              f"{w['vel_err']:.2f} | {w['rejected_before']:.0f} |")
 
 
 STD_BINS = (0.0, 6.0, 10.0, 15.0, 20.0, 25.0, 30.0, np.inf)
@@ -284,16 +329,53 @@ def profile_grid(trials: list[str], seeds: int, root: str | None = None) -> None
 
 
 # -- semi-real -------------------------------------------------------------------------------------
-def at_capture_time(case: Case) -> Trajectory:
+def at_capture_time(case: Case) -> tuple[Trajectory, np.ndarray]:
     """``robust`` replayed with the Kinect frames on their capture clock and no latency: at each
     instant the estimate from every sample captured up to it, i.e. the live output ``kinect_latency``
-    s later, with the same information as the Kinect frame it is compared with."""
+    s later, with the same information as the Kinect frame it is compared with. Returns that
+    trajectory and the filter's velocity (K, 3) m/s at each of its outputs (a ``filterpy`` ``Saver``)."""
     inputs = replace(case.inputs, t_kinect=case.inputs.t_kinect - case.inputs.kinect_latency, kinect_latency=0.0)
-    return replay("robust", inputs, **case.extras.get("robust_params", {})).trajectory
+    est = make_estimator("robust", inputs, **case.extras.get("robust_params", {}))
+    saver = Saver(est)
+    traj = replay(est, inputs, saver=saver).trajectory
+    return traj, np.asarray(saver.x)[:, est.vel_index, 0]
 
 
-def broad_part(seeds: int) -> None:
+def latency_bridge(case: Case, live: Trajectory, capture: Trajectory, capture_vel: np.ndarray) -> dict[str, float]:
+    """Where the live output's clear-view error comes from (m, RMS over the clear-view IMU samples
+    at least 0.5 s after the first output). The live output at ``t`` is the state at the capture
+    time ``t - L`` (``L`` the Kinect's latency; the last frame it holds was captured then)
+    propagated over ``L`` on the IMU alone, so its error splits into three terms::
+
+        e_live(t) = e_capture(t - L) + L e_v(t - L) + e_control(t)
+
+    ``e_capture`` the position error at capture time (``at_capture_time``), ``e_v`` that state's
+    velocity error (against the optical truth's central difference), ``e_control`` the rest: the
+    double integral over ``L`` of the control's error (after the filter's bias and rotation
+    corrections). Returned: the three RMS values, the live RMS, and the live RMS with the velocity
+    term taken out (what a velocity exact at capture time would give)."""
+    lag = case.inputs.kinect_latency
+    if capture_vel.shape != capture.pos.shape:
+        raise ValueError(f"latency_bridge: one velocity per capture-time output, got {capture_vel.shape} "
+                         f"for {capture.pos.shape}")
+    tc, pc, vc = capture.t, capture.pos, capture_vel
+    v_true = np.gradient(case.truth_pos, case.truth_t, axis=0)
+    t = live.t[live.t >= tc[0] + lag + 0.5]
+    t = t[clear_view(case.occlusions, t)]
+    true_at = Trajectory(t=case.truth_t, pos=case.truth_pos)
+    e_live = at(live, t) - at(true_at, t)
+    e_capture = at(Trajectory(t=tc, pos=pc), t - lag) - at(true_at, t - lag)
+    e_velocity = lag * (at(Trajectory(t=tc, pos=vc), t - lag) - at(Trajectory(t=case.truth_t, pos=v_true), t - lag))
+    return dict(live=rms(e_live), capture=rms(e_capture), velocity=rms(e_velocity),
+                control=rms(e_live - e_capture - e_velocity), exact_velocity=rms(e_live - e_velocity))
+
+
+def broad_part(seeds: int) -> dict[tuple[str, int, int], Case]:
+    """The BROAD tables (module docstring, 2.); returns the cases it ran, keyed (alignment, trial,
+    seed), for ``broad_profile_grid``."""
     t0 = time.time()
+    cases: dict[tuple[str, int, int], Case] = {}
+    bridges: dict[int, list[dict[str, float]]] = {}
     names = ("gated-kalman", "robust", "robust-rts", "kinect-interp")
     print(f"\n## Semi-real: BROAD trials {', '.join(map(str, BROAD_TRIALS))} x {seeds} seeds\n")
     print("'robust at capture' is robust's estimate at each instant from the samples captured up to it "
@@ -318,6 +400,8 @@ def broad_part(seeds: int) -> None:
                 kin.append(kinect_clear_error(case))
                 for n in names:
                     result = run_estimator(n, case)
+                    if n == "robust":
+                        live = result.trajectory
                     p = paired(case, result)
                     cv, oc = clear_view(case.occlusions, p.t), case.occluded(p.t)
                     clear[n].append(rms(p.error[cv]))
@@ -326,8 +410,13 @@ def broad_part(seeds: int) -> None:
                         z = np.abs(p.error) / sigma_at(result.trajectory, p.t)
                         z_clear.setdefault(number, []).append(z[cv])
                         z_occl.setdefault(number, []).append(z[oc])
-                p = paired(case, EstimatorResult("robust", at_capture_time(case)))
+                capture, capture_vel = at_capture_time(case)
+                p = paired(case, EstimatorResult("robust", capture))
                 clear["capture"].append(rms(p.error[clear_view(case.occlusions, p.t)]))
+                if alignment == "calibration":
+                    bridges.setdefault(number, []).append(
+                        {k: v / kin[-1] for k, v in latency_bridge(case, live, capture, capture_vel).items()})
+                cases[(alignment, number, seed)] = case
                 optical = broad_case(number, seed, alignment=alignment, optical_orientation=True)
                 p = paired(optical, run_estimator("robust", optical))
                 clear["optical"].append(rms(p.error[clear_view(optical.occlusions, p.t)]))
@@ -345,7 +434,22 @@ def broad_part(seeds: int) -> None:
         zc, zo = np.concatenate(z_clear[number]), np.concatenate(z_occl[number])
         print(f"| {number} | {np.mean(zc < 1):.0%} | {np.mean(zc < 2):.0%} | "
               + (f"{np.mean(zo < 1):.0%} | {np.mean(zo < 2):.0%} |" if zo.size else "– | – |"))
+    print("\nThe live output's latency bridge (calibration rotation; ``latency_bridge``): its clear-view error "
+          "split into the position error at capture time, the velocity error at capture time times the "
+          "latency, and the control's error over the latency; each RMS x the Kinect's clear-view error "
+          "(the three add in quadrature only where they are uncorrelated). Last column: the live output "
+          "with the velocity at capture time exact.\n")
+    print("| trial | live | position at capture | latency x velocity error | control over the latency "
+          "| velocity error at capture m/s | live, velocity exact |")
+    print("|---|---|---|---|---|---|---|")
+    lag = next(iter(cases.values())).inputs.kinect_latency
+    for number in BROAD_TRIALS:
+        mean = {k: np.mean([b[k] for b in bridges[number]]) for k in bridges[number][0]}
+        kinect = np.mean([kinect_clear_error(cases[("calibration", number, s)]) for s in range(seeds)])
+        print(f"| {number} | {mean['live']:.2f} | {mean['capture']:.2f} | {mean['velocity']:.2f} | {mean['control']:.2f} "
+              f"| {mean['velocity'] * kinect / lag:.3f} | {mean['exact_velocity']:.2f} |")
     broad_imu_timing()
+    return cases
 
 
 BROAD_ACCEL_GRID = (0.5, 0.7, 1.0)
@@ -355,16 +459,23 @@ BROAD_ROTATION_WALK_GRID = (0.002, 0.005, 0.01)
 BROAD_ALIGNMENTS = ("calibration", "oracle-orientation")
 
 
-def broad_profile_grid(seeds: int) -> None:
+def broad_profile_grid(seeds: int, cases: dict[tuple[str, int, int], Case] | None = None) -> None:
     """The grid behind the ``"broad"`` profile's ``accel_std`` and ``rotation_walk``: per pair
     (``BROAD_ACCEL_GRID`` x ``BROAD_ROTATION_WALK_GRID``), robust's clear-view RMSE as a multiple of
     the Kinect's on every BROAD trial with the calibration's rotation and offset and with the
     optical rotation on the shared clock (``BROAD_ALIGNMENTS``: the same recording under another
     alignment), their means, and the mean occlusion RMSE as a multiple of kinect-interp's; then the
     profile with ``run_kink_test=False``, and ``accel_std`` 0.3 with and without it (what the kink
-    test of a re-anchoring run buys)."""
-    cases = {(a, n, s): broad_case(n, s, alignment=a) for a in BROAD_ALIGNMENTS for n in BROAD_TRIALS
-             for s in range(seeds)}
+    test of a re-anchoring run buys); the profile and ``accel_std`` 3 (a less confident model, a
+    wider gate) without the wide-gate test of the jump test's reference (``wide_gate_test=False``),
+    its reference confirmed by ``confirm_frames`` 3 (the default) or by 8 (``reanchor_after``)
+    instead: what the test buys, and what the plain count would have cost. ``cases``: those ``broad_part`` built, keyed (alignment, trial,
+    seed); the missing ones are built here."""
+    cases = dict(cases or {})
+    for key in ((a, n, s) for a in BROAD_ALIGNMENTS for n in BROAD_TRIALS for s in range(seeds)):
+        if key not in cases:
+            cases[key] = broad_case(key[1], key[2], alignment=key[0])
+    cases = {key: cases[key] for key in ((a, n, s) for a in BROAD_ALIGNMENTS for n in BROAD_TRIALS for s in range(seeds))}
     kinect = {key: kinect_clear_error(case) for key, case in cases.items()}
     interp = {}
     for key, case in cases.items():
@@ -373,7 +484,11 @@ def broad_profile_grid(seeds: int) -> None:
     profile = robust_profile("broad")
     rows = [({"accel_std": a, "rotation_walk": w}, f"{a:g}, {w:g}") for a in BROAD_ACCEL_GRID for w in BROAD_ROTATION_WALK_GRID]
     rows += [({"run_kink_test": False}, "profile, kink test off"), ({"accel_std": 0.3}, "0.3, profile's"),
-             ({"accel_std": 0.3, "run_kink_test": False}, "0.3, profile's, kink test off")]
+             ({"accel_std": 0.3, "run_kink_test": False}, "0.3, profile's, kink test off"),
+             ({"wide_gate_test": False}, "profile, wide-gate test off"),
+             ({"wide_gate_test": False, "confirm_frames": 8}, "profile, wide-gate test off, confirm 8 frames"),
+             ({"accel_std": 3.0}, "3, profile's"), ({"accel_std": 3.0, "wide_gate_test": False}, "3, profile's, wide-gate test off"),
+             ({"accel_std": 3.0, "wide_gate_test": False, "confirm_frames": 8}, "3, profile's, wide-gate test off, confirm 8 frames")]
     print(f"\n## BROAD profile grid: robust's accel_std and rotation_walk ({len(BROAD_TRIALS)} trials x {seeds} "
           f"seeds; profile {profile['accel_std']:g}, {profile.get('rotation_walk', 'the class default')})\n")
     print("Clear view x the Kinect's, calibration / optical rotation on the shared clock; occlusion x "
@@ -427,6 +542,34 @@ def leave_one_trial_out(table: dict[tuple[float, float], dict[int, float]], prof
           f"(the profile: {profile[0]:g}, {profile[1]:g}).")
 
 
+IMU_CLOCK_SHIFTS = (-0.007, -0.0035, 0.0035, 0.007)
+"""s, the shifts of the IMU's times of ``--timing-grid`` (one and two samples of BROAD's 285.7 Hz)."""
+
+
+def imu_clock_grid(seeds: int, cases: dict[tuple[str, int, int], Case] | None = None) -> None:
+    """How precisely the IMU's clock must match the Kinect's: robust's clear-view RMSE as a multiple
+    of the Kinect's on every BROAD trial (calibration alignment) with the IMU's times shifted by
+    each of ``IMU_CLOCK_SHIFTS`` after the calibration's offset (a later IMU clock > 0), and
+    without a shift. ``cases``: those ``broad_part`` built, keyed (alignment, trial, seed)."""
+    cases = dict(cases or {})
+    print(f"\n## BROAD: robust's clear view x the Kinect's with the IMU's clock shifted ({len(BROAD_TRIALS)} trials x "
+          f"{seeds} seeds; calibration rotation and offset, then the shift)\n")
+    shifts = tuple(sorted((0.0,) + IMU_CLOCK_SHIFTS))
+    print("| trial | " + " | ".join(f"{1e3 * d:+.1f} ms" for d in shifts) + " |")
+    print("|---|" + "---|" * len(shifts))
+    for number in BROAD_TRIALS:
+        ratios = {d: [] for d in shifts}
+        for seed in range(seeds):
+            case = cases.get(("calibration", number, seed)) or broad_case(number, seed, alignment="calibration")
+            kinect = kinect_clear_error(case)
+            for d in shifts:
+                inputs = replace(case.inputs, t_imu=case.inputs.t_imu + d)
+                traj = replay("robust", inputs, **case.extras.get("robust_params", {})).trajectory
+                p = paired(case, EstimatorResult("robust", traj))
+                ratios[d].append(rms(p.error[clear_view(case.occlusions, p.t)]) / kinect)
+        print(f"| {number} | " + " | ".join(f"{np.mean(ratios[d]):.2f}" for d in shifts) + " |")
+
+
 def broad_imu_timing(max_lag: int = 10) -> None:
     """Per BROAD trial, the lag of the IMU's acceleration behind the optical one, at the trial's
     own 285.7 Hz: the accelerometer rotated by the optical orientation, gravity removed, against
@@ -475,6 +618,7 @@ def main() -> None:
     parser.add_argument("--skip-broad", action="store_true")
     parser.add_argument("--broad-grid", action="store_true", help="also the accel_std x rotation_walk grid of the broad profile")
     parser.add_argument("--profile-grid", action="store_true", help="also the accel_std, unseen_velocity_tau and unseen_control_gain grids of the utd-mhad profile")
+    parser.add_argument("--timing-grid", action="store_true", help="also BROAD's clear view with the IMU's clock shifted by +-3.5 and +-7 ms")
     args = parser.parse_args()
     if args.not_shipped and args.utd_root is None:
         parser.error("--not-shipped: give --utd-root, the folder whose trials are compared with the shipped ones")
@@ -485,9 +629,11 @@ def main() -> None:
     if args.profile_grid:
         profile_grid(trials, args.seeds, root=args.utd_root)
     if not args.skip_broad:
-        broad_part(args.broad_seeds)
+        cases = broad_part(args.broad_seeds)
         if args.broad_grid:
-            broad_profile_grid(args.broad_seeds)
+            broad_profile_grid(args.broad_seeds, cases)
+        if args.timing_grid:
+            imu_clock_grid(args.broad_seeds, cases)
 
 
 if __name__ == "__main__":

@@ -83,7 +83,19 @@ to recover within 2x the Kinect's clear-view error, another person's wrist from 
 UTD-MHAD or synthetic cases. The confirmation came later: on BROAD 16, seed 2, an artefact
 frame accepted after an occlusion made the true wrist's return a "jump", and the filter bridged
 for 2 s, 0.74 m off at worst (clear view 10.5x the Kinect's; 0.87x with the confirmation;
-``tests/test_robust_fusion.py``).
+``tests/test_robust_fusion.py``). A count alone does not carry to a less confident model: at
+``accel_std`` 3 m/s² the gate after an occlusion is wide, and on BROAD 24, seed 0, six frames of a
+jump artefact 0.26 m off were accepted, the third confirmed them, and the true wrist's return
+waited the 60 frames, the filter 0.75 m off 0.8 s later (a one-off trace). The first of them had been accepted
+through a gate that reached farther than a jump (``max_speed`` times the time since the previous
+frame, the jump test's own distance: ``_gate_blind_to_jumps``), so it was taken on the Kinect's
+word alone, as a re-anchoring is; a streak that holds such a frame now confirms its reference only
+at ``reanchor_after`` frames, the re-anchoring's own evidence (``wide_gate_test``). On the five
+BROAD trials x 5 seeds x both alignments at ``accel_std`` 3 (``python benchmarks/real_fusion.py
+--broad-grid``) the mean clear view went from 1.81 to 1.19x the Kinect's (trial 16 2.79 -> 1.21x,
+trial 24 2.73 -> 1.17x, calibration alignment), as a plain count of 8 gives; at the ``"broad"``
+profile nothing moves (0.875), where a plain count of 8 would have cost 0.881; the fault and
+synthetic cases' figures and the UTD-MHAD tables did not move.
 
 **Fading** (``adapt_frames``, ``fading_margin``, ``max_fading``; ``_fade``): when the averaged
 normalised innovation of the accepted frames stays above ``fading_margin`` (2: the model is
@@ -243,6 +255,9 @@ class RobustFusion(KalmanFilter):
         no Kinect frame has been taken for ``kinect_timeout`` s (module docstring); 1: all of it.
     run_kink_test : restart a run of rejected frames where its innovations step (``_kinks``;
         module docstring); False: only jumps beyond ``max_speed`` and gaps restart it.
+    wide_gate_test : a streak of taken frames that holds a frame accepted through a gate wider
+        than a jump (``_gate_blind_to_jumps``) confirms the jump test's reference only at
+        ``reanchor_after`` frames (module docstring); False: at ``confirm_frames`` always.
     """
 
     accepts_imu_faults = True
@@ -268,7 +283,7 @@ class RobustFusion(KalmanFilter):
                  adapt_frames: int = 10, max_fading: float = 100.0, fading_margin: float = 2.0,
                  reanchor_after_jump: int = 60, reanchor_on_innovations: bool = True,
                  unseen_velocity_tau: float | None = None, confirm_frames: int = 3,
-                 unseen_control_gain: float = 1.0, run_kink_test: bool = True) -> None:
+                 unseen_control_gain: float = 1.0, run_kink_test: bool = True, wide_gate_test: bool = True) -> None:
         super().__init__(dim_x=12, dim_z=3, dim_u=3)
         for name, val in (("accel_std", accel_std), ("meas_std", meas_std), ("bias_walk", bias_walk),
                           ("bias_std0", bias_std0), ("rotation_std0", rotation_std0),
@@ -336,6 +351,7 @@ class RobustFusion(KalmanFilter):
         self.confirm_frames = int(confirm_frames)
         self.unseen_control_gain = float(unseen_control_gain)
         self.run_kink_test = bool(run_kink_test)
+        self.wide_gate_test = bool(wide_gate_test)
         self._unseen_model = self.unseen_velocity_tau is not None or self.unseen_control_gain != 1.0
         self.control_input_ = _ZERO_U
         self._run = FrameRun(self.reanchor_after_jump)
@@ -345,6 +361,8 @@ class RobustFusion(KalmanFilter):
         self._z_confirmed = np.full(3, np.nan)  # an array from the start: filterpy's Saver stacks it
         self._t_confirmed = -math.inf
         self._taken_streak = 0
+        self._streak_blind = False
+        self._t_frame = -math.inf
         self._soft_left = 0
         self._steps = 0
         self.decisions_ = DecisionLog()
@@ -491,6 +509,7 @@ class RobustFusion(KalmanFilter):
         st = -1 if state is None else int(state)
         if st not in (-1, NOT_TRACKED, INFERRED, TRACKED):
             raise ValueError(f"state: expected 0 (not tracked), 1 (inferred) or 2 (tracked), got {state}")
+        frame_gap, self._t_frame = self.time_ - self._t_frame, self.time_
         if st == NOT_TRACKED:
             self._record("skip-state", math.nan, math.inf, st)
             return
@@ -523,8 +542,9 @@ class RobustFusion(KalmanFilter):
                 self._soft_left -= 1
             if self.adapt_frames:
                 self._learn_innovation(m2)
+            blind = self._gate_blind_to_jumps(S, frame_gap)
             self._kalman(y, S, R0, Hm, zc, SI)
-            self._accepted(m2, st, zc)
+            self._accepted(m2, st, zc, blind)
             return
         if st == INFERRED:  # the Kinect's own guess: rejected, and never a reason to re-anchor
             self._record("reject", m2, math.inf, st)
@@ -599,7 +619,18 @@ class RobustFusion(KalmanFilter):
             self.P = P_new
             self.P_prior = P_new.copy()
 
-    def _took(self, z: np.ndarray) -> None:
+    def _gate_blind_to_jumps(self, S: np.ndarray, gap: float) -> bool:
+        """True when the gate of innovation covariance ``S`` (3, 3) m² reaches farther, along its
+        widest axis, than a Kinect jump: ``max_speed`` times ``gap``, the time (s) since the
+        previous frame of any state, at most ``run_gap`` (the jump test's own distance between
+        consecutive frames). A frame accepted through such a gate (the prediction uncertain after
+        a loss) is taken on the Kinect's word alone, as a re-anchoring is."""
+        if not self.wide_gate_test:
+            return False
+        reach = math.sqrt(self.threshold * float(np.linalg.eigvalsh(S)[-1]))
+        return reach > self.max_speed * min(max(gap, 1e-3), self.run_gap)
+
+    def _took(self, z: np.ndarray, blind: bool = False) -> None:
         """Remember ``z`` (3,) or (3, 1) m as the last Kinect frame the filter took (accepted,
         soft or re-anchored on). It becomes the jump test's reference once confirmed: it ends a
         streak of ``confirm_frames`` taken frames, each within ``run_gap`` of the one before and
@@ -610,12 +641,15 @@ class RobustFusion(KalmanFilter):
         z = z.ravel().copy()
         consecutive = self._z_accepted is not None and self._follows(self._t_accepted, self._z_accepted, z)
         self._taken_streak = self._taken_streak + 1 if consecutive else 1
-        if self._taken_streak >= self.confirm_frames:
+        if not consecutive:
+            self._streak_blind = False
+        self._streak_blind = self._streak_blind or blind
+        if self._taken_streak >= (self.reanchor_after if self._streak_blind else self.confirm_frames):
             self._z_confirmed, self._t_confirmed = z, self.time_
         self._z_accepted, self._t_accepted = z, self.time_
 
-    def _accepted(self, m2: float, st: int, z: np.ndarray) -> None:
-        self._took(z)
+    def _accepted(self, m2: float, st: int, z: np.ndarray, blind: bool = False) -> None:
+        self._took(z, blind)
         self._record("accept", m2, 1.0, st)
         self._t_kinect = self.time_
         self._set_source()

@@ -87,6 +87,9 @@ class Case:
         (0 clean, 1 lost, 2 frozen, 3 jump, 4 inferred-noisy); held-out samples are 1.
     alignment : how the IMU earth frame was rotated to the camera frame (see the module docstring).
     description : one line for the summary.
+    extras : what a family adds: ``robust_params`` (``RobustFusion`` noise levels), ``calibration``
+        (real cases: the ``ImuKinectCalibration`` of the kept samples, its offset and flags),
+        ``kinect_truth_t``, ``rests``, ``faults`` (``evaluation.fault_scenarios``).
     """
 
     scenario: str
@@ -464,7 +467,7 @@ def utd_case(stem: str, seed: int, n_holdouts: int = 2, root: str | Path | None 
         truth_t=t[held], truth_pos=truth_pos, dense_truth=False, occlusions=stretches, artefact=artefact,
         alignment=how,
         description=f"UTD-MHAD {stem}: real IMU (50 Hz) and Kinect v1 (~19 fps), {len(stretches)} held-out stretch(es) of {HOLDOUT_S:g} s",
-        extras={"robust_params": params},
+        extras={"robust_params": params, "calibration": cal},
     )
 
 

@@ -159,36 +159,80 @@ def test_a_run_that_starts_with_a_kinect_jump_reanchors_later():
     assert g.decisions_.last().action == "accept"
 
 
-def test_artefacts_taken_after_a_loss_are_no_reference_for_the_jump_test():
-    # BROAD 16, seed 2 (harness): after an occlusion artefact frames fell inside the gate and
-    # were accepted; the true wrist's next frames then looked like a jump away from them and
-    # waited reanchor_after_jump frames (2 s, 0.7 m off). Only a streak of reanchor_after taken
-    # frames is a reference for the jump test.
+def artefacts_after_a_loss(artefact_frames, **params):
+    """A still wrist tracked for 1.5 s, a 0.5 s loss bridged without the IMU, the Kinect's frames
+    not tracked (the gate widens past a jump: 5 m/s over a 30 ms frame is 0.15 m),
+    ``artefact_frames`` frames of an artefact 0.2 m off (each taken: asserted), then
+    reanchor_after frames of the true wrist, 0.2 m from the artefact 30 ms before (6.7 m/s).
+    Returns the filter, the still position and the true frames' actions."""
     p, a = still_target()
-    f = RobustFusion(dt=DT, x0=p[0], reanchor_after_jump=60)
+    f = RobustFusion(dt=DT, x0=p[0], reanchor_after_jump=60, **params)
     run(f, p[:150], a[:150], noise=0.002, seed=10)
-    for _ in range(50):  # a 0.5 s loss bridged without the IMU: the gate widens
+    for k in range(1, 51):
         f.predict(u=np.zeros(3), dt=DT, imu_ok=False)
+        if k % KINECT_EVERY == 0:
+            f.update(p[0], state=0)
     artefact = p[0] + [0.2, 0.0, 0.0]
-    f.update(artefact, state=2)
-    assert f.decisions_.last().action == "accept"  # inside the widened gate
-    for _ in range(KINECT_EVERY):  # and a second artefact frame beside it, also taken
-        f.predict(u=np.zeros(3), dt=DT)
-    f.update(artefact + [0.0, 0.002, 0.0], state=2)
-    assert f.decisions_.last().action == "accept"
+    for frame in range(artefact_frames):
+        if frame:
+            for _ in range(KINECT_EVERY):
+                f.predict(u=np.zeros(3), dt=DT)
+        f.update(artefact + [0.0, 0.002 * frame, 0.0], state=2)
+        assert f.decisions_.last().action == "accept"  # inside the widened gate, then beside the last
     actions = []
     for frame in range(1, f.reanchor_after + 1):
         for _ in range(KINECT_EVERY):
             f.predict(u=np.zeros(3), dt=DT)
-        f.update(p[0] + [0.0, 0.001 * frame, 0.0], state=2)  # the true wrist, 0.2 m from the artefact 30 ms before (6.7 m/s)
+        f.update(p[0] + [0.0, 0.001 * frame, 0.0], state=2)
         actions.append(f.decisions_.last().action)
+    return f, p[0], actions
+
+
+@pytest.mark.parametrize("artefact_frames", [2, 6])
+def test_artefacts_taken_after_a_loss_are_no_reference_for_the_jump_test(artefact_frames):
+    # BROAD 16, seed 2 (harness): after an occlusion two artefact frames fell inside the gate and
+    # were accepted; the true wrist's next frames then looked like a jump away from them and
+    # waited reanchor_after_jump frames (2 s, 0.7 m off). BROAD 24, seed 0, at accel_std 3 m/s²:
+    # six. The first was taken through a gate wider than a jump, so the streak it starts is a
+    # reference only at reanchor_after frames.
+    f, still, actions = artefacts_after_a_loss(artefact_frames)
     # back on the true wrist within reanchor_after frames (or accepted sooner), never 60
     assert "reanchor" in actions or actions[-1] == "accept"
-    assert np.linalg.norm(f.position - p[0]) < 0.02
-    # a frame taken right after a confirmed one is a reference: a swap from there is a jump
+    assert np.linalg.norm(f.position - still) < 0.02
+
+
+def test_without_the_wide_gate_test_a_longer_artefact_becomes_the_reference():
+    # confirmed by 3 frames whatever the gate: the six artefact frames confirm the artefact, the
+    # true wrist's return is a "jump" from it, and the filter stays on the artefact for the 60
+    # frames a wrist swap waits
+    f, still, actions = artefacts_after_a_loss(6, wide_gate_test=False)
+    assert actions == ["reject"] * f.reanchor_after
+    assert np.linalg.norm(f.position - still) > 0.15
+
+
+def test_a_streak_taken_through_a_narrow_gate_is_a_reference_at_confirm_frames():
+    # a 0.1 s loss bridged on a trusted IMU keeps the gate narrower than a jump: three frames of
+    # the true wrist confirm it, and another source 0.3 m away right after is a jump (it waits)
+    p, a = still_target()
+    f = RobustFusion(dt=DT, x0=p[0], reanchor_after_jump=60)
+    run(f, p[:150], a[:150], noise=0.002, seed=10)
+    for _ in range(10):
+        f.predict(u=np.zeros(3), dt=DT)
+    for frame in range(f.confirm_frames):
+        f.update(p[0] + [0.0, 0.001 * frame, 0.0], state=2)
+        assert f.decisions_.last().action == "accept"
+        for _ in range(KINECT_EVERY):
+            f.predict(u=np.zeros(3), dt=DT)
+    for frame in range(f.reanchor_after + 1):
+        f.update(p[0] + [0.3, 0.001 * frame, 0.0], state=2)  # 0.3 m in 30 ms: 10 m/s
+        assert f.decisions_.last().action == "reject"
+        for _ in range(KINECT_EVERY):
+            f.predict(u=np.zeros(3), dt=DT)
+    assert np.linalg.norm(f.position - p[0]) < 0.01
+    # a frame taken right after a long tracked stretch is a reference: a swap from there is a jump
     g = RobustFusion(dt=DT, x0=p[0], reanchor_after_jump=60)
     run(g, p[:150], a[:150], noise=0.002, seed=10)
-    for frame in range(f.reanchor_after + 1):
+    for frame in range(g.reanchor_after + 1):
         for _ in range(KINECT_EVERY):
             g.predict(u=np.zeros(3), dt=DT)
         g.update(p[0] + [0.3, 0.001 * frame, 0.0], state=2)  # 0.3 m in 50 ms: 6 m/s

@@ -95,7 +95,7 @@ BROAD trials x 5 seeds x both alignments at ``accel_std`` 3 (``python benchmarks
 --broad-grid``) the mean clear view went from 1.81 to 1.19x the Kinect's (trial 16 2.79 -> 1.21x,
 trial 24 2.73 -> 1.17x, calibration alignment), as a plain count of 8 gives; at the ``"broad"``
 profile nothing moves (0.875), where a plain count of 8 would have cost 0.881; the fault and
-synthetic cases' figures and the UTD-MHAD tables did not move.
+synthetic cases' figures and the UTD-MHAD accuracy figures did not move.
 
 **Fading** (``adapt_frames``, ``fading_margin``, ``max_fading``; ``_fade``): when the averaged
 normalised innovation of the accepted frames stays above ``fading_margin`` (2: the model is

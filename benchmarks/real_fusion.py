@@ -414,8 +414,10 @@ def broad_part(seeds: int) -> dict[tuple[str, int, int], Case]:
                 p = paired(case, EstimatorResult("robust", capture))
                 clear["capture"].append(rms(p.error[clear_view(case.occlusions, p.t)]))
                 if alignment == "calibration":
+                    bridge = latency_bridge(case, live, capture, capture_vel)
                     bridges.setdefault(number, []).append(
-                        {k: v / kin[-1] for k, v in latency_bridge(case, live, capture, capture_vel).items()})
+                        {**{k: v / kin[-1] for k, v in bridge.items()},
+                         "velocity_m_s": bridge["velocity"] / case.inputs.kinect_latency})
                 cases[(alignment, number, seed)] = case
                 optical = broad_case(number, seed, alignment=alignment, optical_orientation=True)
                 p = paired(optical, run_estimator("robust", optical))
@@ -442,12 +444,10 @@ def broad_part(seeds: int) -> dict[tuple[str, int, int], Case]:
     print("| trial | live | position at capture | latency x velocity error | control over the latency "
           "| velocity error at capture m/s | live, velocity exact |")
     print("|---|---|---|---|---|---|---|")
-    lag = next(iter(cases.values())).inputs.kinect_latency
     for number in BROAD_TRIALS:
         mean = {k: np.mean([b[k] for b in bridges[number]]) for k in bridges[number][0]}
-        kinect = np.mean([kinect_clear_error(cases[("calibration", number, s)]) for s in range(seeds)])
         print(f"| {number} | {mean['live']:.2f} | {mean['capture']:.2f} | {mean['velocity']:.2f} | {mean['control']:.2f} "
-              f"| {mean['velocity'] * kinect / lag:.3f} | {mean['exact_velocity']:.2f} |")
+              f"| {mean['velocity_m_s']:.3f} | {mean['exact_velocity']:.2f} |")
     broad_imu_timing()
     return cases
 
@@ -471,11 +471,9 @@ def broad_profile_grid(seeds: int, cases: dict[tuple[str, int, int], Case] | Non
     its reference confirmed by ``confirm_frames`` 3 (the default) or by 8 (``reanchor_after``)
     instead: what the test buys, and what the plain count would have cost. ``cases``: those ``broad_part`` built, keyed (alignment, trial,
     seed); the missing ones are built here."""
-    cases = dict(cases or {})
-    for key in ((a, n, s) for a in BROAD_ALIGNMENTS for n in BROAD_TRIALS for s in range(seeds)):
-        if key not in cases:
-            cases[key] = broad_case(key[1], key[2], alignment=key[0])
-    cases = {key: cases[key] for key in ((a, n, s) for a in BROAD_ALIGNMENTS for n in BROAD_TRIALS for s in range(seeds))}
+    built = cases or {}
+    cases = {(a, n, s): built.get((a, n, s)) or broad_case(n, s, alignment=a)
+             for a in BROAD_ALIGNMENTS for n in BROAD_TRIALS for s in range(seeds)}
     kinect = {key: kinect_clear_error(case) for key, case in cases.items()}
     interp = {}
     for key, case in cases.items():
@@ -551,7 +549,7 @@ def imu_clock_grid(seeds: int, cases: dict[tuple[str, int, int], Case] | None = 
     of the Kinect's on every BROAD trial (calibration alignment) with the IMU's times shifted by
     each of ``IMU_CLOCK_SHIFTS`` after the calibration's offset (a later IMU clock > 0), and
     without a shift. ``cases``: those ``broad_part`` built, keyed (alignment, trial, seed)."""
-    cases = dict(cases or {})
+    cases = cases or {}
     print(f"\n## BROAD: robust's clear view x the Kinect's with the IMU's clock shifted ({len(BROAD_TRIALS)} trials x "
           f"{seeds} seeds; calibration rotation and offset, then the shift)\n")
     shifts = tuple(sorted((0.0,) + IMU_CLOCK_SHIFTS))

@@ -627,8 +627,10 @@ class RobustFusion(KalmanFilter):
         a loss) is taken on the Kinect's word alone, as a re-anchoring is."""
         if not self.wide_gate_test:
             return False
-        reach = math.sqrt(self.threshold * float(np.linalg.eigvalsh(S)[-1]))
-        return reach > self.max_speed * min(max(gap, 1e-3), self.run_gap)
+        jump2 = (self.max_speed * min(max(gap, 1e-3), self.run_gap)) ** 2
+        if self.threshold * (S[0, 0] + S[1, 1] + S[2, 2]) <= jump2:  # λ_max <= tr S: narrow, no eigenvalues needed
+            return False
+        return self.threshold * float(np.linalg.eigvalsh(S)[-1]) > jump2
 
     def _took(self, z: np.ndarray, blind: bool = False) -> None:
         """Remember ``z`` (3,) or (3, 1) m as the last Kinect frame the filter took (accepted,

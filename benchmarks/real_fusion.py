@@ -21,7 +21,11 @@ same figures on recordings nothing here was tuned on.
    - ``robust [whole-trial rotation]``: the Kabsch rotation fitted over the whole trial, held-out
      samples included (it sees the truth: an upper bound on what a better rotation can give);
    - ``bridge``: the issue's crude bridge, the whole-trial rotation and plain double integration
-     from the last Kinect position with a three-frame Kinect velocity.
+     from the last Kinect position with a three-frame Kinect velocity;
+   - ``robust [session gravity]``: the calibration's tilt refined by the camera-frame up of the
+     subject's other trials in the same folder (``utd_case(session_gravity=True)``,
+     ``sensors.session_calibration``), with the prior's consistency (its innovation's z²) and the
+     per-trial change (``session_table``).
 
    Per held-out stretch: the error at its first truth sample (position), the velocity error at its
    start (the estimate's mean velocity over the first 0.1 s against the slope of the first three
@@ -184,6 +188,7 @@ def real_part(trials: list[str], seeds: int, root: str | None = None) -> None:
     by_std: list[tuple[float, float, float]] = []  # per case: calibration σ deg, robust and kalman x kinect-hold
     z_scores: list[np.ndarray] = []  # per case: robust's |held-out error| over its reported σ, (K, 3)
     offsets: dict[str, list[tuple[float, bool]]] = {}  # per trial and seed: the calibration's offset s, at the search edge
+    session_updates: list = []  # per case: sensors.session_calibration.SessionUpdate
     t0 = time.time()
     for stem in trials:
         per_trial[stem] = {}
@@ -194,6 +199,9 @@ def real_part(trials: list[str], seeds: int, root: str | None = None) -> None:
             results = {n: run_estimator(n, case) for n in REAL_ESTIMATORS}
             trajs = {n: r.trajectory for n, r in results.items()}
             trajs.update(variant_runs(case, stem, root))
+            session_case = utd_case(stem, seed, root=root, session_gravity=True)
+            trajs["robust [session gravity]"] = run_estimator("robust", session_case).trajectory
+            session_updates.append(session_case.extras["session"])
             for name, traj in trajs.items():
                 err = paired(case, EstimatorResult(name, traj)).error
                 per_trial[stem].setdefault(name, []).append(1e3 * rms(err))
@@ -223,6 +231,7 @@ def real_part(trials: list[str], seeds: int, root: str | None = None) -> None:
     print("\nTrials robust bridges worse than kinect-hold (robust / kalman x kinect-hold): "
           + (", ".join(f"{s} {r:.2f} / {q:.2f}" for s, r, q in sorted(worse, key=lambda w: -w[1])) or "none"))
     failing_trials(worse, stretches, offsets)
+    session_table(session_updates, mean, trials)
     rotation_std_table(np.array(by_std))
     z = np.concatenate(z_scores)
     print(f"\nrobust's reported uncertainty (sx, sy, sz) on the {len(z)} held-out samples, per axis: |error| within "
@@ -268,6 +277,19 @@ def failing_trials(worse: list[tuple[str, float, float]], stretches: list[dict],
               f"{sum(e for _, e in off)} of {len(off)} seeds | {w['stretch'][0]:.2f}-{w['stretch'][1]:.2f} | "
               f"{w['rmse_mm']:.0f} | {w['hold_mm']:.0f} | {k['rmse_mm']:.0f} | {w['start_mm']:.0f} | "
               f"{w['vel_err']:.2f} | {w['rejected_before']:.0f} |")
+
+
+def session_table(updates: list, mean: dict[str, np.ndarray], trials: list[str]) -> None:
+    """The session-gravity prior (sensors.session_calibration): its consistency and what it changes."""
+    z2 = np.array([u.z2 for u in updates])
+    applied = np.array([u.applied for u in updates])
+    corr = np.array([u.correction_deg for u in updates if u.applied])
+    ratio = mean["robust [session gravity]"] / mean["robust"]
+    print(f"\nSession gravity (the subject's other trials' camera-frame up as a tilt prior): z² mean {z2.mean():.2f} "
+          f"(chi-square(2): 2), median {np.median(z2):.2f}, applied on {applied.mean():.0%} of {len(z2)} cases, "
+          f"correction median {np.median(corr) if corr.size else np.nan:.1f} deg (max {corr.max() if corr.size else np.nan:.1f}); "
+          f"robust with it / without, per trial: geometric mean {np.exp(np.mean(np.log(ratio))):.3f}, "
+          f"better by > 2 % on {np.sum(ratio < 0.98)}, worse by > 2 % on {np.sum(ratio > 1.02)} of {len(trials)} trials")
 
 
 STD_BINS = (0.0, 6.0, 10.0, 15.0, 20.0, 25.0, 30.0, np.inf)

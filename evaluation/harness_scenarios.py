@@ -56,7 +56,8 @@ from limbtrack.sensors.kinect_sim import CLEAN, LOST, CameraPose, default_camera
 from limbtrack.sensors.loaders import BroadTrial, broad_trial_path, load_broad_trial, load_utd_mhad_trial, shipped_utd_mhad_trials
 from limbtrack.sensors.loaders.utd_mhad import UTD_MAX_OFFSET, WRIST_ACTIONS, parse_stem
 from limbtrack.estimators.robust_profiles import robust_profile
-from limbtrack.sensors.calibration import ImuKinectCalibration, calibrate_imu_to_kinect
+from limbtrack.sensors.calibration import MAX_ROTATION_ERROR_DEG, ImuKinectCalibration, calibrate_imu_to_kinect
+from limbtrack.sensors.session_calibration import SessionGravity, apply_session_gravity
 from limbtrack.sensors.model import NOT_TRACKED
 from limbtrack.sensors.orientation import EarthFrameImu, earth_frame_imu
 from limbtrack.sensors.validation import STANDARD_GRAVITY
@@ -436,9 +437,28 @@ UTD_ROBUST_PARAMS = robust_profile("utd-mhad")
 they were chosen); each case adds its calibration's stated rotation uncertainty as ``rotation_std0``."""
 
 
-def utd_case(stem: str, seed: int, n_holdouts: int = 2, root: str | Path | None = None) -> Case:
+@lru_cache(maxsize=4)
+def utd_subject_rotations(subject: int, root: str | None = None) -> dict[str, np.ndarray]:
+    """``R_cam←earth`` (3, 3) of every right-wrist trial of UTD-MHAD subject ``subject`` in ``root``
+    (default the shipped trials), each from its own calibration on its whole Kinect stream: one
+    camera per subject, the session of ``sensors.session_calibration``."""
+    out = {}
+    for stem in shipped_utd_mhad_trials(root):
+        action, who, _ = parse_stem(stem)
+        if who != subject or action not in WRIST_ACTIONS:
+            continue
+        imu, joints = load_utd_mhad_trial(stem, root)
+        out[stem] = calibrate_imu_to_kinect(earth_frame_imu(imu), joints, joint=JOINT, max_offset=UTD_MAX_OFFSET).rotation
+    return out
+
+
+def utd_case(stem: str, seed: int, n_holdouts: int = 2, root: str | Path | None = None,
+             session_gravity: bool = False) -> Case:
     """Real case on UTD-MHAD trial ``stem``: held-out Kinect stretches are the truth. ``root``: a
-    UTD-MHAD folder (``Inertial/``, ``Skeleton/``; default the shipped trials), e.g. the whole data set."""
+    UTD-MHAD folder (``Inertial/``, ``Skeleton/``; default the shipped trials), e.g. the whole data set.
+    ``session_gravity``: the calibration's tilt refined by the camera-frame gravity of the
+    subject's other trials in ``root`` (``sensors.session_calibration.apply_session_gravity``;
+    ``Case.extras["session"]`` holds its ``SessionUpdate``)."""
     imu, joints = load_utd_mhad_trial(stem, root)
     earth = earth_frame_imu(imu)
     t = np.asarray(joints.t)
@@ -456,6 +476,12 @@ def utd_case(stem: str, seed: int, n_holdouts: int = 2, root: str | Path | None 
     # the calibration on the kept samples only (the held-out ones are the truth): without rests
     # it is the windowed displacement fit, offset and rotation (sensors.calibration.calibrate_by_windows)
     cal = calibrate_imu_to_kinect(earth, kept, joint=JOINT, max_offset=UTD_MAX_OFFSET)  # sensors.loaders.utd_mhad
+    extras = {}
+    if session_gravity:
+        others = utd_subject_rotations(parse_stem(stem)[1], None if root is None else str(root))
+        session = SessionGravity.from_rotations([r for s, r in others.items() if s != stem])
+        extras["session"] = apply_session_gravity(cal, session, max_rotation_error_deg=MAX_ROTATION_ERROR_DEG)
+        cal = extras["session"].calibration
     how = calibration_label(cal, cal.offset)
     earth = replace(earth, t=np.asarray(earth.t) + cal.offset)  # IMU times on the Kinect's clock
     imu = replace(imu, t=np.asarray(imu.t) + cal.offset)
@@ -467,7 +493,7 @@ def utd_case(stem: str, seed: int, n_holdouts: int = 2, root: str | Path | None 
         truth_t=t[held], truth_pos=truth_pos, dense_truth=False, occlusions=stretches, artefact=artefact,
         alignment=how,
         description=f"UTD-MHAD {stem}: real IMU (50 Hz) and Kinect v1 (~19 fps), {len(stretches)} held-out stretch(es) of {HOLDOUT_S:g} s",
-        extras={"robust_params": params, "calibration": cal},
+        extras={"robust_params": params, "calibration": cal, **extras},
     )
 
 

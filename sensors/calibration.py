@@ -85,6 +85,7 @@ A result that fails a quality check carries the reasons in ``problems``;
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import Sequence
 
 import numpy as np
 
@@ -397,10 +398,7 @@ def calibrate_imu_to_kinect(
     chosen, reason = _choose_domain(fits, domain, bounded, fit_bias)
     fit_r = fits[chosen]
     problems += fit_r.problems
-    bound = fit_r.angle_bound_deg(ERROR_CONFIDENCE)
-    if bound > max_error:
-        problems.append(f"{_BOUND_PROBLEM} {bound:.1f} deg ({100 * ERROR_CONFIDENCE:g} %, {chosen} fit) > "
-                        f"{max_error:g} deg: the data cannot guarantee the rotation to {max_error:g} deg")
+    problems += rotation_bound_problems(fit_r, max_error, f"{chosen} fit")
     if fit_r.nuisance is not None:  # the agreement of the accelerations with the fitted bias removed
         a_e = a_e + np.einsum("nkp,p->nk", regressors, fit_r.nuisance)
     vector_r, mag_r = agreement(a_e @ fit_r.rotation.T, p_c)
@@ -411,6 +409,22 @@ def calibrate_imu_to_kinect(
 
 
 _BOUND_PROBLEM = "rotation error bound"
+
+
+def rotation_bound_problems(fit: RotationFit, max_error_deg: float, fit_name: str) -> list[str]:
+    """The quality problem (a list of 0 or 1 string) of a rotation fit whose 95 % error bound
+    (``fit.angle_bound_deg(ERROR_CONFIDENCE)``) exceeds ``max_error_deg``; ``fit_name`` says which fit."""
+    bound = fit.angle_bound_deg(ERROR_CONFIDENCE)
+    if bound <= max_error_deg:
+        return []
+    return [f"{_BOUND_PROBLEM} {bound:.1f} deg ({100 * ERROR_CONFIDENCE:g} %, {fit_name}) > "
+            f"{max_error_deg:g} deg: the data cannot guarantee the rotation to {max_error_deg:g} deg"]
+
+
+def without_bound_problem(problems: Sequence[str]) -> tuple[str, ...]:
+    """``problems`` without the rotation error bound's (``rotation_bound_problems``): to re-judge a
+    refined rotation."""
+    return tuple(p for p in problems if not p.startswith(_BOUND_PROBLEM))
 
 
 def _better_of(accel: ImuKinectCalibration, window: ImuKinectCalibration) -> ImuKinectCalibration:
@@ -664,10 +678,7 @@ def calibrate_by_windows(
     if motion < MIN_WINDOW_MOTION * jitter:
         problems.insert(0, f"windowed joint displacement RMS {1e3 * motion:.1f} mm < {MIN_WINDOW_MOTION:g} x its "
                            f"frame-to-frame jitter ({1e3 * jitter:.1f} mm): too little motion to calibrate")
-    bound = fit_r.angle_bound_deg(ERROR_CONFIDENCE)
-    if bound > max_rotation_error_deg:
-        problems.append(f"{_BOUND_PROBLEM} {bound:.1f} deg ({100 * ERROR_CONFIDENCE:g} %, window fit) > "
-                        f"{max_rotation_error_deg:g} deg: the data cannot guarantee the rotation to {max_rotation_error_deg:g} deg")
+    problems += rotation_bound_problems(fit_r, max_rotation_error_deg, "window fit")
     vector_r, mag_r = agreement(w_e @ fit_r.rotation.T, w_c)
     return ImuKinectCalibration(offset=fit_t.offset, rotation=fit_r.rotation, time=fit_t, frame=fit_r,
                                 vector_r=vector_r, magnitude_r=mag_r, joint=joint, magnitude_time=None,

@@ -16,7 +16,10 @@ null), ``rotation_std_deg`` (3 numbers or null), ``rotation_bound_deg`` (number 
 ``offset_peak_r`` (number or null), ``offset_at_edge`` (true when the offset search's best lag lay
 at the edge of its range: the offset is then not determined; optional, false when missing),
 ``joint``, ``domain``, ``method`` ("estimated" or "given"), ``problems`` (list of strings; empty =
-reliable). ``load`` names the field at fault and the fix.
+reliable), ``session_recordings`` (optional, 0 when missing: how many of the session's other
+recordings set the rotation's tilt, ``sensors.session_calibration``; 0 when none did) and
+``session_z2`` (optional, null: the session prior's chi-square(2) innovation, also when it was
+refused). ``load`` names the field at fault and the fix.
 """
 
 from __future__ import annotations
@@ -78,6 +81,8 @@ class Calibration:
     domain: str = ""
     method: str = "given"
     problems: tuple[str, ...] = ()
+    session_recordings: int = 0
+    session_z2: float | None = None
 
     def __post_init__(self) -> None:
         if not math.isfinite(float(self.offset)):
@@ -93,6 +98,15 @@ class Calibration:
         if self.method not in ("estimated", "given"):
             raise ValueError(f"method: must be 'estimated' or 'given', got {self.method!r}")
         object.__setattr__(self, "problems", tuple(str(p) for p in self.problems))
+        if isinstance(self.session_recordings, bool) or not isinstance(self.session_recordings, (int, np.integer)) \
+                or self.session_recordings < 0:
+            raise ValueError(f"session_recordings: must be a whole number >= 0, got {self.session_recordings!r}")
+        if self.session_z2 is not None:
+            if isinstance(self.session_z2, bool) or not isinstance(self.session_z2, (int, float)) \
+                    or not math.isfinite(float(self.session_z2)) or self.session_z2 < 0:
+                raise ValueError(f"session_z2: must be a number >= 0 or null, got {self.session_z2!r}")
+            object.__setattr__(self, "session_z2", float(self.session_z2))
+        object.__setattr__(self, "session_recordings", int(self.session_recordings))
 
     @property
     def reliable(self) -> bool:
@@ -107,8 +121,10 @@ class Calibration:
                    gyro_bias=np.zeros(3) if gyro_bias is None else gyro_bias, fs=fs, joint=joint, method="given")
 
     @classmethod
-    def from_fit(cls, fit: Any, gyro_bias: np.ndarray, fs: float, confidence: float = 0.95) -> "Calibration":
-        """From an ``ImuKinectCalibration`` (``calibrate_imu_to_kinect``) and the rest gyro bias (3,) rad/s."""
+    def from_fit(cls, fit: Any, gyro_bias: np.ndarray, fs: float, confidence: float = 0.95,
+                 session: Any = None) -> "Calibration":
+        """From an ``ImuKinectCalibration`` (``calibrate_imu_to_kinect``) and the rest gyro bias (3,) rad/s;
+        ``session``: the ``SessionUpdate`` that gave ``fit`` (``sensors.session_calibration``), if any."""
         frame = fit.frame
         return cls(
             offset=fit.offset, rotation=fit.rotation, gyro_bias=gyro_bias, acc_bias=fit.acc_bias,
@@ -118,6 +134,8 @@ class Calibration:
             offset_peak_r=float(fit.time.peak), offset_at_edge=bool(fit.time.at_edge), joint=fit.joint,
             domain=fit.domain, method="estimated",
             problems=tuple(fit.problems),
+            session_recordings=session.recordings if session is not None and session.applied else 0,
+            session_z2=None if session is None else float(session.z2),
         )
 
     def to_dict(self) -> dict[str, Any]:
@@ -135,6 +153,7 @@ class Calibration:
             "fs_hz": number(self.fs), "rotation_std_deg": listed(self.rotation_std_deg),
             "rotation_bound_deg": number(self.rotation_bound_deg), "offset_peak_r": number(self.offset_peak_r),
             "offset_at_edge": bool(self.offset_at_edge), "joint": self.joint, "domain": self.domain, "method": self.method, "problems": list(self.problems),
+            "session_recordings": int(self.session_recordings), "session_z2": number(self.session_z2),
         }
 
     def save(self, path: str | Path) -> Path:
@@ -175,6 +194,7 @@ class Calibration:
                 rotation_std_deg=data.get("rotation_std_deg"), rotation_bound_deg=data.get("rotation_bound_deg"),
                 offset_peak_r=data.get("offset_peak_r"), offset_at_edge=at_edge, joint=str(data.get("joint", "WristRight")),
                 domain=str(data.get("domain", "")), method=str(data.get("method", "estimated")), problems=problems,
+                session_recordings=data.get("session_recordings", 0), session_z2=data.get("session_z2"),
             )
         except ValueError as err:
             raise ValueError(f"{where}: field {err}") from None
@@ -196,7 +216,7 @@ class Calibration:
 
 
 def estimate_calibration(imu: Any, joints: Any, joint: str = "WristRight", max_rotation_error_deg: float | None = None,
-                         **params: Any) -> Calibration:
+                         session: Any = None, **params: Any) -> Calibration:
     """Fit a session's calibration on an ``ImuRecording`` and a ``JointStream`` (the offline step).
 
     The offset and rotation come from ``sensors.calibration.calibrate_imu_to_kinect`` on the
@@ -204,7 +224,10 @@ def estimate_calibration(imu: Any, joints: Any, joint: str = "WristRight", max_r
     rotation error bound is checked against ``max_rotation_error_deg`` (default
     ``FUSION_MAX_ROTATION_ERROR_DEG``, 5 deg: the calibration feeds the fusion). The gyro bias
     is that of the recording's quietest windows (``estimate_rest_reference``), the rest
-    detector's reference. Quality problems are kept in ``problems`` (not raised).
+    detector's reference. Quality problems are kept in ``problems`` (not raised). ``session``: a
+    ``sensors.session_calibration.SessionGravity`` of the session's other recordings, whose
+    camera-frame gravity then refines the rotation's tilt (``apply_session_gravity``; refused,
+    with ``session_z2`` above its gate and ``session_recordings`` 0, when this recording disagrees).
     """
     from limbtrack.preprocessing.zero_velocity import estimate_rest_reference
 
@@ -217,6 +240,12 @@ def estimate_calibration(imu: Any, joints: Any, joint: str = "WristRight", max_r
     if not np.all(np.isfinite(fit.rotation)):
         raise ValueError("calibration: the rotation could not be estimated (" + "; ".join(fit.problems)
                          + "); record several seconds of varied wrist motion in view of the Kinect")
+    update = None
+    if session is not None:
+        from .session_calibration import apply_session_gravity
+
+        update = apply_session_gravity(fit, session, max_rotation_error_deg=bound)
+        fit = update.calibration
     gyro_bias = estimate_rest_reference(np.asarray(imu.acc, dtype=float), np.asarray(imu.gyr, dtype=float), float(imu.fs))[1]
-    return Calibration.from_fit(fit, gyro_bias=gyro_bias, fs=float(imu.fs))
+    return Calibration.from_fit(fit, gyro_bias=gyro_bias, fs=float(imu.fs), session=update)
 __all__ = ["CALIBRATION_FORMAT", "CALIBRATION_VERSION", "Calibration", "check_rotation", "estimate_calibration"]

@@ -172,3 +172,27 @@ def test_a_malformed_session_field_is_named(edit):
     data.update(edit)
     with pytest.raises(ValueError, match=next(iter(edit))):
         Calibration.from_dict(data)
+
+
+def test_a_recording_whose_own_fit_cannot_see_the_tilt_gets_it_from_the_session():
+    """z-line-occlusion (motion along one line, simulated IMU and Kinect v2): the fit leaves the
+    rotation about the line open and its camera-frame up lands far off; five session recordings
+    whose up is within 1 deg per axis of the camera's bring it within their spread."""
+    from limbtrack.evaluation.scenarios import make_scenario
+    from limbtrack.sensors.calibration_file import estimate_calibration
+    from limbtrack.sensors.imu_sim import simulate_imu
+    from limbtrack.sensors.kinect_sim import default_camera_pose, simulate_kinect
+
+    camera = np.asarray(default_camera_pose().rotation)
+    up = camera @ [0.0, 0.0, 1.0]
+    sc = make_scenario("z-line-occlusion", 2)
+    imu, _ = simulate_imu(sc.motion, seed=0)
+    joints, _ = simulate_kinect(sc.motion, occlusions=sc.occlusions, seed=0)
+    session = session_around(camera, 5, 1.0, np.random.default_rng(0))
+    own = estimate_calibration(imu, joints)
+    refined = estimate_calibration(imu, joints, session=session)
+    angle = lambda cal: np.degrees(np.arccos(np.clip(up @ cal.rotation[:, 2], -1, 1)))  # noqa: E731
+    assert angle(own) > 30  # the fit alone: tens of degrees off (91 deg at this seed)
+    assert refined.session_recordings == 5
+    # the session's mean up is off by its 1 deg spread over sqrt(5) per axis, about 0.6 deg: 2 deg is 3 sigma
+    assert angle(refined) < 2.0

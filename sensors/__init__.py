@@ -42,6 +42,7 @@ _EXPORTS = {
     "orientation": ("EarthFrameImu", "earth_frame_imu"),
     "imu_tracking": ("StreamingImuTracker", "imu_trajectory"),
     "calibration": ("ImuKinectCalibration", "calibrate_imu_to_kinect"),
+    "session_calibration": ("SessionGravity", "apply_session_gravity"),
     "joint_lifting": ("LiftParams", "lift_frame", "lift_sequence"),
     "wrist_stream": ("WristStream", "wrist_stream"),
 }
@@ -76,6 +77,7 @@ if TYPE_CHECKING:  # the same names for static readers (type checkers, the API r
     from .orientation import EarthFrameImu, earth_frame_imu
     from .imu_tracking import StreamingImuTracker, imu_trajectory
     from .calibration import ImuKinectCalibration, calibrate_imu_to_kinect
+    from .session_calibration import SessionGravity, apply_session_gravity
     from .joint_lifting import LiftParams, lift_frame, lift_sequence
     from .wrist_stream import WristStream, wrist_stream
 
@@ -134,6 +136,8 @@ __all__ = [
     "StreamingImuTracker",
     "ImuKinectCalibration",
     "calibrate_imu_to_kinect",
+    "SessionGravity",
+    "apply_session_gravity",
     "LiftParams",
     "lift_frame",
     "lift_sequence",

@@ -9,7 +9,7 @@ from limbtrack.preprocessing.frame_alignment import RotationFit
 from limbtrack.preprocessing.time_offset import TimeOffset
 from limbtrack.sensors.calibration import ImuKinectCalibration, rotation_bound_problems
 from limbtrack.sensors.calibration_file import Calibration
-from limbtrack.sensors.loaders.utd_mhad import utd_mhad_paths
+from limbtrack.sensors.loaders.utd_mhad import UTD_MAX_OFFSET, utd_mhad_paths
 from limbtrack.sensors.session_calibration import (
     SessionGravity,
     apply_session_gravity,
@@ -196,3 +196,25 @@ def test_a_recording_whose_own_fit_cannot_see_the_tilt_gets_it_from_the_session(
     assert refined.session_recordings == 5
     # the session's mean up is off by its 1 deg spread over sqrt(5) per axis, about 0.6 deg: 2 deg is 3 sigma
     assert angle(refined) < 2.0
+
+
+def test_calibrate_session_gives_each_recording_the_others_prior():
+    """Six UTD-MHAD subject-1 trials (one camera): each result is its fit with the other five's
+    gravity (the same as estimate_calibration given that session), and the refined camera-frame ups
+    spread less than the recordings' own."""
+    from limbtrack.sensors import load_utd_mhad_trial
+    from limbtrack.sensors.calibration_file import estimate_calibration
+    from limbtrack.sensors.session_calibration import calibrate_session
+
+    stems = ("a9_s1_t1", "a9_s1_t2", "a10_s1_t1", "a2_s1_t1", "a3_s1_t1", "a18_s1_t1")
+    recordings = [load_utd_mhad_trial(s) for s in stems]
+    kwargs = dict(max_offset=UTD_MAX_OFFSET)  # as limbtrack calibrate --format utd-mhad
+    refined = calibrate_session(recordings, **kwargs)
+    own = [estimate_calibration(imu, joints, **kwargs) for imu, joints in recordings]
+    assert [c.session_recordings for c in refined] == [5] * 6
+    others = SessionGravity.from_rotations([c.rotation for c in own[1:]])
+    np.testing.assert_allclose(refined[0].rotation, estimate_calibration(*recordings[0], session=others, **kwargs).rotation)
+    spread = lambda cals: SessionGravity.from_rotations([c.rotation for c in cals]).spread_deg  # noqa: E731
+    assert spread(refined) < spread(own)
+    with pytest.raises(ValueError, match="at least 6"):
+        calibrate_session(recordings[:5], **kwargs)

@@ -6,7 +6,7 @@ camera-frame "up" ``u = R e_z``. Only the heading (the rotation about up) is lef
 recording. A short recording's own fit (``sensors.calibration.calibrate_imu_to_kinect``) can be
 weak about any axis, tilt included; the session's other recordings tell its tilt.
 
-The update is one Kalman step on the fit's small-angle error (``RotationFit``'s convention:
+The update is a Kalman update of the fit's small-angle error (``RotationFit``'s convention:
 ``e = log(R_trueᵀ R̂)``, frame earth, covariance ``C = axes diag(angle_std²) axesᵀ``):
 
 - each other recording j gives its up ``u_j = R̂_j e_z``; in this recording's earth frame
@@ -30,9 +30,9 @@ spread is their own fit error rather than a real one the posterior is conservati
 
 ``calibrate_session`` does it for a whole session at once: each recording with the others' prior.
 
-On UTD-MHAD (2 subjects, one camera each) the prior is consistent: leave-one-out z² has a mean
-near 2 over the shipped trials (``benchmarks/real_fusion.py``'s session row gives the fusion's
-figures with it).
+On UTD-MHAD (2 subjects, one camera each) the prior is consistent: the leave-one-out z² has a
+mean of 1.70 over the shipped trials and 1.63 over the unshipped ones (``benchmarks/real_fusion.py``'s
+session row, which also gives the fusion's figures with it, ``docs/fusion.md``).
 """
 
 from __future__ import annotations

@@ -42,7 +42,7 @@ _EXPORTS = {
     "orientation": ("EarthFrameImu", "earth_frame_imu"),
     "imu_tracking": ("StreamingImuTracker", "imu_trajectory"),
     "calibration": ("ImuKinectCalibration", "calibrate_imu_to_kinect"),
-    "session_calibration": ("SessionGravity", "apply_session_gravity", "calibrate_session"),
+    "session_calibration": ("SessionGravity", "apply_session_gravity"),
     "joint_lifting": ("LiftParams", "lift_frame", "lift_sequence"),
     "wrist_stream": ("WristStream", "wrist_stream"),
 }
@@ -77,7 +77,7 @@ if TYPE_CHECKING:  # the same names for static readers (type checkers, the API r
     from .orientation import EarthFrameImu, earth_frame_imu
     from .imu_tracking import StreamingImuTracker, imu_trajectory
     from .calibration import ImuKinectCalibration, calibrate_imu_to_kinect
-    from .session_calibration import SessionGravity, apply_session_gravity, calibrate_session
+    from .session_calibration import SessionGravity, apply_session_gravity
     from .joint_lifting import LiftParams, lift_frame, lift_sequence
     from .wrist_stream import WristStream, wrist_stream
 
@@ -138,7 +138,6 @@ __all__ = [
     "calibrate_imu_to_kinect",
     "SessionGravity",
     "apply_session_gravity",
-    "calibrate_session",
     "LiftParams",
     "lift_frame",
     "lift_sequence",

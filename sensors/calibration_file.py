@@ -28,7 +28,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -229,17 +229,55 @@ def estimate_calibration(imu: Any, joints: Any, joint: str = "WristRight", max_r
     camera-frame gravity then refines the rotation's tilt (``apply_session_gravity``; refused,
     with ``session_z2`` above its gate and ``session_recordings`` 0, when this recording disagrees).
     """
-    from limbtrack.preprocessing.zero_velocity import estimate_rest_reference
+    bound = _error_bound(max_rotation_error_deg)
+    return _record(imu, _fit(imu, joints, joint, bound, params), session, bound)
 
-    from .calibration import FUSION_MAX_ROTATION_ERROR_DEG, calibrate_imu_to_kinect
+
+def calibrate_session(recordings: Sequence[tuple[Any, Any]], joint: str = "WristRight",
+                      max_rotation_error_deg: float | None = None, **params: Any) -> list[Calibration]:
+    """Calibrate each of a session's recordings (``(ImuRecording, JointStream)`` pairs, one fixed
+    camera) with the camera-frame gravity of all the others: each recording is fitted once
+    (``estimate_calibration``'s fit), then refined with the others' ``SessionGravity``
+    (leave-one-out: a recording never informs its own prior). Returns one ``Calibration`` per
+    recording, in order, each what ``estimate_calibration(..., session=<the others>)`` gives;
+    ``session_recordings`` says whether the prior was applied. At least
+    ``MIN_SESSION_RECORDINGS + 1`` recordings; ``params`` go to the fit."""
+    from .session_calibration import MIN_SESSION_RECORDINGS, SessionGravity
+
+    if len(recordings) < MIN_SESSION_RECORDINGS + 1:
+        raise ValueError(f"calibrate_session: {len(recordings)} recording(s); a leave-one-out session prior needs at "
+                         f"least {MIN_SESSION_RECORDINGS + 1} (each one's prior comes from the others)")
+    bound = _error_bound(max_rotation_error_deg)
+    fits = [_fit(imu, joints, joint, bound, params) for imu, joints in recordings]
+    return [_record(imu, fit, SessionGravity.from_rotations([f.rotation for j, f in enumerate(fits) if j != i]), bound)
+            for i, ((imu, _), fit) in enumerate(zip(recordings, fits))]
+
+
+def _error_bound(max_rotation_error_deg: float | None) -> float:
+    from .calibration import FUSION_MAX_ROTATION_ERROR_DEG
+
+    return FUSION_MAX_ROTATION_ERROR_DEG if max_rotation_error_deg is None else max_rotation_error_deg
+
+
+def _fit(imu: Any, joints: Any, joint: str, bound: float, params: dict) -> Any:
+    """``calibrate_imu_to_kinect`` on the recording's earth frame with its bias response; refused
+    when no rotation could be estimated."""
+    from .calibration import calibrate_imu_to_kinect
     from .orientation import earth_frame_imu
 
-    bound = FUSION_MAX_ROTATION_ERROR_DEG if max_rotation_error_deg is None else max_rotation_error_deg
     earth = earth_frame_imu(imu, bias_response=True)
     fit = calibrate_imu_to_kinect(earth, joints, joint=joint, max_rotation_error_deg=bound, **params)
     if not np.all(np.isfinite(fit.rotation)):
         raise ValueError("calibration: the rotation could not be estimated (" + "; ".join(fit.problems)
                          + "); record several seconds of varied wrist motion in view of the Kinect")
+    return fit
+
+
+def _record(imu: Any, fit: Any, session: Any, bound: float) -> Calibration:
+    """The ``Calibration`` of a fit, refined by ``session`` (a ``SessionGravity``) when given, with
+    the recording's rest gyro bias."""
+    from limbtrack.preprocessing.zero_velocity import estimate_rest_reference
+
     update = None
     if session is not None:
         from .session_calibration import apply_session_gravity
@@ -248,4 +286,7 @@ def estimate_calibration(imu: Any, joints: Any, joint: str = "WristRight", max_r
         fit = update.calibration
     gyro_bias = estimate_rest_reference(np.asarray(imu.acc, dtype=float), np.asarray(imu.gyr, dtype=float), float(imu.fs))[1]
     return Calibration.from_fit(fit, gyro_bias=gyro_bias, fs=float(imu.fs), session=update)
-__all__ = ["CALIBRATION_FORMAT", "CALIBRATION_VERSION", "Calibration", "check_rotation", "estimate_calibration"]
+
+
+__all__ = ["CALIBRATION_FORMAT", "CALIBRATION_VERSION", "Calibration", "calibrate_session", "check_rotation",
+           "estimate_calibration"]

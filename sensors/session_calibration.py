@@ -28,7 +28,8 @@ above the gate the recording disagrees with its session (the camera moved, anoth
 and its own fit is kept. ``S`` is the spread of the other recordings' fitted ups, so when that
 spread is their own fit error rather than a real one the posterior is conservative.
 
-``calibrate_session`` does it for a whole session at once: each recording with the others' prior.
+``sensors.calibration_file.calibrate_session`` does it for a whole session at once: each
+recording with the others' prior.
 
 On UTD-MHAD (2 subjects, one camera each) the prior is consistent: the leave-one-out z² has a
 mean of 1.70 over the shipped trials and 1.63 over the unshipped ones (``benchmarks/real_fusion.py``'s
@@ -38,7 +39,7 @@ session row, which also gives the fusion's figures with it, ``docs/fusion.md``).
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import Sequence
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -50,10 +51,6 @@ from .calibration import (
     rotation_bound_problems,
     without_bound_problem,
 )
-from .model import ImuRecording, JointStream
-
-if TYPE_CHECKING:
-    from .calibration_file import Calibration
 
 SESSION_GATE_CONFIDENCE = 0.999
 """the share of a session's recordings the innovation gate accepts (``session_gate_z2``)."""
@@ -206,26 +203,5 @@ def apply_session_gravity(cal: ImuKinectCalibration, session: SessionGravity,
                          correction_deg=float(np.degrees(np.linalg.norm(error))), recordings=k)
 
 
-def calibrate_session(recordings: Sequence[tuple[ImuRecording, JointStream]], joint: str = "WristRight",
-                      max_rotation_error_deg: float | None = None, **params: Any) -> list[Calibration]:
-    """Calibrate each of a session's recordings (``(ImuRecording, JointStream)`` pairs, one fixed
-    camera) with the camera-frame gravity of all the others: every recording's own fit first
-    (``calibration_file.estimate_calibration``), then each fitted again with the others'
-    ``SessionGravity`` (leave-one-out: a recording never informs its own prior). Returns one
-    ``Calibration`` per recording, in order; ``session_recordings`` says whether the prior was
-    applied. At least ``MIN_SESSION_RECORDINGS + 1`` recordings; ``params`` go to the fit."""
-    from .calibration_file import estimate_calibration
-
-    if len(recordings) < MIN_SESSION_RECORDINGS + 1:
-        raise ValueError(f"calibrate_session: {len(recordings)} recording(s); a leave-one-out session prior needs at "
-                         f"least {MIN_SESSION_RECORDINGS + 1} (each one's prior comes from the others)")
-    own = [estimate_calibration(imu, joints, joint=joint, max_rotation_error_deg=max_rotation_error_deg, **params)
-           for imu, joints in recordings]
-    return [estimate_calibration(imu, joints, joint=joint, max_rotation_error_deg=max_rotation_error_deg,
-                                 session=SessionGravity.from_rotations([c.rotation for j, c in enumerate(own) if j != i]),
-                                 **params)
-            for i, (imu, joints) in enumerate(recordings)]
-
-
 __all__ = ["MIN_SESSION_RECORDINGS", "SESSION_GATE_CONFIDENCE", "SessionGravity", "SessionUpdate",
-           "apply_session_gravity", "calibrate_session", "prior_inflation", "session_gate_z2", "tilt_of"]
+           "apply_session_gravity", "prior_inflation", "session_gate_z2", "tilt_of"]

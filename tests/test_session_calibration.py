@@ -204,7 +204,7 @@ def test_calibrate_session_gives_each_recording_the_others_prior():
     spread less than the recordings' own."""
     from limbtrack.sensors import load_utd_mhad_trial
     from limbtrack.sensors.calibration_file import estimate_calibration
-    from limbtrack.sensors.session_calibration import calibrate_session
+    from limbtrack.sensors.calibration_file import calibrate_session
 
     stems = ("a9_s1_t1", "a9_s1_t2", "a10_s1_t1", "a2_s1_t1", "a3_s1_t1", "a18_s1_t1")
     recordings = [load_utd_mhad_trial(s) for s in stems]

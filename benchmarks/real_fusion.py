@@ -56,7 +56,9 @@ same figures on recordings nothing here was tuned on.
    (``RobustFusion(run_kink_test=)``) changes, and what the wide-gate test of the jump test's reference
    (``wide_gate_test``) changes at the profile and at ``accel_std`` 3, against a plain count of 3 or 8.
 5. ``--timing-grid``: robust's clear view on every BROAD trial with the IMU's times shifted by
-   ±3.5 and ±7 ms after the calibration's offset: how precisely the two clocks must agree.
+   ±3.5 and ±7 ms after the case's offset (the calibration's, refined by robust's innovations:
+   ``evaluation.offset_refinement``): how precisely the two clocks must agree, and what the
+   refinement recovers from a clock 7 ms off.
 
 Targets (issue 13): real, robust median ≤ 0.6x kinect-hold and below it on ≥ 85 % of trials, best
 ``-rts`` ≤ 0.9x kinect-interp; semi-real, clear view ≤ 0.9x the Kinect's, occlusion ≤ 0.3x
@@ -75,7 +77,8 @@ from filterpy.common import Saver
 from limbtrack.estimators.robust_profiles import robust_profile
 from limbtrack.evaluation.estimator_runs import EstimatorResult, run_estimator
 from limbtrack.evaluation.fault_metrics import clear_view, kinect_clear_error
-from limbtrack.evaluation.fusion_runner import make_estimator, replay
+from limbtrack.evaluation.fusion_runner import FusionInputs, make_estimator, replay
+from limbtrack.evaluation.offset_refinement import MAX_STEPS, refine_offset, shifted
 from limbtrack.evaluation.harness_scenarios import (BROAD_TRIALS, JOINT, Case, broad_case,
                                                     kinect_acceleration_rotation, utd_case)
 from limbtrack.evaluation.metrics import paired
@@ -189,6 +192,7 @@ def real_part(trials: list[str], seeds: int, root: str | None = None) -> None:
     z_scores: list[np.ndarray] = []  # per case: robust's |held-out error| over its reported σ, (K, 3)
     offsets: dict[str, list[tuple[float, bool]]] = {}  # per trial and seed: the calibration's offset s, at the search edge
     session_updates: list = []  # per case: sensors.session_calibration.SessionUpdate
+    refinements: list = []  # per case: evaluation.offset_refinement.OffsetRefinement
     t0 = time.time()
     for stem in trials:
         per_trial[stem] = {}
@@ -199,6 +203,9 @@ def real_part(trials: list[str], seeds: int, root: str | None = None) -> None:
             results = {n: run_estimator(n, case) for n in REAL_ESTIMATORS}
             trajs = {n: r.trajectory for n, r in results.items()}
             trajs.update(variant_runs(case, stem, root))
+            refined = utd_case(stem, seed, root=root, refine=True)
+            trajs["robust [offset refined]"] = run_estimator("robust", refined).trajectory
+            refinements.append(refined.extras["offset_refinement"])
             session_case = utd_case(stem, seed, root=root, session_gravity=True)
             trajs["robust [session gravity]"] = run_estimator("robust", session_case).trajectory
             session_updates.append(session_case.extras["session"])
@@ -231,6 +238,7 @@ def real_part(trials: list[str], seeds: int, root: str | None = None) -> None:
     print("\nTrials robust bridges worse than kinect-hold (robust / kalman x kinect-hold): "
           + (", ".join(f"{s} {r:.2f} / {q:.2f}" for s, r, q in sorted(worse, key=lambda w: -w[1])) or "none"))
     failing_trials(worse, stretches, offsets)
+    refinement_line(refinements, mean, "robust [offset refined]")
     session_table(session_updates, mean, trials)
     rotation_std_table(np.array(by_std))
     z = np.concatenate(z_scores)
@@ -277,6 +285,19 @@ def failing_trials(worse: list[tuple[str, float, float]], stretches: list[dict],
               f"{sum(e for _, e in off)} of {len(off)} seeds | {w['stretch'][0]:.2f}-{w['stretch'][1]:.2f} | "
               f"{w['rmse_mm']:.0f} | {w['hold_mm']:.0f} | {k['rmse_mm']:.0f} | {w['start_mm']:.0f} | "
               f"{w['vel_err']:.2f} | {w['rejected_before']:.0f} |")
+
+
+def refinement_line(refinements: list, mean: dict[str, np.ndarray], row: str) -> None:
+    """What ``refine_offset`` did on the UTD-MHAD cases: the shifts it found, how often it stopped at
+    the walk's edge, and its row's per-trial change against ``robust``."""
+    shift = 1e3 * np.array([r.shift for r in refinements])
+    ratio = mean[row] / mean["robust"]
+    print(f"\nOffset refinement (``{row}``; ``evaluation.offset_refinement``, steps of one IMU period, "
+          f"{1e3 * np.median([r.step for r in refinements]):.0f} ms, at most {MAX_STEPS} each way): shift median "
+          f"{np.median(shift):+.1f} ms, |shift| median {np.median(np.abs(shift)):.1f} ms, at the walk's edge in "
+          f"{np.mean([r.at_edge for r in refinements]):.0%} of {len(refinements)} cases; per-trial geometric mean "
+          f"with / without {np.exp(np.mean(np.log(ratio))):.3f}, {int(np.sum(ratio < 0.98))} trials better by more "
+          f"than 2 %, {int(np.sum(ratio > 1.02))} worse")
 
 
 def session_table(updates: list, mean: dict[str, np.ndarray], trials: list[str]) -> None:
@@ -409,6 +430,7 @@ def broad_part(seeds: int) -> dict[tuple[str, int, int], Case]:
           + " | robust at capture clear x Kinect | robust, optical orientation clear x Kinect | "
           + " | ".join(f"{n} occl. x interp" for n in names[:3]) + " |")
     print("|---|---|---|" + "---|" * 8)
+    refined: dict[int, list] = {}  # per trial: the calibration cases' OffsetRefinement
     z_clear: dict[int, list[np.ndarray]] = {}
     z_occl: dict[int, list[np.ndarray]] = {}
     for number in BROAD_TRIALS:
@@ -441,6 +463,8 @@ def broad_part(seeds: int) -> dict[tuple[str, int, int], Case]:
                         {**{k: v / kin[-1] for k, v in bridge.items()},
                          "velocity_m_s": bridge["velocity"] / case.inputs.kinect_latency})
                 cases[(alignment, number, seed)] = case
+                if "offset_refinement" in case.extras:
+                    refined.setdefault(number, []).append(case.extras["offset_refinement"])
                 optical = broad_case(number, seed, alignment=alignment, optical_orientation=True)
                 p = paired(optical, run_estimator("robust", optical))
                 clear["optical"].append(rms(p.error[clear_view(optical.occlusions, p.t)]))
@@ -450,6 +474,12 @@ def broad_part(seeds: int) -> dict[tuple[str, int, int], Case]:
                      + [f"{np.nanmean(occl[n]) / interp:.2f}" for n in names[:3]])
             print(f"| {number} | {alignment} ({'/'.join(sorted(how))}) | {1e3 * k:.1f} | " + " | ".join(cells) + " |")
     print(f"\n({time.time() - t0:.0f} s)")
+    print("\nThe calibration's offset refined by robust's innovations (``evaluation.offset_refinement``), per trial "
+          "over the seeds: the shifts (ms) and the innovation score (mean of min(m², gate); 3 for a right model) "
+          "at the calibration's offset and at the refined one: " + "; ".join(
+              f"{n}: {', '.join(f'{1e3 * r.shift:+.1f}' for r in refined[n])} ms, "
+              f"{np.mean([r.score_before for r in refined[n]]):.2f} -> {np.mean([r.score_at_shift for r in refined[n]]):.2f}"
+              for n in BROAD_TRIALS if n in refined))
     print("\nrobust's reported uncertainty (sx, sy, sz; calibration rotation): share of the per-axis errors within "
           "1σ and 2σ (a Gaussian: 68 %, 95 %)\n")
     print("| trial | clear view within 1σ | within 2σ | occlusion within 1σ | within 2σ |")
@@ -575,19 +605,34 @@ def imu_clock_grid(seeds: int, cases: dict[tuple[str, int, int], Case] | None = 
     print(f"\n## BROAD: robust's clear view x the Kinect's with the IMU's clock shifted ({len(BROAD_TRIALS)} trials x "
           f"{seeds} seeds; calibration rotation and offset, then the shift)\n")
     shifts = tuple(sorted((0.0,) + IMU_CLOCK_SHIFTS))
-    print("| trial | " + " | ".join(f"{1e3 * d:+.1f} ms" for d in shifts) + " |")
-    print("|---|" + "---|" * len(shifts))
+    refined_from = (min(IMU_CLOCK_SHIFTS), max(IMU_CLOCK_SHIFTS))
+    print("The case's offset is the calibration's refined by robust's innovations (``refine_offset``); the "
+          "last columns refine again from the shifted clock: the clear view after it, and how far the "
+          "refined clock ends from the case's (ms, mean |error| over the seeds).\n")
+    print("| trial | " + " | ".join(f"{1e3 * d:+.1f} ms" for d in shifts) + " | "
+          + " | ".join(f"refined from {1e3 * d:+.0f} ms | its clock error ms" for d in refined_from) + " |")
+    print("|---|" + "---|" * (len(shifts) + 2 * len(refined_from)))
     for number in BROAD_TRIALS:
-        ratios = {d: [] for d in shifts}
+        ratios = {d: [] for d in shifts + tuple(("refined", d) for d in refined_from)}
+        misses = {d: [] for d in refined_from}
         for seed in range(seeds):
             case = cases.get(("calibration", number, seed)) or broad_case(number, seed, alignment="calibration")
             kinect = kinect_clear_error(case)
+            params = case.extras.get("robust_params", {})
+
+            def clear(inputs: FusionInputs) -> float:
+                p = paired(case, EstimatorResult("robust", replay("robust", inputs, **params).trajectory))
+                return rms(p.error[clear_view(case.occlusions, p.t)]) / kinect
+
             for d in shifts:
-                inputs = replace(case.inputs, t_imu=case.inputs.t_imu + d)
-                traj = replay("robust", inputs, **case.extras.get("robust_params", {})).trajectory
-                p = paired(case, EstimatorResult("robust", traj))
-                ratios[d].append(rms(p.error[clear_view(case.occlusions, p.t)]) / kinect)
-        print(f"| {number} | " + " | ".join(f"{np.mean(ratios[d]):.2f}" for d in shifts) + " |")
+                ratios[d].append(clear(shifted(case.inputs, d)))
+            for d in refined_from:
+                found = refine_offset("robust", shifted(case.inputs, d), **params)
+                ratios[("refined", d)].append(clear(shifted(case.inputs, d + found.shift)))
+                misses[d].append(abs(d + found.shift))
+        cells = [f"{np.mean(ratios[d]):.2f}" for d in shifts]
+        cells += [f"{np.mean(ratios[('refined', d)]):.2f} | {1e3 * np.mean(misses[d]):.1f}" for d in refined_from]
+        print(f"| {number} | " + " | ".join(cells) + " |")
 
 
 def broad_imu_timing(max_lag: int = 10) -> None:

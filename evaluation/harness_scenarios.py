@@ -63,6 +63,7 @@ from limbtrack.sensors.orientation import EarthFrameImu, earth_frame_imu
 from limbtrack.sensors.validation import STANDARD_GRAVITY
 
 from .fusion_runner import FusionInputs, camera_frame_inputs
+from .offset_refinement import refine_offset, shifted
 from .scenarios import SCENARIO_NAMES, make_scenario
 
 JOINT = "WristRight"
@@ -334,7 +335,8 @@ def _occlusions_in_moves(movement: np.ndarray, t: np.ndarray, rng: np.random.Gen
 
 
 def broad_case(number: int, seed: int, window_s: float = 30.0, occlusion_s: float = 0.7,
-               kinect: str = "v2", alignment: str = "calibration", optical_orientation: bool = False) -> Case:
+               kinect: str = "v2", alignment: str = "calibration", optical_orientation: bool = False,
+               refine: bool = True) -> Case:
     """Semi-real case on BROAD trial ``number``: real IMU, optical truth, simulated Kinect.
 
     alignment : ``"calibration"`` (the IMU-to-Kinect calibration on the simulated stream: its
@@ -346,6 +348,11 @@ def broad_case(number: int, seed: int, window_s: float = 30.0, occlusion_s: floa
         orientation (the specific force rotated into the optical frame by it, gravity removed,
         block-averaged like the readings; the raw readings still drive the rest detector), on the
         ``alignment``'s clock.
+    refine : with the calibration, its offset refined by ``robust``'s innovations
+        (``offset_refinement.refine_offset``, an offline step; ``Case.extras["offset_refinement"]``
+        holds the result): on the five shipped trials it moves the offset by -1.5 to +0.2 ms from
+        the calibration's, and brings a clock 7 ms off back within 1.6 ms
+        (``python benchmarks/real_fusion.py --timing-grid``).
     """
     if alignment not in ("calibration", "oracle-orientation"):
         raise ValueError(f"alignment: expected 'calibration' or 'oracle-orientation', got {alignment!r}")
@@ -389,6 +396,11 @@ def broad_case(number: int, seed: int, window_s: float = 30.0, occlusion_s: floa
         rotation, how = orientation_rotation(q_opt, np.asarray(earth.quat)), "oracle-orientation"
     inputs, tracks = _imu_tracks(earth, imu.fs, joints, rotation, kin_truth.latency, recording=imu,
                                  causal_orientation=True)
+    extras = {"kinect_truth_t": np.asarray(kin_truth.t), "robust_params": dict(BROAD_ROBUST_PARAMS)}
+    if cal is not None and refine:
+        found = refine_offset("robust", inputs, **BROAD_ROBUST_PARAMS)
+        inputs, extras["offset_refinement"] = shifted(inputs, found.shift), found
+        how = calibration_label(cal, imu_offset + found.shift) + f", refined by {1e3 * found.shift:+.1f} ms"
     if optical_orientation:
         q_full = np.stack([np.interp(t_full, t_full[qvalid], quat[qvalid, a]) for a in range(4)], axis=1)
         q_full /= np.linalg.norm(q_full, axis=1, keepdims=True)
@@ -403,7 +415,7 @@ def broad_case(number: int, seed: int, window_s: float = 30.0, occlusion_s: floa
         artefact=_artefact_of(kin_truth), alignment=how,
         description=(f"BROAD {trial.name}: real IMU ({imu.fs:.1f} Hz, {window_s:g} s window at {trial.t[win][0]:.1f} s), "
                      f"optical truth, simulated Kinect {kinect} in the optical frame"),
-        extras={"kinect_truth_t": np.asarray(kin_truth.t), "robust_params": dict(BROAD_ROBUST_PARAMS)},
+        extras=extras,
     )
 
 
@@ -453,12 +465,14 @@ def utd_subject_rotations(subject: int, root: str | None = None) -> dict[str, np
 
 
 def utd_case(stem: str, seed: int, n_holdouts: int = 2, root: str | Path | None = None,
-             session_gravity: bool = False) -> Case:
+             session_gravity: bool = False, refine: bool = False) -> Case:
     """Real case on UTD-MHAD trial ``stem``: held-out Kinect stretches are the truth. ``root``: a
     UTD-MHAD folder (``Inertial/``, ``Skeleton/``; default the shipped trials), e.g. the whole data set.
     ``session_gravity``: the calibration's tilt refined by the camera-frame gravity of the
     subject's other trials in ``root`` (``sensors.session_calibration.apply_session_gravity``;
-    ``Case.extras["session"]`` holds its ``SessionUpdate``)."""
+    ``Case.extras["session"]`` holds its ``SessionUpdate``). ``refine``: the calibration's offset
+    refined by ``robust``'s innovations on the kept frames, as ``broad_case`` does (not the
+    default here: ``docs/fusion.md`` gives what it changes on these trials)."""
     imu, joints = load_utd_mhad_trial(stem, root)
     earth = earth_frame_imu(imu)
     t = np.asarray(joints.t)
@@ -487,6 +501,10 @@ def utd_case(stem: str, seed: int, n_holdouts: int = 2, root: str | Path | None 
     imu = replace(imu, t=np.asarray(imu.t) + cal.offset)
     inputs, tracks = _imu_tracks(earth, imu.fs, kept, cal.rotation, 0.0, recording=imu, causal_orientation=True)
     params = dict(UTD_ROBUST_PARAMS, rotation_std0=float(np.max(cal.frame.angle_std)))
+    if refine:
+        found = refine_offset("robust", inputs, **params)
+        inputs, extras["offset_refinement"] = shifted(inputs, found.shift), found
+        how += f", refined by {1e3 * found.shift:+.1f} ms"
     artefact = np.where(held, LOST, CLEAN).astype(np.uint8)
     return Case(
         scenario=f"utd-{stem}", seed=seed, group="real", inputs=inputs, imu_tracks=tracks,

@@ -19,7 +19,9 @@ at the edge of its range: the offset is then not determined; optional, false whe
 reliable), ``session_recordings`` (optional, 0 when missing: how many of the session's other
 recordings set the rotation's tilt, ``sensors.session_calibration``; 0 when none did) and
 ``session_z2`` (optional, null: the session prior's chi-square(2) innovation, also when it was
-refused). ``load`` names the field at fault and the fix.
+refused) and ``offset_refined_s`` (optional, null: the shift, s, that the refinement by the
+fusion's innovations added to the fitted offset, ``evaluation.offset_refinement``; null when it
+was not refined). ``load`` names the field at fault and the fix.
 """
 
 from __future__ import annotations
@@ -83,6 +85,7 @@ class Calibration:
     problems: tuple[str, ...] = ()
     session_recordings: int = 0
     session_z2: float | None = None
+    offset_refined_s: float | None = None
 
     def __post_init__(self) -> None:
         if not math.isfinite(float(self.offset)):
@@ -107,6 +110,11 @@ class Calibration:
                 raise ValueError(f"session_z2: must be a number >= 0 or null, got {self.session_z2!r}")
             object.__setattr__(self, "session_z2", float(self.session_z2))
         object.__setattr__(self, "session_recordings", int(self.session_recordings))
+        if self.offset_refined_s is not None:
+            if isinstance(self.offset_refined_s, bool) or not isinstance(self.offset_refined_s, (int, float)) \
+                    or not math.isfinite(float(self.offset_refined_s)):
+                raise ValueError(f"offset_refined_s: must be a finite number of seconds or null, got {self.offset_refined_s!r}")
+            object.__setattr__(self, "offset_refined_s", float(self.offset_refined_s))
 
     @property
     def reliable(self) -> bool:
@@ -154,6 +162,7 @@ class Calibration:
             "rotation_bound_deg": number(self.rotation_bound_deg), "offset_peak_r": number(self.offset_peak_r),
             "offset_at_edge": bool(self.offset_at_edge), "joint": self.joint, "domain": self.domain, "method": self.method, "problems": list(self.problems),
             "session_recordings": int(self.session_recordings), "session_z2": number(self.session_z2),
+            "offset_refined_s": number(self.offset_refined_s),
         }
 
     def save(self, path: str | Path) -> Path:
@@ -195,6 +204,7 @@ class Calibration:
                 offset_peak_r=data.get("offset_peak_r"), offset_at_edge=at_edge, joint=str(data.get("joint", "WristRight")),
                 domain=str(data.get("domain", "")), method=str(data.get("method", "estimated")), problems=problems,
                 session_recordings=data.get("session_recordings", 0), session_z2=data.get("session_z2"),
+                offset_refined_s=data.get("offset_refined_s"),
             )
         except ValueError as err:
             raise ValueError(f"{where}: field {err}") from None

@@ -12,6 +12,8 @@ with its problems listed and a warning (exit 0), unless ``--require-reliable`` (
 ``--session A.json B.json C.json ...``: the calibrations of the session's other recordings (one
 fixed camera); their camera-frame gravity is a prior on this recording's tilt
 (``sensors.session_calibration``), refused with a warning when this recording disagrees.
+``--refine-offset``: the fitted offset refined by the fusion's own innovations on the recording
+(``evaluation.offset_refinement``), the shift written as ``offset_refined_s``.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from .fuse import refine_calibration_offset
 from .recordings import RECORDING_FORMATS, add_recording_arguments, given_paths, read_recordings
 
 
@@ -43,6 +46,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="calibration files of at least 5 other recordings of this session (same camera "
                              "placement), written by limbtrack calibrate: their camera-frame gravity sets this "
                              "recording's tilt, leaving it the heading (sensors.session_calibration)")
+    parser.add_argument("--refine-offset", action="store_true",
+                        help="refine the fitted time offset by the fusion's own innovations on this recording "
+                             "(evaluation.offset_refinement; a few replays): for fast movements, where a few ms "
+                             "of clock error matter; the shift is written as offset_refined_s")
     parser.add_argument("--require-reliable", action="store_true",
                         help="refuse (exit 2, no file) instead of writing a flagged calibration")
     parser.set_defaults(func=run)
@@ -71,6 +78,8 @@ def run(args: argparse.Namespace) -> int:
     if args.require_reliable and not cal.reliable:
         raise ValueError("calibration is unreliable: " + "; ".join(cal.problems) + "; record several seconds of "
                          "varied wrist motion along more than one direction, in view of the Kinect")
+    if args.refine_offset:
+        cal = refine_calibration_offset(cal, imu, joints, joint, args.format, "calibrate")
     cal.save(args.out)
     bound = "n/a" if cal.rotation_bound_deg is None else f"{cal.rotation_bound_deg:.1f} deg"
     print(f"limbtrack calibrate: offset {1e3 * cal.offset:+.1f} ms, rotation ({cal.domain} fit) within {bound} (95 %), "

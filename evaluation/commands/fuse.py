@@ -61,6 +61,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_recording_arguments(parser)
     parser.add_argument("--out", required=True, type=Path, metavar="OUT.csv", help="output trajectory CSV")
     add_fusion_arguments(parser)
+    parser.add_argument("--refine-offset", action="store_true",
+                        help="offline: refine the calibration's time offset on this recording by the fusion's own "
+                             "innovations (evaluation.offset_refinement; a few replays of the recording): for fast "
+                             "movements, where a few ms of clock error matter")
     parser.add_argument("--smooth", action="store_true",
                         help="offline: RTS-smooth the estimator's run over the whole recording (kalman, gated-kalman, "
                              "robust) and write that track at the IMU times: the track to assess a recorded session "
@@ -235,7 +239,33 @@ def calibrated_recordings(args: argparse.Namespace, command: str):
     if not args.kinect_latency >= 0:
         raise ValueError(f"--kinect-latency: must be >= 0 s, got {args.kinect_latency}")
     imu, joints, joint = read_recordings(args.imu, args.kinect, args.format, args.joint)
-    return imu, joints, joint, resolve_calibration(args, imu, joints, joint, command)
+    cal = resolve_calibration(args, imu, joints, joint, command)
+    if getattr(args, "refine_offset", False):  # a fuse option (offline); live has none
+        cal = refine_calibration_offset(cal, imu, joints, joint, args.format, command, args.kinect_latency)
+    return imu, joints, joint, cal
+
+
+def refine_calibration_offset(cal, imu, joints, joint: str, recording_format: str, command: str,
+                              kinect_latency: float = 0.0):
+    """``cal`` with its offset refined on the recording by the recommended estimator's innovations
+    (``evaluation.offset_refinement.refined_calibration``, the format's noise profile); prints the
+    shift, and warns on stderr when the walk stopped at its limit."""
+    from limbtrack.estimators.robust_profiles import estimator_profile
+    from limbtrack.evaluation.offset_refinement import refined_calibration
+    from limbtrack.tracking.estimator_drivers import ESTIMATORS, RECOMMENDED_ESTIMATOR
+
+    params = estimator_profile(ESTIMATORS.cls(RECOMMENDED_ESTIMATOR), RECORDING_FORMATS[recording_format].profile,
+                               calibration_rotation_std(cal))
+    refined, found = refined_calibration(cal, imu, joints, joint=joint, estimator=RECOMMENDED_ESTIMATOR,
+                                         kinect_latency=kinect_latency, **params)
+    print(f"limbtrack {command}: offset refined by {RECOMMENDED_ESTIMATOR}'s innovations by {1e3 * found.shift:+.1f} ms "
+          f"to {1e3 * refined.offset:+.1f} ms (innovation score {found.score_before:.2f} -> {found.score_at_shift:.2f}, "
+          f"{found.shifts.size} replays)")
+    if found.at_edge:
+        print(f"limbtrack {command}: warning: the offset refinement stopped at its limit of "
+              f"{1e3 * max(abs(float(d)) for d in found.shifts):.0f} ms: the calibration's offset may be further off; check that "
+              "both files are of one session and re-run limbtrack calibrate", file=sys.stderr)
+    return refined
 
 
 def fused_inputs(args: argparse.Namespace, command: str):

@@ -14,8 +14,11 @@ same figures on recordings nothing here was tuned on.
    trials and the share of trials below 1. Rotation decomposition for ``robust``:
 
    - ``robust``: as the harness runs it (the calibration of the kept samples: without rests the
-     windowed displacement fit's offset and rotation, ``sensors.calibration.calibrate_by_windows``;
+     windowed displacement fit's offset and rotation, ``sensors.calibration.calibrate_by_windows``,
+     the offset refined by robust's innovations on the kept frames, ``evaluation.offset_refinement``;
      the live pipeline's causal AHRS; the ``"utd-mhad"`` noise profile);
+   - ``robust [offset unrefined]``: the calibration's own offset (``refinement_line``: the shifts
+     and the per-trial change);
    - ``robust [offline AHRS]``: the same rotation on the offline AHRS's earth frame
      (``sensors.orientation.earth_frame_imu``);
    - ``robust [whole-trial rotation]``: the Kabsch rotation fitted over the whole trial, held-out
@@ -37,7 +40,8 @@ same figures on recordings nothing here was tuned on.
    kinect-hold (``failing_trials``): the calibration's offset, whether its search ended at the edge,
    and robust's worst stretch.
 2. **Semi-real (BROAD)**, trials 14, 16, 21, 24, 27 (``broad_case``: real IMU, optical truth, a
-   simulated Kinect v2): with the calibration's rotation and with BROAD's optical orientation
+   simulated Kinect v2): with the calibration's rotation and offset (refined by robust's
+   innovations; beside it the offset unrefined) and with BROAD's optical orientation
    (``alignment="oracle-orientation"``). Clear view: IMU samples outside every occlusion and the
    0.5 s after it, RMSE as a multiple of the Kinect's own error there (its clean frames at their
    capture time). Occlusion: RMSE as a multiple of ``kinect-interp``'s. Beside the live output,
@@ -203,9 +207,9 @@ def real_part(trials: list[str], seeds: int, root: str | None = None) -> None:
             results = {n: run_estimator(n, case) for n in REAL_ESTIMATORS}
             trajs = {n: r.trajectory for n, r in results.items()}
             trajs.update(variant_runs(case, stem, root))
-            refined = utd_case(stem, seed, root=root, refine=True)
-            trajs["robust [offset refined]"] = run_estimator("robust", refined).trajectory
-            refinements.append(refined.extras["offset_refinement"])
+            found = case.extras["offset_refinement"]
+            trajs["robust [offset unrefined]"] = run_estimator("robust", unrefined(case)).trajectory
+            refinements.append(found)
             session_case = utd_case(stem, seed, root=root, session_gravity=True)
             trajs["robust [session gravity]"] = run_estimator("robust", session_case).trajectory
             session_updates.append(session_case.extras["session"])
@@ -238,7 +242,7 @@ def real_part(trials: list[str], seeds: int, root: str | None = None) -> None:
     print("\nTrials robust bridges worse than kinect-hold (robust / kalman x kinect-hold): "
           + (", ".join(f"{s} {r:.2f} / {q:.2f}" for s, r, q in sorted(worse, key=lambda w: -w[1])) or "none"))
     failing_trials(worse, stretches, offsets)
-    refinement_line(refinements, mean, "robust [offset refined]")
+    refinement_line(refinements, mean, "robust [offset unrefined]")
     session_table(session_updates, mean, trials)
     rotation_std_table(np.array(by_std))
     z = np.concatenate(z_scores)
@@ -287,12 +291,17 @@ def failing_trials(worse: list[tuple[str, float, float]], stretches: list[dict],
               f"{w['vel_err']:.2f} | {w['rejected_before']:.0f} |")
 
 
+def unrefined(case: Case) -> Case:
+    """``case`` on the calibration's own offset: its refinement (``Case.extras["offset_refinement"]``) undone."""
+    return replace(case, inputs=shifted(case.inputs, -case.extras["offset_refinement"].shift))
+
+
 def refinement_line(refinements: list, mean: dict[str, np.ndarray], row: str) -> None:
     """What ``refine_offset`` did on the UTD-MHAD cases: the shifts it found, how often it stopped at
-    the walk's edge, and its row's per-trial change against ``robust``."""
+    the walk's edge, and ``robust``'s per-trial change against ``row`` (the calibration's own offset)."""
     shift = 1e3 * np.array([r.shift for r in refinements])
-    ratio = mean[row] / mean["robust"]
-    print(f"\nOffset refinement (``{row}``; ``evaluation.offset_refinement``, steps of one IMU period, "
+    ratio = mean["robust"] / mean[row]
+    print(f"\nOffset refinement (``robust`` against ``{row}``; ``evaluation.offset_refinement``, steps of one IMU period, "
           f"{1e3 * np.median([r.step for r in refinements]):.0f} ms, at most {MAX_STEPS} each way): shift median "
           f"{np.median(shift):+.1f} ms, |shift| median {np.median(np.abs(shift)):.1f} ms, at the walk's edge in "
           f"{np.mean([r.at_edge for r in refinements]):.0%} of {len(refinements)} cases; per-trial geometric mean "
@@ -425,17 +434,19 @@ def broad_part(seeds: int) -> dict[tuple[str, int, int], Case]:
           "(the live output one Kinect latency, 60 ms, later): the information the Kinect frame it is "
           "compared with has. The live output must bridge the latency on the IMU alone. 'robust, optical "
           "orientation' replaces the live pipeline's AHRS by the optical orientation (it sees the truth: "
-          "``broad_case(optical_orientation=True)``), everything else alike.\n")
+          "``broad_case(optical_orientation=True)``), everything else alike. 'robust, offset unrefined': "
+          "the calibration's own offset, without its refinement by robust's innovations "
+          "(``evaluation.offset_refinement``; the oracle-orientation rows share the clock and are not refined).\n")
     print("| trial | rotation | Kinect clear-view mm | " + " | ".join(f"{n} clear x Kinect" for n in names[:3])
-          + " | robust at capture clear x Kinect | robust, optical orientation clear x Kinect | "
+          + " | robust at capture clear x Kinect | robust, optical orientation clear x Kinect | robust, offset unrefined clear x Kinect | "
           + " | ".join(f"{n} occl. x interp" for n in names[:3]) + " |")
-    print("|---|---|---|" + "---|" * 8)
+    print("|---|---|---|" + "---|" * 9)
     refined: dict[int, list] = {}  # per trial: the calibration cases' OffsetRefinement
     z_clear: dict[int, list[np.ndarray]] = {}
     z_occl: dict[int, list[np.ndarray]] = {}
     for number in BROAD_TRIALS:
         for alignment in ("calibration", "oracle-orientation"):
-            clear = {n: [] for n in names + ("capture", "optical")}
+            clear = {n: [] for n in names + ("capture", "optical", "unrefined")}
             occl = {n: [] for n in names}
             kin, how = [], set()
             for seed in range(seeds):
@@ -454,6 +465,9 @@ def broad_part(seeds: int) -> dict[tuple[str, int, int], Case]:
                         z = np.abs(p.error) / sigma_at(result.trajectory, p.t)
                         z_clear.setdefault(number, []).append(z[cv])
                         z_occl.setdefault(number, []).append(z[oc])
+                if "offset_refinement" in case.extras:
+                    p = paired(case, run_estimator("robust", unrefined(case)))
+                    clear["unrefined"].append(rms(p.error[clear_view(case.occlusions, p.t)]))
                 capture, capture_vel = at_capture_time(case)
                 p = paired(case, EstimatorResult("robust", capture))
                 clear["capture"].append(rms(p.error[clear_view(case.occlusions, p.t)]))
@@ -470,7 +484,7 @@ def broad_part(seeds: int) -> dict[tuple[str, int, int], Case]:
                 clear["optical"].append(rms(p.error[clear_view(optical.occlusions, p.t)]))
             k = np.mean(kin)
             interp = np.nanmean(occl["kinect-interp"])
-            cells = ([f"{np.mean(clear[n]) / k:.2f}" for n in names[:3] + ("capture", "optical")]
+            cells = ([f"{np.mean(clear[n]) / k:.2f}" if clear[n] else "–" for n in names[:3] + ("capture", "optical", "unrefined")]
                      + [f"{np.nanmean(occl[n]) / interp:.2f}" for n in names[:3]])
             print(f"| {number} | {alignment} ({'/'.join(sorted(how))}) | {1e3 * k:.1f} | " + " | ".join(cells) + " |")
     print(f"\n({time.time() - t0:.0f} s)")

@@ -267,9 +267,10 @@ class RobustFusion(KalmanFilter):
     """deg, the widest calibration rotation uncertainty (1σ about its weakest axis, the prior
     ``rotation_std0``) the rotation-error state is measured to absorb: on the UTD-MHAD cases
     (``python benchmarks/real_fusion.py --seeds 5``, its table by the calibration's σ; shipped
-    trials) robust's median is 0.52-0.76x kinect-hold up to 20 deg and 0.80-0.93x beyond it
-    (7 cases); on the unshipped trials (``docs/fusion.md``) 0.52-0.56x up to 20 deg, then 0.83x,
-    1.00x and 1.07x at 20-25, 25-30 and over 30 deg.
+    trials) robust's median was 0.52-0.76x kinect-hold up to 20 deg and 0.80-0.93x beyond it
+    (7 cases) when the bound was set; with the cases' offset refinement it is 0.49-0.69x and
+    0.80-0.84x; on the unshipped trials (``docs/fusion.md``) 0.52-0.55x up to 20 deg, then 0.78x,
+    0.89x and 1.07x at 20-25, 25-30 and over 30 deg.
     ``limbtrack fuse`` / ``live --calibrate auto`` fuse a flagged calibration up to this σ
     (``evaluation.commands.fuse.resolve_calibration``)."""
 

@@ -350,9 +350,10 @@ def broad_case(number: int, seed: int, window_s: float = 30.0, occlusion_s: floa
         ``alignment``'s clock.
     refine : with the calibration, its offset refined by ``robust``'s innovations
         (``offset_refinement.refine_offset``, an offline step; ``Case.extras["offset_refinement"]``
-        holds the result): on the five shipped trials it moves the offset by -1.5 to +0.2 ms from
-        the calibration's, and brings a clock 7 ms off back within 1.6 ms
-        (``python benchmarks/real_fusion.py --timing-grid``).
+        holds the result): on the five shipped trials x 5 seeds it moves the offset by -24 to
+        +11 ms (the largest on the slow trial 24, where the clock matters little), and brings a
+        clock 7 ms off back within 2.5 ms (mean over the seeds; 1.1-1.3 ms on the fast trial 16:
+        ``python benchmarks/real_fusion.py --timing-grid``).
     """
     if alignment not in ("calibration", "oracle-orientation"):
         raise ValueError(f"alignment: expected 'calibration' or 'oracle-orientation', got {alignment!r}")
@@ -465,14 +466,15 @@ def utd_subject_rotations(subject: int, root: str | None = None) -> dict[str, np
 
 
 def utd_case(stem: str, seed: int, n_holdouts: int = 2, root: str | Path | None = None,
-             session_gravity: bool = False, refine: bool = False) -> Case:
+             session_gravity: bool = False, refine: bool = True) -> Case:
     """Real case on UTD-MHAD trial ``stem``: held-out Kinect stretches are the truth. ``root``: a
     UTD-MHAD folder (``Inertial/``, ``Skeleton/``; default the shipped trials), e.g. the whole data set.
     ``session_gravity``: the calibration's tilt refined by the camera-frame gravity of the
     subject's other trials in ``root`` (``sensors.session_calibration.apply_session_gravity``;
     ``Case.extras["session"]`` holds its ``SessionUpdate``). ``refine``: the calibration's offset
-    refined by ``robust``'s innovations on the kept frames, as ``broad_case`` does (not the
-    default here: ``docs/fusion.md`` gives what it changes on these trials)."""
+    refined by ``robust``'s innovations on the kept frames (the held-out ones are not in the
+    inputs), as ``broad_case`` does (``Case.extras["offset_refinement"]``; ``docs/fusion.md``
+    gives what it changes on the shipped and unshipped trials)."""
     imu, joints = load_utd_mhad_trial(stem, root)
     earth = earth_frame_imu(imu)
     t = np.asarray(joints.t)

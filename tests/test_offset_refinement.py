@@ -151,3 +151,14 @@ def test_calibrate_writes_the_refined_offset_and_its_shift(reach_files, capsys):
     data["offset_refined_s"] = "soon"
     with pytest.raises(ValueError, match="offset_refined_s: must be a finite number of seconds or null"):
         Calibration.from_dict(data)
+
+
+@pytest.mark.parametrize("fault", ["kinect-swap", "kinect-jumps", "imu-tap"])
+def test_faults_in_the_recording_do_not_pick_the_clock(fault):
+    # the faults family's reach-return with a wrist swap, Kinect jumps or IMU taps, its IMU clock
+    # 15 ms late: the gate-capped score is found within 2 ms (measured 0.2, 0.7 and 0.1 ms)
+    from limbtrack.evaluation.fault_scenarios import fault_case
+
+    case = fault_case(fault, 0)
+    found = refine_offset("robust", shifted(case.inputs, 0.015), **case.extras.get("robust_params", {}))
+    assert found.shift == pytest.approx(-0.015, abs=0.002)

@@ -63,7 +63,7 @@ from limbtrack.sensors.orientation import EarthFrameImu, earth_frame_imu
 from limbtrack.sensors.validation import STANDARD_GRAVITY
 
 from .fusion_runner import FusionInputs, camera_frame_inputs
-from .offset_refinement import refine_offset, shifted
+from .offset_refinement import OffsetRefinement, refine_offset, shifted
 from .scenarios import SCENARIO_NAMES, make_scenario
 
 JOINT = "WristRight"
@@ -193,6 +193,14 @@ def calibration_label(cal: ImuKinectCalibration, imu_offset: float) -> str:
     (s) and the calibration's own quality problems when it flags any."""
     flagged = f"; flagged: {'; '.join(cal.problems)}" if cal.problems else ""
     return f"calibration ({cal.domain}, IMU offset {imu_offset * 1e3:+.1f} ms{flagged})"
+
+
+def refined_clock(inputs: FusionInputs, params: dict, alignment: str) -> tuple[FusionInputs, OffsetRefinement, str]:
+    """(``inputs`` on the clock refined by ``robust``'s innovations, the ``OffsetRefinement``, the
+    ``Case.alignment`` text with the shift added): ``offset_refinement.refine_offset`` with the
+    case's ``RobustFusion`` parameters ``params``."""
+    found = refine_offset("robust", inputs, **params)
+    return shifted(inputs, found.shift), found, f"{alignment}, refined by {1e3 * found.shift:+.1f} ms"
 
 
 # --- shared construction -----------------------------------------------------------------------
@@ -399,9 +407,7 @@ def broad_case(number: int, seed: int, window_s: float = 30.0, occlusion_s: floa
                                  causal_orientation=True)
     extras = {"kinect_truth_t": np.asarray(kin_truth.t), "robust_params": dict(BROAD_ROBUST_PARAMS)}
     if cal is not None and refine:
-        found = refine_offset("robust", inputs, **BROAD_ROBUST_PARAMS)
-        inputs, extras["offset_refinement"] = shifted(inputs, found.shift), found
-        how = calibration_label(cal, imu_offset + found.shift) + f", refined by {1e3 * found.shift:+.1f} ms"
+        inputs, extras["offset_refinement"], how = refined_clock(inputs, BROAD_ROBUST_PARAMS, how)
     if optical_orientation:
         q_full = np.stack([np.interp(t_full, t_full[qvalid], quat[qvalid, a]) for a in range(4)], axis=1)
         q_full /= np.linalg.norm(q_full, axis=1, keepdims=True)
@@ -504,9 +510,7 @@ def utd_case(stem: str, seed: int, n_holdouts: int = 2, root: str | Path | None 
     inputs, tracks = _imu_tracks(earth, imu.fs, kept, cal.rotation, 0.0, recording=imu, causal_orientation=True)
     params = dict(UTD_ROBUST_PARAMS, rotation_std0=float(np.max(cal.frame.angle_std)))
     if refine:
-        found = refine_offset("robust", inputs, **params)
-        inputs, extras["offset_refinement"] = shifted(inputs, found.shift), found
-        how += f", refined by {1e3 * found.shift:+.1f} ms"
+        inputs, extras["offset_refinement"], how = refined_clock(inputs, params, how)
     artefact = np.where(held, LOST, CLEAN).astype(np.uint8)
     return Case(
         scenario=f"utd-{stem}", seed=seed, group="real", inputs=inputs, imu_tracks=tracks,

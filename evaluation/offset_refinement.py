@@ -36,7 +36,8 @@ from .fusion_runner import FusionInputs, imu_rate, recording_inputs, replay
 JUDGED_ACTIONS = ("accept", "soft", "reject")
 """``GateDecision.action`` values of the frames whose innovation the gate judged."""
 MAX_STEPS = 4
-"""Steps of the walk each way from 0 (4 IMU samples: 14 ms at BROAD's 285.7 Hz, 80 ms at UTD-MHAD's 50 Hz)."""
+"""Steps of the walk each way from 0, of one IMU period each: 42 ms in the harness's 95 Hz BROAD cases
+(14 ms at BROAD's own 285.7 Hz), 80 ms at UTD-MHAD's 50 Hz."""
 
 
 @dataclass(frozen=True)
@@ -109,9 +110,12 @@ def refine_offset(estimator: str, inputs: FusionInputs, step: float | None = Non
         raise ValueError(f"refine_offset: max_steps must be >= 1, got {max_steps}")
     scores: dict[int, float] = {}
 
+    def replayed(shift: float) -> float:
+        return innovation_score(replay(estimator, shifted(inputs, shift), **params).estimator)
+
     def score(k: int) -> float:
         if k not in scores:
-            scores[k] = innovation_score(replay(estimator, shifted(inputs, k * step), **params).estimator)
+            scores[k] = replayed(k * step)
         return scores[k]
 
     best = 0
@@ -131,7 +135,7 @@ def refine_offset(estimator: str, inputs: FusionInputs, step: float | None = Non
         curvature = s0 - 2.0 * s1 + s2
         if curvature > 0:
             vertex = shift + 0.5 * step * (s0 - s2) / curvature
-            at_vertex = innovation_score(replay(estimator, shifted(inputs, vertex), **params).estimator)
+            at_vertex = replayed(vertex)
             shifts.append(vertex)
             values.append(at_vertex)
             if at_vertex <= s1:  # the parabola is a model of the score: kept only where it holds

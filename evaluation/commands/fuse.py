@@ -259,7 +259,7 @@ def refine_calibration_offset(cal, imu, joints, joint: str, recording_format: st
     refined, found = refined_calibration(cal, imu, joints, joint=joint, estimator=RECOMMENDED_ESTIMATOR,
                                          kinect_latency=kinect_latency, **params)
     print(f"limbtrack {command}: offset refined by {RECOMMENDED_ESTIMATOR}'s innovations by {1e3 * found.shift:+.1f} ms "
-          f"to {1e3 * refined.offset:+.1f} ms (innovation score {found.score_before:.2f} -> {found.score_at_shift:.2f}, "
+          f"to {1e3 * refined.offset:+.1f} ms (innovation score {found.score_before:.3f} -> {found.score_at_shift:.3f}, "
           f"{found.shifts.size} replays)")
     if found.at_edge:
         print(f"limbtrack {command}: warning: the offset refinement stopped at its limit of "

@@ -207,9 +207,8 @@ def real_part(trials: list[str], seeds: int, root: str | None = None) -> None:
             results = {n: run_estimator(n, case) for n in REAL_ESTIMATORS}
             trajs = {n: r.trajectory for n, r in results.items()}
             trajs.update(variant_runs(case, stem, root))
-            found = case.extras["offset_refinement"]
             trajs["robust [offset unrefined]"] = run_estimator("robust", unrefined(case)).trajectory
-            refinements.append(found)
+            refinements.append(case.extras["offset_refinement"])
             session_case = utd_case(stem, seed, root=root, session_gravity=True)
             trajs["robust [session gravity]"] = run_estimator("robust", session_case).trajectory
             session_updates.append(session_case.extras["session"])
@@ -466,6 +465,7 @@ def broad_part(seeds: int) -> dict[tuple[str, int, int], Case]:
                         z_clear.setdefault(number, []).append(z[cv])
                         z_occl.setdefault(number, []).append(z[oc])
                 if "offset_refinement" in case.extras:
+                    refined.setdefault(number, []).append(case.extras["offset_refinement"])
                     p = paired(case, run_estimator("robust", unrefined(case)))
                     clear["unrefined"].append(rms(p.error[clear_view(case.occlusions, p.t)]))
                 capture, capture_vel = at_capture_time(case)
@@ -477,8 +477,6 @@ def broad_part(seeds: int) -> dict[tuple[str, int, int], Case]:
                         {**{k: v / kin[-1] for k, v in bridge.items()},
                          "velocity_m_s": bridge["velocity"] / case.inputs.kinect_latency})
                 cases[(alignment, number, seed)] = case
-                if "offset_refinement" in case.extras:
-                    refined.setdefault(number, []).append(case.extras["offset_refinement"])
                 optical = broad_case(number, seed, alignment=alignment, optical_orientation=True)
                 p = paired(optical, run_estimator("robust", optical))
                 clear["optical"].append(rms(p.error[clear_view(optical.occlusions, p.t)]))
